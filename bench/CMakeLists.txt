@@ -1,0 +1,11 @@
+# Google Benchmark programs, one per hot path. Each prints Google Benchmark's table and,
+# as its LAST line, one JSON object with the figures scripts/eval reports.
+file(GLOB benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cc)
+foreach(b ${benches})
+  get_filename_component(name ${b} NAME_WE)
+  add_executable(${name} ${b} bench_json.cc)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+  target_link_libraries(${name} PRIVATE sonarfleet_sim sonarfleet_bridge benchmark::benchmark)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  sf_warnings(${name})
+endforeach()

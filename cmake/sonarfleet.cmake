@@ -1,0 +1,57 @@
+# Small helpers shared by every directory. Files get roles by name:
+#   foo_test.cc  -> a GoogleTest executable registered with CTest
+#   foo_main.cc  -> an executable in build/bin named foo with '_' turned into '-'
+#   anything else *.cc -> part of the directory's library
+
+function(sf_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wno-unused-parameter)
+endfunction()
+
+# sf_library(NAME <lib> DIRS <dir>... [DEPS <targets>...])
+# Builds one static library from the non-test, non-main sources under DIRS and one
+# test executable per *_test.cc found there.
+function(sf_library)
+  cmake_parse_arguments(A "" "NAME" "DIRS;DEPS;TEST_DEPS" ${ARGN})
+  set(srcs)
+  set(tests)
+  foreach(dir ${A_DIRS})
+    file(GLOB_RECURSE found CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cc)
+    foreach(f ${found})
+      if(f MATCHES "_test\\.cc$")
+        list(APPEND tests ${f})
+      elseif(NOT f MATCHES "_main\\.cc$")
+        list(APPEND srcs ${f})
+      endif()
+    endforeach()
+  endforeach()
+  add_library(${A_NAME} STATIC ${srcs})
+  target_include_directories(${A_NAME} PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${A_NAME} PUBLIC ${A_DEPS})
+  sf_warnings(${A_NAME})
+  foreach(t ${tests})
+    get_filename_component(tname ${t} NAME_WE)
+    add_executable(${tname} ${t})
+    set_target_properties(${tname} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+    target_link_libraries(${tname} PRIVATE ${A_NAME} ${A_TEST_DEPS} GTest::gtest_main)
+    target_compile_definitions(${tname} PRIVATE
+      SONARFLEET_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+      SONARFLEET_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+    sf_warnings(${tname})
+    gtest_discover_tests(${tname} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+  endforeach()
+endfunction()
+
+# sf_executables(DIR <dir> DEPS <targets>...): one executable per *_main.cc in DIR.
+function(sf_executables)
+  cmake_parse_arguments(A "" "DIR" "DEPS" ${ARGN})
+  file(GLOB mains CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${A_DIR}/*_main.cc)
+  foreach(m ${mains})
+    get_filename_component(base ${m} NAME_WE)
+    string(REGEX REPLACE "_main$" "" exe ${base})
+    string(REPLACE "_" "-" exe ${exe})
+    add_executable(${exe} ${m})
+    target_link_libraries(${exe} PRIVATE ${A_DEPS})
+    target_compile_definitions(${exe} PRIVATE SONARFLEET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    sf_warnings(${exe})
+  endforeach()
+endfunction()

@@ -1,0 +1,11 @@
+# The pure library: no LCM outside bridge/.
+sf_library(NAME sonarfleet_core
+  DIRS common geometry grid io sensors kinematics robot viz control
+  DEPS Eigen3::Eigen ${OpenCV_LIBS} ${OCTOMAP_LIBRARIES} yaml-cpp ZLIB::ZLIB)
+target_include_directories(sonarfleet_core SYSTEM PUBLIC ${OCTOMAP_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
+
+# The only LCM-aware part of core: channel names and ToLcm()/FromLcm().
+sf_library(NAME sonarfleet_bridge
+  DIRS bridge
+  DEPS sonarfleet_core sonarfleet_lcmtypes)
+target_compile_definitions(sonarfleet_bridge PRIVATE SONARFLEET_VERSION="${PROJECT_VERSION}")

@@ -1,0 +1,79 @@
+#include "core/control/wander.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace sonarfleet::control {
+
+Wander::Wander(const WanderOptions& options, std::vector<robot::SonarMount> mounts, uint64_t seed)
+    : options_(options), mounts_(std::move(mounts)), rng_(seed) {}
+
+void Wander::OnSonar(const sensors::SonarScan& scan) {
+  for (const auto& r : scan.readings)
+    range_m_[r.index] = r.status == sensors::SonarStatus::kValid ? r.range_m
+                        : r.status == sensors::SonarStatus::kTooClose ? scan.min_range_m
+                                                                      : scan.max_range_m;
+}
+
+void Wander::OnOdometry(const sensors::OdometryMeasurement& odometry) { odom_ = odometry.pose; }
+
+double Wander::Nearest(double lo, double hi) const {
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& m : mounts_) {
+    const double a = geometry::NormalizeAngle(m.pose.theta);
+    if (a < lo || a > hi) continue;
+    auto it = range_m_.find(m.index);
+    if (it != range_m_.end()) best = std::min(best, it->second);
+  }
+  return best;
+}
+
+kinematics::Twist Wander::Command(int64_t utime) {
+  const double deg = M_PI / 180.0;
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  kinematics::Twist cmd;
+
+  // Stuck: the robot is told to move but its wheels report (almost) no progress.
+  const bool idle = std::abs(last_.v_mps) < 0.02 && std::abs(last_.omega_radps) < 0.05;
+  const bool progressed = (odom_.translation() - progress_pose_.translation()).norm() > 0.05 ||
+                          std::abs(geometry::NormalizeAngle(odom_.theta - progress_pose_.theta)) > 0.3;
+  if (progress_utime_ < 0 || idle || progressed) {
+    progress_utime_ = utime;
+    progress_pose_ = odom_;
+  }
+  if (backup_until_utime_ < utime && (utime - progress_utime_) * 1e-6 > options_.stuck_time_s) {
+    backup_until_utime_ = utime + static_cast<int64_t>(options_.backup_time_s * 1e6);
+    turn_direction_ = u(rng_) > 0 ? 1 : -1;
+    progress_utime_ = -1;
+  }
+  if (utime < backup_until_utime_) {
+    cmd = {-0.5 * options_.cruise_v_mps, turn_direction_ * options_.turn_omega_radps};
+    last_ = cmd;
+    return cmd;
+  }
+
+  if (utime >= next_wander_utime_) {
+    wander_omega_ = options_.wander_omega_radps * u(rng_);
+    next_wander_utime_ = utime + static_cast<int64_t>(options_.wander_change_s * 1e6);
+  }
+  const double front = Nearest(-50 * deg, 50 * deg);
+  const double left = Nearest(20 * deg, 160 * deg);
+  const double right = Nearest(-160 * deg, -20 * deg);
+  if (front < options_.stop_distance_m) {
+    if (turn_direction_ == 0) turn_direction_ = left >= right ? 1 : -1;
+    cmd = {0.0, turn_direction_ * options_.turn_omega_radps};
+  } else {
+    turn_direction_ = 0;
+    const double slow = std::clamp((front - options_.stop_distance_m) /
+                                       (options_.slow_distance_m - options_.stop_distance_m), 0.3, 1.0);
+    cmd.v_mps = options_.cruise_v_mps * slow;
+    cmd.omega_radps = wander_omega_;
+    if (left < options_.side_distance_m) cmd.omega_radps -= 0.6 * options_.turn_omega_radps;
+    if (right < options_.side_distance_m) cmd.omega_radps += 0.6 * options_.turn_omega_radps;
+  }
+  last_ = cmd;
+  return cmd;
+}
+
+}  // namespace sonarfleet::control

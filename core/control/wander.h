@@ -1,0 +1,54 @@
+#pragma once
+// A reactive wandering behaviour on sonar alone (Braitenberg-style): cruise, slow down
+// and turn away from close echoes, back up when the odometry says the robot is stuck.
+// It is the demo's stand-in driver until the navigation stack (fleet-agent) exists.
+#include <cstdint>
+#include <map>
+#include <random>
+#include <vector>
+
+#include "core/kinematics/diff_drive.h"
+#include "core/robot/robot_model.h"
+#include "core/sensors/measurements.h"
+
+namespace sonarfleet::control {
+
+struct WanderOptions {
+  double cruise_v_mps = 0.3;
+  double turn_omega_radps = 1.2;
+  double stop_distance_m = 0.45;   // front echo closer than this: turn in place
+  double slow_distance_m = 1.0;    // front echo closer than this: slow down
+  double side_distance_m = 0.35;   // side echo closer than this: steer away
+  double stuck_time_s = 1.5;       // commanded forward but no motion for this long
+  double backup_time_s = 1.2;
+  double wander_change_s = 2.0;    // how often the random curvature changes
+  double wander_omega_radps = 0.3; // max random curvature
+};
+
+class Wander {
+ public:
+  Wander(const WanderOptions& options, std::vector<robot::SonarMount> mounts, uint64_t seed);
+
+  void OnSonar(const sensors::SonarScan& scan);
+  void OnOdometry(const sensors::OdometryMeasurement& odometry);
+  // The command for time `utime` (us); call at the control rate.
+  kinematics::Twist Command(int64_t utime);
+
+ private:
+  double Nearest(double min_angle_rad, double max_angle_rad) const;
+
+  WanderOptions options_;
+  std::vector<robot::SonarMount> mounts_;
+  std::mt19937_64 rng_;
+  std::map<int, double> range_m_;  // latest echo per sonar index (no echo = max range)
+  geometry::Pose2 odom_;
+  geometry::Pose2 progress_pose_;
+  int64_t progress_utime_ = -1;
+  int64_t backup_until_utime_ = -1;
+  int64_t next_wander_utime_ = 0;
+  double wander_omega_ = 0.0;
+  int turn_direction_ = 0;  // latched while turning away from an obstacle
+  kinematics::Twist last_;
+};
+
+}  // namespace sonarfleet::control

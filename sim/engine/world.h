@@ -1,0 +1,49 @@
+#pragma once
+// A simulated world: the map, what the map does not show (glass, table tops), and the
+// robots with their nominal models, true parameters and start poses. Format: maps/README.md.
+#include <string>
+#include <vector>
+
+#include "core/common/result.h"
+#include "core/grid/occupancy_grid.h"
+#include "core/robot/robot_model.h"
+#include "core/sensors/range_scene.h"
+
+namespace sonarfleet::sim {
+
+inline constexpr int kWorldFormatVersion = 1;
+
+struct WorldRobot {
+  std::string id;               // e.g. "r0"
+  std::string model_name;       // config/robots/<model_name>.yaml
+  robot::RobotModel nominal;    // what the robot's software believes
+  robot::RobotModel truth;      // what the simulator uses
+  geometry::Pose2 start;        // map frame
+};
+
+struct World {
+  std::string name;
+  std::string description;
+  std::string map_yaml_path;  // resolved path of the ROS map_server YAML
+  grid::OccupancyGrid map;
+  std::vector<sensors::Segment> glass;   // laser-invisible, sonar-visible walls
+  std::vector<sensors::Segment> tables;  // table-top edges: above the laser plane
+  std::vector<WorldRobot> robots;
+};
+
+struct WorldLoadOptions {
+  std::string robots_dir;  // where <model>.yaml files live (config/robots)
+};
+
+// Loads a world file; map paths are relative to the world file. Every problem names
+// the file and the key.
+Result<World> LoadWorld(const std::string& path, const WorldLoadOptions& options);
+
+// The robot models directory of the source tree (config/robots).
+std::string DefaultRobotsDir();
+
+// Resolves a world given as a path or as a name in maps/ ("classroom" ->
+// maps/classroom.world.yaml).
+std::string ResolveWorldPath(const std::string& name_or_path);
+
+}  // namespace sonarfleet::sim

@@ -1,0 +1,139 @@
+#include "sim/engine/world.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "core/grid/distance_field.h"
+
+namespace sonarfleet::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+class TempDir {
+ public:
+  TempDir() {
+    std::random_device rd;
+    path_ = fs::temp_directory_path() / ("sonarfleet_world_test_" + std::to_string(rd()));
+    fs::create_directories(path_);
+  }
+  ~TempDir() { fs::remove_all(path_); }
+  std::string Write(const std::string& name, const std::string& text) const {
+    const fs::path p = path_ / name;
+    std::ofstream(p) << text;
+    return p.string();
+  }
+  std::string path() const { return path_.string(); }
+
+ private:
+  fs::path path_;
+};
+
+WorldLoadOptions Options() { return {DefaultRobotsDir()}; }
+
+TEST(World, EveryShippedWorldLoadsWithRobotsInFreeSpace) {
+  for (const std::string name : {"classroom", "office", "willow", "calibration"}) {
+    SCOPED_TRACE(name);
+    auto world = LoadWorld(ResolveWorldPath(name), Options());
+    ASSERT_TRUE(world.ok()) << world.error();
+    EXPECT_EQ(world->name, name);
+    ASSERT_FALSE(world->robots.empty());
+    grid::DistanceFieldOptions df;
+    df.unknown_is_occupied = true;
+    const grid::DistanceField field(world->map, df);
+    for (const auto& r : world->robots) {
+      // The simulator would report a collision at once for a start inside an obstacle.
+      EXPECT_GT(field.At(r.start.translation()), r.truth.radius_m) << r.id;
+      EXPECT_FALSE(r.nominal.sonar.mounts.empty());
+    }
+  }
+}
+
+TEST(World, ClassroomMatchesTheIssue) {
+  auto world = LoadWorld(ResolveWorldPath("classroom"), Options());
+  ASSERT_TRUE(world.ok()) << world.error();
+  // About 12 x 8 m inside, with glass and desks.
+  EXPECT_GE(world->map.geometry().width_m(), 12.0);
+  EXPECT_GE(world->map.geometry().height_m(), 8.0);
+  EXPECT_FALSE(world->glass.empty());
+  EXPECT_FALSE(world->tables.empty());
+  EXPECT_GE(world->robots.size(), 4u);
+  // r0 has true parameters that differ from the nominal ones (calibration has work).
+  EXPECT_NE(world->robots[0].truth.kinematics.baseline_m, world->robots[0].nominal.kinematics.baseline_m);
+}
+
+TEST(World, OfficeIsFortyMetres) {
+  auto world = LoadWorld(ResolveWorldPath("office"), Options());
+  ASSERT_TRUE(world.ok()) << world.error();
+  EXPECT_NEAR(world->map.geometry().width_m(), 40.0, 2.5);
+  EXPECT_NEAR(world->map.geometry().height_m(), 40.0, 2.5);
+}
+
+TEST(World, ReferenceRobotHasALaser) {
+  auto world = LoadWorld(ResolveWorldPath("calibration"), Options());
+  ASSERT_TRUE(world.ok()) << world.error();
+  bool laser = false;
+  for (const auto& r : world->robots) laser |= r.truth.laser.has_value();
+  EXPECT_TRUE(laser);
+}
+
+const char* kMinimalMap =
+    "image: room.pgm\nresolution: 0.1\norigin: [0.0, 0.0, 0.0]\nnegate: 0\n"
+    "occupied_thresh: 0.65\nfree_thresh: 0.196\n";
+
+void WriteRoomPgm(const TempDir& dir) {
+  std::string pgm = "P5\n20 20\n255\n";
+  for (int y = 0; y < 20; ++y)
+    for (int x = 0; x < 20; ++x) pgm += (x == 0 || y == 0 || x == 19 || y == 19) ? char(0) : char(254);
+  dir.Write("room.pgm", pgm);
+}
+
+TEST(World, ErrorsNameTheFileAndTheKey) {
+  TempDir dir;
+  dir.Write("room.yaml", kMinimalMap);
+  WriteRoomPgm(dir);
+  const std::string good =
+      "format_version: 1\nname: t\nmap: room.yaml\nrobots:\n  - {id: a, model: default, start: [1, 1, 0]}\n";
+  ASSERT_TRUE(LoadWorld(dir.Write("good.world.yaml", good), Options()).ok());
+
+  struct Case {
+    std::string text, expect;
+  } cases[] = {
+      {"format_version: 1\nname: t\nmap: room.yaml\nrobots:\n  - {id: a, model: default, start: [1, 1, 0], spede: 1}\n",
+       "robots[0]: unknown key 'spede'"},
+      {"format_version: 1\nname: t\nmap: room.yaml\nrobots: []\n", "robots"},
+      {"format_version: 2\nname: t\nmap: room.yaml\nrobots:\n  - {id: a, model: default, start: [1, 1, 0]}\n",
+       "unsupported version"},
+      {"format_version: 1\nname: t\nmap: none.yaml\nrobots:\n  - {id: a, model: default, start: [1, 1, 0]}\n",
+       "none.yaml"},
+      {"format_version: 1\nname: t\nmap: room.yaml\nrobots:\n  - {id: a, model: nosuch, start: [1, 1, 0]}\n",
+       "nosuch.yaml"},
+      {"format_version: 1\nname: t\nmap: room.yaml\nrobots:\n  - {id: a, model: default, start: [1, 1]}\n",
+       "robots[0].start"},
+      {"format_version: 1\nname: t\nmap: room.yaml\nrobots:\n  - {id: a, model: default, start: [1, 1, 0]}\n"
+       "  - {id: a, model: default, start: [2, 1, 0]}\n",
+       "duplicate robot id"},
+      {"format_version: 1\nname: t\nmap: room.yaml\nrobots:\n  - {id: a, model: default, start: [1, 1, 0], "
+       "true: {sonars: [{index: 42, dx_m: 0.1}]}}\n",
+       "sonar 42"},
+      {"format_version: 1\nname: t\nmap: room.yaml\nglass: [{from: [0, 0]}]\nrobots:\n  - {id: a, model: default, start: [1, 1, 0]}\n",
+       "glass[0].to"},
+      {"name: [unclosed\n", "YAML syntax error"},
+      {"format_version: 1\nname: t\nmap: room.yaml\nrobots:\n  - {id: a_b, model: default, start: [1, 1, 0]}\n",
+       "robots[0].id: robot id 'a_b'"},
+  };
+  int k = 0;
+  for (const auto& c : cases) {
+    const std::string path = dir.Write("bad" + std::to_string(k++) + ".world.yaml", c.text);
+    auto world = LoadWorld(path, Options());
+    ASSERT_FALSE(world.ok()) << c.text;
+    EXPECT_NE(world.error().find(path), std::string::npos) << world.error();
+    EXPECT_NE(world.error().find(c.expect), std::string::npos) << "expected '" << c.expect << "' in: " << world.error();
+  }
+}
+
+}  // namespace
+}  // namespace sonarfleet::sim

@@ -1,0 +1,129 @@
+// fleet-render LOG --world FILE|NAME --out PNG
+// Draws a recorded run: the world's map, every robot's true trajectory, where its sonar
+// echoes came from, and its collisions.
+#include <cstdio>
+#include <lcm/lcm-cpp.hpp>
+#include <map>
+#include <opencv2/imgcodecs.hpp>
+#include <sonarfleet/ground_truth_t.hpp>
+#include <sonarfleet/sim_event_t.hpp>
+#include <sonarfleet/sonar_scan_t.hpp>
+
+#include "core/bridge/channels.h"
+#include "core/bridge/sensor_conversions.h"
+#include "core/common/counters.h"
+#include "core/common/flags.h"
+#include "core/viz/run_render.h"
+#include "sim/engine/world.h"
+
+using namespace sonarfleet;
+namespace ch = bridge::channels;
+
+int main(int argc, char** argv) {
+  Flags flags(argc, argv, {"help"});
+  if (flags.Has("help") || flags.positional().size() != 1) {
+    std::fprintf(stderr, "usage: fleet-render LOG --world FILE|NAME --out PNG [--robots-dir DIR]\n");
+    return flags.Has("help") ? 0 : 2;
+  }
+  const std::string log_path = flags.positional()[0];
+  const std::string world_arg = flags.String("world", "classroom");
+  const std::string out_path = flags.String("out", "run.png");
+  const std::string robots_dir = flags.String("robots-dir", sim::DefaultRobotsDir());
+  if (const std::string e = flags.Errors(); !e.empty()) {
+    std::fprintf(stderr, "fleet-render: %s\n", e.c_str());
+    return 2;
+  }
+  auto world = sim::LoadWorld(sim::ResolveWorldPath(world_arg), {robots_dir});
+  if (!world) {
+    std::fprintf(stderr, "fleet-render: %s\n", world.error().c_str());
+    return 1;
+  }
+  lcm::LogFile log(log_path, "r");
+  if (!log.good()) {
+    std::fprintf(stderr, "fleet-render: %s: cannot open LCM log\n", log_path.c_str());
+    return 1;
+  }
+
+  std::map<std::string, size_t> index;
+  std::vector<viz::RenderRobot> robots;
+  std::vector<geometry::Pose2> last_pose;
+  std::vector<bool> have_pose;
+  for (const auto& r : world->robots) {
+    index[r.id] = robots.size();
+    viz::RenderRobot rr;
+    rr.id = r.id;
+    rr.radius_m = r.truth.radius_m;
+    robots.push_back(rr);
+    last_pose.emplace_back();
+    have_pose.push_back(false);
+  }
+  Counters bad;
+  int64_t events = 0;
+  while (const lcm::LogEvent* ev = log.readNextEvent()) {
+    ++events;
+    const std::string channel = ev->channel;
+    if (auto id = ch::RobotIdFromChannel(ch::kind::kGroundTruth, channel)) {
+      ground_truth_t msg;
+      auto it = index.find(*id);
+      if (it == index.end()) continue;
+      if (msg.decode(ev->data, 0, ev->datalen) < 0) {
+        bad.Increment("ground_truth");
+        continue;
+      }
+      const size_t i = it->second;
+      last_pose[i] = bridge::FromLcm(msg.pose);
+      have_pose[i] = true;
+      auto& t = robots[i].trajectory;
+      if (t.empty() || (t.back().translation() - last_pose[i].translation()).norm() > 0.02) t.push_back(last_pose[i]);
+    } else if (auto sid = ch::RobotIdFromChannel(ch::kind::kSonar, channel)) {
+      auto it = index.find(*sid);
+      if (it == index.end() || !have_pose[it->second]) continue;
+      sonar_scan_t msg;
+      if (msg.decode(ev->data, 0, ev->datalen) < 0) {
+        bad.Increment("sonar");
+        continue;
+      }
+      const size_t i = it->second;
+      const auto& mounts = world->robots[i].truth.sonar.mounts;
+      for (const auto& r : msg.readings) {
+        if (r.status != sonar_reading_t::SONAR_VALID) continue;
+        for (const auto& m : mounts) {
+          if (m.index != r.index) continue;
+          robots[i].echoes.push_back(last_pose[i] * m.pose * Eigen::Vector2d(r.range_m, 0.0));
+        }
+      }
+    } else if (channel == ch::kSimEvent) {
+      sim_event_t msg;
+      if (msg.decode(ev->data, 0, ev->datalen) < 0) {
+        bad.Increment("sim_event");
+        continue;
+      }
+      auto it = index.find(msg.robot_id);
+      if (it != index.end() && (msg.type == sim_event_t::EVENT_COLLISION_WALL ||
+                                msg.type == sim_event_t::EVENT_COLLISION_ROBOT))
+        robots[it->second].collisions.push_back(bridge::FromLcm(msg.pose).translation());
+    }
+  }
+  viz::RenderInput input;
+  input.map = &world->map;
+  input.glass = world->glass;
+  input.tables = world->tables;
+  // Robots the log never mentions are left out of the picture.
+  for (auto& r : robots)
+    if (!r.trajectory.empty()) input.robots.push_back(std::move(r));
+  input.title = "sonarfleet: world '" + world->name + "', " + std::to_string(input.robots.size()) +
+                " robots, log " + log_path.substr(log_path.find_last_of('/') + 1);
+  const cv::Mat img = viz::RenderRun(input);
+  if (!cv::imwrite(out_path, img)) {
+    std::fprintf(stderr, "fleet-render: %s: cannot write image\n", out_path.c_str());
+    return 1;
+  }
+  size_t echoes = 0, collisions = 0;
+  for (const auto& r : input.robots) {
+    echoes += r.echoes.size();
+    collisions += r.collisions.size();
+  }
+  std::fprintf(stderr, "fleet-render: %lld events, %zu robots, %zu echoes, %zu collisions, undecodable: %s\n",
+               static_cast<long long>(events), input.robots.size(), echoes, collisions, bad.ToString().c_str());
+  return 0;
+}

@@ -1,0 +1,74 @@
+// fleet-sim --world FILE|NAME [--seed S] [--speed X | --lockstep] [--robots N]
+//           [--duration S] [--url URL] [--robots-dir DIR] [--quiet]
+#include <cstdio>
+#include <lcm/lcm-cpp.hpp>
+
+#include "core/bridge/process_support.h"
+#include "core/common/flags.h"
+#include "sim/engine/world.h"
+#include "sim/node/fleet_sim_node.h"
+
+using namespace sonarfleet;
+
+int main(int argc, char** argv) {
+  Flags flags(argc, argv, {"lockstep", "quiet", "help", "list-robots"});
+  if (flags.Has("help")) {
+    std::printf(
+        "usage: fleet-sim --world FILE|NAME [--seed S] [--speed X | --lockstep] [--robots N]\n"
+        "                 [--duration S] [--url URL] [--robots-dir DIR] [--quiet] [--list-robots]\n"
+        "Simulates the world's robots and publishes their sensors over LCM (channels: lcmtypes/README.md).\n");
+    return 0;
+  }
+  const std::string world_arg = flags.String("world", "classroom");
+  const uint64_t seed = static_cast<uint64_t>(flags.Int("seed", 1));
+  sim::FleetSimNodeOptions node_options;
+  node_options.lockstep = flags.Bool("lockstep");
+  node_options.speed = flags.Double("speed", 1.0);
+  node_options.duration_s = flags.Double("duration", 0.0);
+  node_options.quiet = flags.Bool("quiet");
+  const long long num_robots = flags.Int("robots", 0);
+  const std::string url = flags.String("url", "");
+  const bool list_robots = flags.Bool("list-robots");
+  const std::string robots_dir = flags.String("robots-dir", sim::DefaultRobotsDir());
+  if (const std::string e = flags.Errors(); !e.empty()) {
+    std::fprintf(stderr, "fleet-sim: %s (see --help)\n", e.c_str());
+    return 2;
+  }
+  if (node_options.lockstep && flags.Has("speed")) {
+    std::fprintf(stderr, "fleet-sim: --speed and --lockstep exclude each other\n");
+    return 2;
+  }
+  auto world = sim::LoadWorld(sim::ResolveWorldPath(world_arg), {robots_dir});
+  if (!world) {
+    std::fprintf(stderr, "fleet-sim: %s\n", world.error().c_str());
+    return 1;
+  }
+  if (num_robots < 0 || num_robots > static_cast<long long>(world->robots.size())) {
+    std::fprintf(stderr, "fleet-sim: --robots %lld: world '%s' has %zu robots\n", num_robots, world->name.c_str(),
+                 world->robots.size());
+    return 2;
+  }
+  if (num_robots > 0) world->robots.resize(static_cast<size_t>(num_robots));
+  if (list_robots) {
+    for (const auto& r : world->robots) std::printf("%s\n", r.id.c_str());
+    return 0;
+  }
+
+  sim::FleetSimulatorOptions sim_options;
+  sim_options.seed = seed;
+  // Lockstep runs are reproducible, so their clock starts at a fixed time too.
+  sim_options.start_utime = node_options.lockstep ? 1'000'000 : bridge::WallUtime();
+  sim::FleetSimulator simulator(std::move(*world), sim_options);
+
+  lcm::LCM lcm(url);
+  if (!lcm.good()) {
+    std::fprintf(stderr, "fleet-sim: cannot open LCM (url '%s')\n", url.c_str());
+    return 1;
+  }
+  auto& stop = bridge::InstallStopSignalHandlers();
+  sim::FleetSimNode node(lcm, simulator, node_options);
+  if (!node_options.quiet)
+    std::fprintf(stderr, "fleet-sim: world '%s', %d robots, %s\n", simulator.world().name.c_str(),
+                 simulator.num_robots(), node_options.lockstep ? "lockstep" : "real time");
+  return node.Run(stop);
+}

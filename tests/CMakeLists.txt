@@ -1,0 +1,13 @@
+# Multi-process tests: real LCM UDP multicast, each inside its own private network
+# namespace (scripts/isolated), never on the machine's network.
+add_executable(sim-probe sim_probe_main.cc)
+target_link_libraries(sim-probe PRIVATE sonarfleet_bridge)
+sf_warnings(sim-probe)
+
+set(isolated ${PROJECT_SOURCE_DIR}/scripts/isolated)
+add_test(NAME multiprocess.sim_udpm
+  COMMAND ${isolated} ${CMAKE_CURRENT_SOURCE_DIR}/sim_udpm_test.sh ${CMAKE_BINARY_DIR}/bin)
+add_test(NAME multiprocess.sim_lockstep_determinism
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sim_lockstep_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+set_tests_properties(multiprocess.sim_udpm multiprocess.sim_lockstep_determinism PROPERTIES
+  LABELS multiprocess TIMEOUT 180 RUN_SERIAL TRUE)
