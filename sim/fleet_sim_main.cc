@@ -1,5 +1,5 @@
-// fleet-sim --world FILE|NAME [--seed S] [--speed X | --lockstep] [--robots N]
-//           [--duration S] [--url URL] [--robots-dir DIR] [--quiet]
+// fleet-sim --world FILE|NAME [--seed S] [--lockstep] [--speed X] [--robots N]
+//           [--duration S] [--url URL] [--robots-dir DIR] [--quiet] [--summary FILE]
 #include <cstdio>
 #include <lcm/lcm-cpp.hpp>
 
@@ -14,30 +14,31 @@ int main(int argc, char** argv) {
   Flags flags(argc, argv, {"lockstep", "quiet", "help", "list-robots"});
   if (flags.Has("help")) {
     std::printf(
-        "usage: fleet-sim --world FILE|NAME [--seed S] [--speed X | --lockstep] [--robots N]\n"
+        "usage: fleet-sim --world FILE|NAME [--seed S] [--lockstep] [--speed X] [--robots N]\n"
         "                 [--duration S] [--url URL] [--robots-dir DIR] [--quiet] [--list-robots]\n"
-        "Simulates the world's robots and publishes their sensors over LCM (channels: lcmtypes/README.md).\n");
+        "                 [--summary FILE]\n"
+        "Simulates the world's robots and publishes their sensors over LCM (channels: lcmtypes/README.md).\n"
+        "--speed X: X times real time (default 1); with --lockstep a cap (default: none).\n");
     return 0;
   }
   const std::string world_arg = flags.String("world", "classroom");
   const uint64_t seed = static_cast<uint64_t>(flags.Int("seed", 1));
   sim::FleetSimNodeOptions node_options;
   node_options.lockstep = flags.Bool("lockstep");
-  node_options.speed = flags.Double("speed", 1.0);
+  node_options.speed = flags.Double("speed", 1.0);  // real time: the pace; lockstep: a cap
   node_options.duration_s = flags.Double("duration", 0.0);
   node_options.quiet = flags.Bool("quiet");
   const long long num_robots = flags.Int("robots", 0);
   const std::string url = flags.String("url", "");
   const bool list_robots = flags.Bool("list-robots");
+  const std::string summary_path = flags.String("summary", "");
   const std::string robots_dir = flags.String("robots-dir", sim::DefaultRobotsDir());
   if (const std::string e = flags.Errors(); !e.empty()) {
     std::fprintf(stderr, "fleet-sim: %s (see --help)\n", e.c_str());
     return 2;
   }
-  if (node_options.lockstep && flags.Has("speed")) {
-    std::fprintf(stderr, "fleet-sim: --speed and --lockstep exclude each other\n");
-    return 2;
-  }
+  // Lockstep runs as fast as its clients answer unless --speed caps it.
+  if (node_options.lockstep && !flags.Has("speed")) node_options.speed = 0.0;
   auto world = sim::LoadWorld(sim::ResolveWorldPath(world_arg), {robots_dir});
   if (!world) {
     std::fprintf(stderr, "fleet-sim: %s\n", world.error().c_str());
@@ -70,5 +71,23 @@ int main(int argc, char** argv) {
   if (!node_options.quiet)
     std::fprintf(stderr, "fleet-sim: world '%s', %d robots, %s\n", simulator.world().name.c_str(),
                  simulator.num_robots(), node_options.lockstep ? "lockstep" : "real time");
-  return node.Run(stop);
+  const int rc = node.Run(stop);
+  if (!summary_path.empty()) {
+    // The run's outcome from the simulator itself (no packet can be lost here): one
+    // line per robot, used by tests and printed by the demo.
+    std::FILE* f = std::fopen(summary_path.c_str(), "w");
+    if (f == nullptr) {
+      std::fprintf(stderr, "fleet-sim: %s: cannot write summary\n", summary_path.c_str());
+      return 1;
+    }
+    std::fprintf(f, "# robot x_m y_m theta_rad distance_m collisions (sim time %.3f s, seed %llu)\n",
+                 simulator.utime() * 1e-6, static_cast<unsigned long long>(seed));
+    for (int i = 0; i < simulator.num_robots(); ++i) {
+      const auto& s = simulator.state(i);
+      std::fprintf(f, "%s %.6f %.6f %.6f %.3f %d\n", simulator.world().robots[i].id.c_str(), s.pose.x, s.pose.y,
+                   s.pose.theta, s.distance_travelled_m, s.num_collisions);
+    }
+    std::fclose(f);
+  }
+  return rc;
 }

@@ -11,3 +11,8 @@ add_test(NAME multiprocess.sim_lockstep_determinism
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sim_lockstep_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
 set_tests_properties(multiprocess.sim_udpm multiprocess.sim_lockstep_determinism PROPERTIES
   LABELS multiprocess TIMEOUT 180 RUN_SERIAL TRUE)
+
+add_test(NAME multiprocess.java_types_decode_log
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/java_decode_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR}
+          ${CMAKE_BINARY_DIR}/share/java/sonarfleet-types.jar ${CMAKE_CURRENT_SOURCE_DIR}/java)
+set_tests_properties(multiprocess.java_types_decode_log PROPERTIES LABELS multiprocess TIMEOUT 180 RUN_SERIAL TRUE)

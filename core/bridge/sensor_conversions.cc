@@ -32,7 +32,7 @@ pose2d_t ToLcm(const geometry::Pose2& p) {
   return m;
 }
 
-geometry::Pose2 FromLcm(const pose2d_t& m) { return {m.x_m, m.y_m, m.theta_rad}; }
+geometry::Pose2 FromLcm(const pose2d_t& m) { return {m.x_m, m.y_m, geometry::NormalizeAngle(m.theta_rad)}; }
 
 odometry_t ToLcm(const sensors::OdometryMeasurement& m, const std::string& robot_id) {
   odometry_t msg;
@@ -163,6 +163,8 @@ ground_truth_t ToLcm(const sensors::GroundTruth& gt, const std::string& robot_id
 
 Result<sensors::GroundTruth> FromLcm(const ground_truth_t& msg) {
   if (!Finite(msg.pose)) return Bad<sensors::GroundTruth>("ground_truth_t", "non-finite pose");
+  if (!std::isfinite(msg.v_mps) || !std::isfinite(msg.omega_radps))
+    return Bad<sensors::GroundTruth>("ground_truth_t", "non-finite v_mps or omega_radps");
   return sensors::GroundTruth{msg.utime, FromLcm(msg.pose), msg.v_mps, msg.omega_radps, msg.in_collision != 0};
 }
 

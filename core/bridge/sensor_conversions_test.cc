@@ -60,12 +60,12 @@ TEST(PoseConversionTest, RoundTripIsExact) {
 }
 
 TEST(PoseConversionTest, HeadingIsSentInTheMessagesDocumentedRange) {
-  // pose2d_t.lcm documents theta_rad in (-pi, pi]; core headings are normalized to
-  // [-pi, pi) (NormalizeAngle), so a robot facing exactly -x has theta = -pi in the core.
+  // pose2d_t.lcm documents theta_rad in [-pi, pi), the range of NormalizeAngle, so a
+  // robot facing exactly -x is sent with theta = -pi.
   const geometry::Pose2 facing_minus_x(0.0, 0.0, geometry::NormalizeAngle(M_PI));
   const pose2d_t m = ToLcm(facing_minus_x);
-  EXPECT_GT(m.theta_rad, -M_PI);
-  EXPECT_LE(m.theta_rad, M_PI);
+  EXPECT_GE(m.theta_rad, -M_PI);
+  EXPECT_LT(m.theta_rad, M_PI);
   EXPECT_NEAR(std::remainder(m.theta_rad - M_PI, 2 * M_PI), 0.0, 1e-12);
 }
 

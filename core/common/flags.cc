@@ -1,5 +1,7 @@
 #include "core/common/flags.h"
 
+#include <cerrno>
+#include <cmath>
 #include <cstdlib>
 
 namespace sonarfleet {
@@ -17,7 +19,7 @@ Flags::Flags(int argc, char** argv, std::set<std::string> booleans) : booleans_(
       values_[a.substr(0, eq)] = a.substr(eq + 1);
     } else if (booleans_.count(a)) {
       values_[a] = "true";
-    } else if (i + 1 < argc) {
+    } else if (i + 1 < argc && std::string(argv[i + 1]).rfind("--", 0) != 0) {
       values_[a] = argv[++i];
     } else {
       errors_.push_back("--" + a + " needs a value");
@@ -37,9 +39,14 @@ std::string Flags::String(const std::string& name, const std::string& fallback) 
 double Flags::Double(const std::string& name, double fallback) {
   if (!Has(name)) return fallback;
   char* end = nullptr;
+  errno = 0;
   const double v = std::strtod(values_[name].c_str(), &end);
-  if (end == values_[name].c_str() || *end != '\0') {
+  if (end == values_[name].c_str() || *end != '\0' || !std::isfinite(v)) {
     errors_.push_back("--" + name + ": '" + values_[name] + "' is not a number");
+    return fallback;
+  }
+  if (errno == ERANGE) {
+    errors_.push_back("--" + name + ": '" + values_[name] + "' is out of range");
     return fallback;
   }
   return v;
@@ -48,9 +55,14 @@ double Flags::Double(const std::string& name, double fallback) {
 long long Flags::Int(const std::string& name, long long fallback) {
   if (!Has(name)) return fallback;
   char* end = nullptr;
+  errno = 0;
   const long long v = std::strtoll(values_[name].c_str(), &end, 10);
   if (end == values_[name].c_str() || *end != '\0') {
     errors_.push_back("--" + name + ": '" + values_[name] + "' is not an integer");
+    return fallback;
+  }
+  if (errno == ERANGE) {
+    errors_.push_back("--" + name + ": '" + values_[name] + "' is out of range");
     return fallback;
   }
   return v;

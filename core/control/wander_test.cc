@@ -151,23 +151,39 @@ TEST(WanderTest, BacksUpWhenForwardCommandsMakeNoProgress) {
   Wander w(opt, Ring(), 3);
   w.OnSonar(Scan({}));
   w.OnOdometry(Odom(0.0));  // the odometry never moves: wheels blocked
-  int64_t first_backup = -1, last_backup = -1;
-  for (int k = 0; k <= 40; ++k) {
+  int64_t backup_start = -1, backup_end = -1;
+  for (int k = 0; k <= 40 && backup_end < 0; ++k) {
     const int64_t t = k * kStepUs;
     const kinematics::Twist cmd = w.Command(t);
     if (cmd.v_mps < 0) {
-      if (first_backup < 0) first_backup = t;
-      last_backup = t;
+      if (backup_start < 0) backup_start = t;
       EXPECT_DOUBLE_EQ(cmd.v_mps, -0.5 * opt.cruise_v_mps);
       EXPECT_DOUBLE_EQ(std::abs(cmd.omega_radps), opt.turn_omega_radps);
-    } else if (first_backup < 0) {
-      EXPECT_GT(cmd.v_mps, 0.0) << "t " << t;
+    } else if (backup_start < 0) {
+      EXPECT_DOUBLE_EQ(cmd.v_mps, opt.cruise_v_mps) << "t " << t;
+    } else {
+      backup_end = t;
     }
   }
-  // Progress was last reset at t = 0; the first call more than 1.5 s later is t = 1.6 s.
-  EXPECT_EQ(first_backup, 1600000);
-  // Backing up lasts until 1.6 + 1.2 = 2.8 s (exclusive).
-  EXPECT_EQ(last_backup, 2700000);
+  // The first forward command was at t = 0; the first call more than 1.5 s later is t = 1.6 s.
+  EXPECT_EQ(backup_start, 1600000);
+  // Backing up lasts backup_time_s: forward again from 1.6 + 1.2 = 2.8 s.
+  EXPECT_EQ(backup_end, 2800000);
+}
+
+TEST(WanderTest, TurningInPlaceWithRotatingOdometryIsNotStuck) {
+  // Blocked in front for 10 s while the odometry shows the turn happening.
+  const WanderOptions opt;
+  Wander w(opt, Ring(), 3);
+  w.OnSonar(Scan({{0, 0.3}, {2, 3.0}, {6, 1.0}}));  // more space on the left
+  for (int k = 0; k <= 100; ++k) {
+    sensors::OdometryMeasurement o;
+    o.pose = geometry::Pose2(0.0, 0.0, geometry::NormalizeAngle(0.12 * k));
+    w.OnOdometry(o);
+    const kinematics::Twist cmd = w.Command(k * kStepUs);
+    EXPECT_EQ(cmd.v_mps, 0.0) << "step " << k;
+    EXPECT_DOUBLE_EQ(cmd.omega_radps, opt.turn_omega_radps) << "step " << k;
+  }
 }
 
 TEST(WanderTest, NoBackingUpWhileTheOdometryMoves) {

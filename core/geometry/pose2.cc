@@ -3,6 +3,7 @@
 namespace sonarfleet::geometry {
 
 double NormalizeAngle(double a) {
+  if (a >= -M_PI && a < M_PI) return a;  // already normal: keep it bit-exact
   a = std::fmod(a + M_PI, 2.0 * M_PI);
   if (a < 0.0) a += 2.0 * M_PI;
   a -= M_PI;

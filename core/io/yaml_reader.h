@@ -4,9 +4,9 @@
 // wrapper never does.
 #include <yaml-cpp/yaml.h>
 
-#include <functional>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/common/result.h"
@@ -47,7 +47,9 @@ class YamlMap {
   bool Optional(const std::string& key, T* out);
   // A child node (marks the key as known); null node when absent.
   YAML::Node Child(const std::string& key);
-  std::string PathOf(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  std::string PathOf(const std::string& key) const {
+    return path_.empty() ? key : key.empty() ? path_ : path_ + "." + key;
+  }
   YamlErrors* errors() const { return errors_; }
 
  private:

@@ -3,11 +3,12 @@
 # robot; returns when the simulation's duration is over. Every process it started is
 # stopped on exit, also on failure.
 set -euo pipefail
-bin="" world="" robots=4 duration=60 seed=1 out=""
+bin="" world="" robots=4 duration=60 seed=1 out="" speed=10
 while [ $# -gt 0 ]; do
   case "$1" in
     --bin) bin="$2"; shift 2 ;; --world) world="$2"; shift 2 ;; --robots) robots="$2"; shift 2 ;;
     --duration) duration="$2"; shift 2 ;; --seed) seed="$2"; shift 2 ;; --out) out="$2"; shift 2 ;;
+    --speed) speed="$2"; shift 2 ;;
     *) echo "run_fleet: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -29,6 +30,7 @@ for id in $ids; do
   pids+=($!)
 done
 sleep 0.5  # let the logger subscribe before the first message
-"$bin/fleet-sim" --world "$world" --robots "$robots" --seed "$seed" --lockstep --duration "$duration" \
+"$bin/fleet-sim" --world "$world" --robots "$robots" --seed "$seed" --lockstep --speed "$speed" --duration "$duration" \
+  --summary "$out/summary.txt" \
   2> >(tee "$out/fleet-sim.log" >&2)
 sleep 0.3  # let the logger write the last messages

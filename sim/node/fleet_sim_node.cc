@@ -169,12 +169,18 @@ int FleetSimNode::Run(const std::atomic<bool>& stop) {
       }
     }
     if (!options_.lockstep) {
-      // Pace against the wall clock while serving incoming commands.
       while (lcm_.handleTimeout(0) > 0) {
       }
-      if (options_.speed > 0) {
-        const auto due = wall_start + std::chrono::microseconds(static_cast<int64_t>(
-                                          (sim_.utime() - start_utime) / options_.speed));
+    }
+    if (options_.speed > 0) {
+      // Pace against the wall clock. Real time: serve commands while waiting. Lockstep:
+      // only sleep (commands are taken at ticks), so a speed cap keeps observers such
+      // as lcm-logger from falling behind without changing the run.
+      const auto due = wall_start + std::chrono::microseconds(static_cast<int64_t>(
+                                        (sim_.utime() - start_utime) / options_.speed));
+      if (options_.lockstep) {
+        std::this_thread::sleep_until(due);
+      } else {
         while (!stop.load()) {
           const auto now = Clock::now();
           if (now >= due) break;

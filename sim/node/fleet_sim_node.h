@@ -16,7 +16,7 @@ namespace sonarfleet::sim {
 
 struct FleetSimNodeOptions {
   bool lockstep = false;
-  double speed = 1.0;              // sim seconds per wall second (not lockstep); <= 0: as fast as possible
+  double speed = 1.0;              // sim seconds per wall second (a cap in lockstep); <= 0: as fast as possible
   double duration_s = 0.0;         // stop after this much sim time; 0 = run until stopped
   double control_period_s = 0.05;  // SIM_CLOCK period and lockstep tick
   double resend_clock_s = 0.2;     // lockstep: republish the clock while waiting (lost packets)
