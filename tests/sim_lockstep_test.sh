@@ -11,7 +11,7 @@ run() {
     bin="$1"; seed="$2"; pids=()
     trap '"'"'for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done; wait 2>/dev/null || true'"'"' EXIT
     for id in r0 r1; do "$bin/sim-wander" --robot "$id" --seed "$seed" 2>/dev/null & pids+=($!); done
-    "$bin/fleet-sim" --world classroom --robots 2 --lockstep --duration 20 --seed "$seed" --quiet --summary "$3"
+    "$bin/fleet-sim" --world classroom --robots 2 --lockstep --speed 10 --duration 20 --seed "$seed" --quiet --summary "$3"
     ' run "$bin" "$1" "$2"
 }
 tmp="$(mktemp -d)"

@@ -16,13 +16,16 @@ limits:
   max_alpha_radps2: 4.0
 sonar:                       # 8 x HC-SR04 in a ring (seed 000's platform)
   half_angle_deg: 15
-  critical_angle_deg: 25
+  critical_angle_deg: 30        # fitted to the real UCI ring (docs/sonar-model-vs-real.md)
   min_range_m: 0.02
   max_range_m: 4.0
-  range_noise_std_m: 0.005
-  range_noise_std_per_m: 0.01
-  dropout_probability: 0.01
+  range_noise_std_m: 0.003      # HC-SR04: a little noisier than the UCI ring's sonars
+  range_noise_std_per_m: 0.004
+  dropout_probability: 0.002
+  dropout_probability_per_m: 0.007
   late_echo_probability: 0.25
+  outlier_short_probability: 0.008
+  outlier_long_probability: 0.008
   group_period_s: 0.025      # 2 groups of 4 at right angles: every sonar at 20 Hz
   crosstalk_probability: 0.0
   mounts:

@@ -43,6 +43,9 @@ void ReadSonar(YamlMap& m, robot::SonarRing* ring) {
   m.Optional("range_noise_std_m", &o.range_noise_std_m);
   m.Optional("range_noise_std_per_m", &o.range_noise_std_per_m);
   m.Optional("dropout_probability", &o.dropout_probability);
+  m.Optional("dropout_probability_per_m", &o.dropout_probability_per_m);
+  m.Optional("outlier_short_probability", &o.outlier_short_probability);
+  m.Optional("outlier_long_probability", &o.outlier_long_probability);
   m.Optional("late_echo_probability", &o.late_echo_probability);
   m.Optional("late_echo_max_extra_fraction", &o.late_echo_max_extra_fraction);
   m.Optional("group_period_s", &ring->group_period_s);
@@ -51,8 +54,13 @@ void ReadSonar(YamlMap& m, robot::SonarRing* ring) {
   if (o.half_angle_rad <= 0 || o.half_angle_rad >= M_PI / 2) m.errors()->Add(m.PathOf("half_angle_deg"), "must be in (0, 90)");
   if (o.rays_per_cone < 1) m.errors()->Add(m.PathOf("rays_per_cone"), "must be >= 1");
   if (ring->group_period_s <= 0) m.errors()->Add(m.PathOf("group_period_s"), "must be positive");
-  for (double p : {o.dropout_probability, o.late_echo_probability, ring->crosstalk_probability})
-    if (p < 0 || p > 1) m.errors()->Add(m.PathOf(""), "probabilities must be in [0, 1]");
+  for (double p : {o.dropout_probability, o.late_echo_probability, ring->crosstalk_probability,
+                   o.outlier_short_probability, o.outlier_long_probability,
+                   o.dropout_probability + o.dropout_probability_per_m * o.max_range_m,
+                   o.outlier_short_probability + o.outlier_long_probability})
+    if (!(p >= 0 && p <= 1)) m.errors()->Add(m.PathOf(""), "probabilities must be in [0, 1]");
+  if (o.range_noise_std_m < 0 || o.range_noise_std_per_m < 0 || o.dropout_probability_per_m < 0)
+    m.errors()->Add(m.PathOf(""), "noise and per-metre rates must be >= 0");
   const YAML::Node mounts = m.Child("mounts");
   if (!mounts.IsSequence() || mounts.size() == 0) {
     m.errors()->Add(m.PathOf("mounts"), "expected a non-empty list of sonar mounts");

@@ -88,12 +88,15 @@ TEST(LoadRobotModelTest, DefaultModel) {
   EXPECT_DOUBLE_EQ(m.limits.max_alpha_radps2, 4.0);
   const sensors::SonarModelOptions& o = m.sonar.model;
   EXPECT_NEAR(o.half_angle_rad, 15 * kDeg, 1e-12);
-  EXPECT_NEAR(o.critical_angle_rad, 25 * kDeg, 1e-12);
+  EXPECT_NEAR(o.critical_angle_rad, 30 * kDeg, 1e-12);
   EXPECT_DOUBLE_EQ(o.min_range_m, 0.02);
   EXPECT_DOUBLE_EQ(o.max_range_m, 4.0);
-  EXPECT_DOUBLE_EQ(o.range_noise_std_m, 0.005);
-  EXPECT_DOUBLE_EQ(o.range_noise_std_per_m, 0.01);
-  EXPECT_DOUBLE_EQ(o.dropout_probability, 0.01);
+  EXPECT_DOUBLE_EQ(o.range_noise_std_m, 0.003);
+  EXPECT_DOUBLE_EQ(o.range_noise_std_per_m, 0.004);
+  EXPECT_DOUBLE_EQ(o.dropout_probability, 0.002);
+  EXPECT_DOUBLE_EQ(o.dropout_probability_per_m, 0.007);
+  EXPECT_DOUBLE_EQ(o.outlier_short_probability, 0.008);
+  EXPECT_DOUBLE_EQ(o.outlier_long_probability, 0.008);
   EXPECT_DOUBLE_EQ(o.late_echo_probability, 0.25);
   EXPECT_DOUBLE_EQ(o.late_echo_max_extra_fraction, 0.8);  // not in the file: the default
   EXPECT_EQ(o.rays_per_cone, 11);
@@ -230,7 +233,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"negative_radius", "default.yaml", "radius_m: 0.17", "radius_m: -0.17", {"radius_m", "positive"}},
         BadCase{"zero_ticks", "default.yaml", "ticks_per_revolution: 1200", "ticks_per_revolution: 0",
                 {"kinematics.ticks_per_revolution", "positive"}},
-        BadCase{"bad_probability", "default.yaml", "dropout_probability: 0.01", "dropout_probability: 1.5",
+        BadCase{"bad_probability", "default.yaml", "dropout_probability: 0.002", "dropout_probability: 1.5",
                 {"sonar", "probabilities must be in [0, 1]"}},
         BadCase{"bad_half_angle", "default.yaml", "half_angle_deg: 15", "half_angle_deg: 95",
                 {"sonar.half_angle_deg", "(0, 90)"}},

@@ -61,8 +61,16 @@ SonarEcho SimulateSonarEcho(const RangeScene& scene, const geometry::Pose2& sens
     std::uniform_real_distribution<double> extra(0.1, std::max(0.1, o.late_echo_max_extra_fraction));
     range = hits.grazing_m * (1.0 + extra(rng));
   }
-  if (std::isfinite(range) && u01(rng) < o.dropout_probability) {
+  if (std::isfinite(range) && u01(rng) < o.dropout_probability + o.dropout_probability_per_m * range) {
     range = std::numeric_limits<double>::infinity();
+  }
+  if (std::isfinite(range)) {
+    const double u = u01(rng);
+    if (u < o.outlier_short_probability) {
+      range = std::uniform_real_distribution<double>(o.min_range_m, range)(rng);
+    } else if (u < o.outlier_short_probability + o.outlier_long_probability) {
+      range = std::uniform_real_distribution<double>(range, o.max_range_m)(rng);
+    }
   }
   if (std::isfinite(range)) {
     std::normal_distribution<double> noise(0.0, o.range_noise_std_m + o.range_noise_std_per_m * range);

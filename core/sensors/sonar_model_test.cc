@@ -124,15 +124,24 @@ TEST(ExpectedSonarEchoTest, SegmentsAndDiscs) {
   EXPECT_NEAR(ExpectedSonarEcho(scene, geometry::Pose2(1.0, 2.0, 0.0), o, 2).range_m, 2.0, kWallTol);
 }
 
+// Options with only the effects a test looks at: no dropouts, outliers or late echoes.
+SonarModelOptions Quiet() {
+  SonarModelOptions o;
+  o.dropout_probability = 0.0;
+  o.dropout_probability_per_m = 0.0;
+  o.outlier_short_probability = 0.0;
+  o.outlier_long_probability = 0.0;
+  o.late_echo_probability = 0.0;
+  return o;
+}
+
 TEST(SimulateSonarEchoTest, RangeNoiseMatchesTheOptions) {
   // Direct echo from the wall at ~2 m, no dropouts or late echoes: each reading is
   // r0 + N(0, s), s = range_noise_std_m + range_noise_std_per_m * r0. With n draws the
   // sample mean is within 5 s / sqrt(n) of r0 and the sample std within
   // 5 s / sqrt(2 n) of s (normal theory), except with probability ~1e-6.
   const RangeScene scene = Room(true);
-  SonarModelOptions o;
-  o.dropout_probability = 0.0;
-  o.late_echo_probability = 0.0;
+  SonarModelOptions o = Quiet();
   const geometry::Pose2 sensor(1.0, 2.0, 0.0);
   const double r0 = ExpectedSonarEcho(scene, sensor, o).range_m;
   const double s = o.range_noise_std_m + o.range_noise_std_per_m * r0;
@@ -153,9 +162,8 @@ TEST(SimulateSonarEchoTest, RangeNoiseMatchesTheOptions) {
 
 TEST(SimulateSonarEchoTest, DropoutRateIsBinomial) {
   const RangeScene scene = Room(true);
-  SonarModelOptions o;
+  SonarModelOptions o = Quiet();
   o.dropout_probability = 0.1;
-  o.late_echo_probability = 0.0;
   std::mt19937_64 rng(77);
   const int n = 20000;
   int dropped = 0;
@@ -175,8 +183,8 @@ TEST(SimulateSonarEchoTest, DropoutRateIsBinomial) {
 
 TEST(SimulateSonarEchoTest, GrazingWallGivesSilenceOrLateEchoes) {
   const RangeScene scene = Room(false);
-  SonarModelOptions o;
-  o.dropout_probability = 0.0;
+  SonarModelOptions o = Quiet();
+  o.critical_angle_rad = 25.0 * kDeg;
   const geometry::Pose2 grazing(1.0, 2.95, 30.0 * kDeg);
   // Nearest grazing hit: the cone's rays are those of CastCone (11 over +-15 deg).
   double g = 1e9;
@@ -229,6 +237,48 @@ TEST(SimulateSonarEchoTest, DeterministicForASeed) {
     any_difference |= ea.range_m != ec.range_m;
   }
   EXPECT_TRUE(any_difference);
+}
+
+}  // namespace
+}  // namespace sonarfleet::sensors
+
+namespace sonarfleet::sensors {
+namespace {
+
+TEST(SimulateSonarEchoTest, OutliersAndRangeDependentDropoutsAtTheConfiguredRates) {
+  // A wall 2 m ahead (Room(true) as above). Short outliers land in [min, r0), long
+  // ones in (r0, max]; dropout probability is p0 + p1 * r0. Each count is binomial:
+  // within 5 std of n p.
+  const RangeScene scene = Room(true);
+  SonarModelOptions o = Quiet();
+  o.range_noise_std_m = 0.0;
+  o.range_noise_std_per_m = 0.0;
+  o.outlier_short_probability = 0.02;
+  o.outlier_long_probability = 0.03;
+  o.dropout_probability = 0.01;
+  o.dropout_probability_per_m = 0.02;
+  const geometry::Pose2 sensor(1.0, 2.0, 0.0);
+  const double r0 = ExpectedSonarEcho(scene, sensor, o).range_m;
+  std::mt19937_64 rng(99);
+  const int n = 40000;
+  int dropped = 0, short_ = 0, long_ = 0;
+  for (int i = 0; i < n; ++i) {
+    const SonarEcho e = SimulateSonarEcho(scene, sensor, o, rng);
+    if (e.status == SonarStatus::kNoEcho) {
+      ++dropped;
+    } else if (e.range_m < r0 - 1e-9) {
+      ++short_;
+      EXPECT_GE(e.range_m, o.min_range_m);
+    } else if (e.range_m > r0 + 1e-9) {
+      ++long_;
+      EXPECT_LE(e.range_m, o.max_range_m);
+    }
+  }
+  auto within = [&](int count, double p) { return std::abs(count - n * p) <= 5 * std::sqrt(n * p * (1 - p)); };
+  const double p_drop = o.dropout_probability + o.dropout_probability_per_m * r0;
+  EXPECT_TRUE(within(dropped, p_drop)) << dropped << " vs " << n * p_drop;
+  EXPECT_TRUE(within(short_, (1 - p_drop) * o.outlier_short_probability)) << short_;
+  EXPECT_TRUE(within(long_, (1 - p_drop) * o.outlier_long_probability)) << long_;
 }
 
 }  // namespace
