@@ -2,7 +2,6 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <stdlib.h>
 
 #include <cctype>
 #include <cstdint>
@@ -15,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/common/testing/scratch_dir.h"
 #include "core/grid/occupancy_percent.h"
 
 namespace sonarfleet::io {
@@ -57,24 +57,15 @@ std::string Pgm(const std::vector<std::vector<uint8_t>>& rows) {
 
 class MapIoTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    // mkdtemp: a fresh folder per test, so parallel runs cannot collide.
-    std::string pattern = ::testing::TempDir() + "sonarfleet_map_io_XXXXXX";
-    ASSERT_NE(mkdtemp(pattern.data()), nullptr) << pattern;
-    dir_ = pattern;
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
+  // Every test here works in the folder: stop at once if there is none.
+  void SetUp() override { ASSERT_FALSE(dir_.path().empty()); }
 
-  std::string Path(const std::string& name) const { return (fs::path(dir_) / name).string(); }
+  std::string Path(const std::string& name) const { return dir_.Path(name); }
   std::string Write(const std::string& name, const std::string& content) const {
-    std::ofstream(Path(name), std::ios::binary) << content;
-    return Path(name);
+    return dir_.Write(name, content);
   }
 
-  std::string dir_;
+  testing_support::ScratchDir dir_{"sonarfleet_map_io_"};
 };
 
 // 7 x 5 cells off the origin, with every state and graded values inside each state.

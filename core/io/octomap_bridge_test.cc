@@ -3,18 +3,17 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <octomap/ColorOcTree.h>
-#include <stdlib.h>
 
 #include <cmath>
-#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
 
+#include "core/common/testing/scratch_dir.h"
+
 namespace sonarfleet::io {
 namespace {
 
-namespace fs = std::filesystem;
 using grid::CellState;
 using grid::GridGeometry;
 using grid::OccupancyGrid;
@@ -213,26 +212,18 @@ TEST(OctomapBridgeTest, DerivedGeometryIsTheTreesBoundingBox) {
 
 class BtFileTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    std::string pattern = ::testing::TempDir() + "sonarfleet_octomap_XXXXXX";
-    ASSERT_NE(mkdtemp(pattern.data()), nullptr) << pattern;
-    dir_ = pattern;
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  std::string Path(const std::string& name) const { return (fs::path(dir_) / name).string(); }
+  // Every test here works in the folder: stop at once if there is none.
+  void SetUp() override { ASSERT_FALSE(dir_.path().empty()); }
+  std::string Path(const std::string& name) const { return dir_.Path(name); }
   std::string Write(const std::string& name, const std::string& content) const {
-    std::ofstream(Path(name), std::ios::binary) << content;
-    return Path(name);
+    return dir_.Write(name, content);
   }
   static std::string ReadAll(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   }
 
-  std::string dir_;
+  testing_support::ScratchDir dir_{"sonarfleet_octomap_"};
 };
 
 void ExpectSameLeaves(const octomap::OcTree& a, const octomap::OcTree& b) {

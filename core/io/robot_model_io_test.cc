@@ -5,12 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdlib>
-#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "core/common/testing/scratch_dir.h"
 
 namespace sonarfleet::io {
 namespace {
@@ -38,32 +38,7 @@ std::string ReplaceOnce(const std::string& text, const std::string& from, const 
   return text.substr(0, at) + to + text.substr(at + from.size());
 }
 
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = ::testing::TempDir();
-    if (tmpl.empty() || tmpl.back() != '/') tmpl += '/';
-    tmpl += "sonarfleet_robot_model_io_test_XXXXXX";
-    std::vector<char> buf(tmpl.begin(), tmpl.end());
-    buf.push_back('\0');
-    const char* made = ::mkdtemp(buf.data());
-    if (made == nullptr) ADD_FAILURE() << "mkdtemp failed for " << tmpl;
-    path_ = made ? made : "";
-  }
-  ~TempDir() {
-    std::error_code ec;
-    if (!path_.empty()) std::filesystem::remove_all(path_, ec);
-  }
-  std::string Write(const std::string& name, const std::string& text) const {
-    const std::string p = path_ + "/" + name;
-    std::ofstream(p) << text;
-    return p;
-  }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
+using testing_support::ScratchDir;
 
 bool Contains(const std::string& haystack, const std::string& needle) {
   return haystack.find(needle) != std::string::npos;
@@ -145,7 +120,7 @@ TEST(LoadRobotModelTest, ReferenceModelHasTheUrgLaser) {
 }
 
 TEST(LoadRobotModelTest, SmallestValidModelFromTheReadme) {
-  TempDir dir;
+  const ScratchDir dir("sonarfleet_robot_model_io_test_");
   const std::string path = dir.Write("tiny.yaml", R"(format_version: 1
 name: tiny
 radius_m: 0.1
@@ -166,7 +141,7 @@ laser: ~
 }
 
 TEST(LoadRobotModelTest, LaserOverridesAndHeading) {
-  TempDir dir;
+  const ScratchDir dir("sonarfleet_robot_model_io_test_");
   std::string text = ReadText(ConfigPath("reference.yaml"));
   text = ReplaceOnce(text, "preset: urg-04lx", "preset: rplidar");
   text = ReplaceOnce(text, "  theta_deg: 0\n", "  theta_deg: 90\n  rate_hz: 7.5\n  range_noise_std_m: 0.03\n");
@@ -192,7 +167,7 @@ class BadRobotModelTest : public ::testing::TestWithParam<BadCase> {};
 
 TEST_P(BadRobotModelTest, ErrorNamesTheFileAndTheKey) {
   const BadCase& c = GetParam();
-  TempDir dir;
+  const ScratchDir dir("sonarfleet_robot_model_io_test_");
   const std::string text = ReplaceOnce(ReadText(ConfigPath(c.base)), c.from, c.to);
   const std::string path = dir.Write(std::string(c.what) + ".yaml", text);
   const auto r = LoadRobotModel(path);
@@ -246,15 +221,15 @@ INSTANTIATE_TEST_SUITE_P(
     [](const ::testing::TestParamInfo<BadCase>& info) { return std::string(info.param.what); });
 
 TEST(LoadRobotModelTest, MissingFileNamesThePath) {
-  TempDir dir;
-  const std::string path = dir.path() + "/absent.yaml";
+  const ScratchDir dir("sonarfleet_robot_model_io_test_");
+  const std::string path = dir.Path("absent.yaml");
   const auto r = LoadRobotModel(path);
   ASSERT_FALSE(r.ok());
   EXPECT_TRUE(Contains(r.error(), path)) << r.error();
 }
 
 TEST(LoadRobotModelTest, AllProblemsAreReportedAtOnce) {
-  TempDir dir;
+  const ScratchDir dir("sonarfleet_robot_model_io_test_");
   std::string text = ReadText(ConfigPath("default.yaml"));
   text = ReplaceOnce(text, "radius_m: 0.17", "radius_m: big");
   text = ReplaceOnce(text, "  baseline_m: 0.30\n", "");
@@ -269,7 +244,7 @@ TEST(LoadRobotModelTest, AllProblemsAreReportedAtOnce) {
 TEST(LoadRobotModelTest, BadPresetDoesNotAlsoRejectValidLaserKeys) {
   // With an unknown preset the remaining laser keys are still legal keys: the only
   // complaint should be the preset, not "unknown key 'rate_hz'" for a documented key.
-  TempDir dir;
+  const ScratchDir dir("sonarfleet_robot_model_io_test_");
   std::string text = ReadText(ConfigPath("reference.yaml"));
   text = ReplaceOnce(text, "preset: urg-04lx", "preset: velodyne");
   text = ReplaceOnce(text, "  theta_deg: 0\n", "  theta_deg: 0\n  rate_hz: 7.5\n");

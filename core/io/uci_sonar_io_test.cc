@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <map>
+#include <string>
+
+#include "core/common/testing/scratch_dir.h"
 
 namespace sonarfleet::io {
 namespace {
@@ -98,13 +100,9 @@ TEST(UciSonarIoTest, EmptyInputAndMissingFileAreErrors) {
 }
 
 TEST(UciSonarIoTest, ReadsAFile) {
-  const fs::path path = fs::temp_directory_path() / "uci_sonar_io_test.data";
-  {
-    std::ofstream out(path);
-    out << Header() << Row(0.75, "Move-Forward");
-  }
-  const auto rows = ParseUciSonarCsv(path.string());
-  fs::remove(path);
+  const testing_support::ScratchDir dir("sonarfleet_uci_sonar_io_test_");
+  const std::string path = dir.Write("uci_sonar_io_test.data", Header() + Row(0.75, "Move-Forward"));
+  const auto rows = ParseUciSonarCsv(path);
   ASSERT_TRUE(rows.ok()) << rows.error();
   ASSERT_EQ(rows->size(), 1u);
   EXPECT_DOUBLE_EQ((*rows)[0].range_m[1], 0.76);

@@ -4,42 +4,15 @@
 
 #include <gtest/gtest.h>
 
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
 #include <string>
 #include <vector>
+
+#include "core/common/testing/scratch_dir.h"
 
 namespace sonarfleet::io {
 namespace {
 
-// A fresh directory under the test temp dir, removed with everything in it.
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = ::testing::TempDir();
-    if (tmpl.empty() || tmpl.back() != '/') tmpl += '/';
-    tmpl += "sonarfleet_yaml_reader_test_XXXXXX";
-    std::vector<char> buf(tmpl.begin(), tmpl.end());
-    buf.push_back('\0');
-    const char* made = ::mkdtemp(buf.data());
-    if (made == nullptr) ADD_FAILURE() << "mkdtemp failed for " << tmpl;
-    path_ = made ? made : "";
-  }
-  ~TempDir() {
-    std::error_code ec;
-    if (!path_.empty()) std::filesystem::remove_all(path_, ec);
-  }
-  std::string Write(const std::string& name, const std::string& text) const {
-    const std::string p = path_ + "/" + name;
-    std::ofstream(p) << text;
-    return p;
-  }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
+using testing_support::ScratchDir;
 
 bool Contains(const std::string& haystack, const std::string& needle) {
   return haystack.find(needle) != std::string::npos;
@@ -56,8 +29,8 @@ TEST(YamlErrorsTest, FormatsFilePathAndProblem) {
 }
 
 TEST(LoadYamlFileTest, ReportsMissingEmptyAndMalformedFilesWithThePath) {
-  TempDir dir;
-  const std::string missing = dir.path() + "/nope.yaml";
+  const ScratchDir dir("sonarfleet_yaml_reader_test_");
+  const std::string missing = dir.Path("nope.yaml");
   const auto r1 = LoadYamlFile(missing);
   ASSERT_FALSE(r1.ok());
   EXPECT_EQ(r1.error().rfind(missing, 0), 0u) << r1.error();  // starts with the path

@@ -85,8 +85,11 @@ void FleetSimulator::UpdateDiscs() {
 double FleetSimulator::WallClearance(const Eigen::Vector2d& p) const {
   // The distance field is measured between cell centres; the wall surface is half a cell nearer.
   double clearance = scene_.walls().At(p) - 0.5 * scene_.walls().geometry().resolution_m;
-  // Glass is invisible to the laser (so it is not in the map) but just as solid.
-  for (const sensors::Segment& g : world_.glass) {
+  // Glass is invisible to the laser (so it is not in the map) but just as solid; so are
+  // the table tops' edges (a desk's legs, bars and bags keep a small robot from driving
+  // under it, and a robot under a desk would be boxed in by its sonar echoes).
+  for (const auto* list : {&world_.glass, &world_.tables})
+  for (const sensors::Segment& g : *list) {
     const Eigen::Vector2d e = g.b - g.a;
     const double t = e.squaredNorm() > 0 ? std::clamp((p - g.a).dot(e) / e.squaredNorm(), 0.0, 1.0) : 0.0;
     clearance = std::min(clearance, (p - (g.a + t * e)).norm());

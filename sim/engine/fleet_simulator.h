@@ -82,7 +82,7 @@ class FleetSimulator {
  private:
   void MoveRobot(int i, StepOutput* out);
   void Sense(int i, StepOutput* out);
-  // Distance from a point to the nearest solid surface: walls and glass (not table tops).
+  // Distance from a point to the nearest solid surface: walls, glass and table edges.
   double WallClearance(const Eigen::Vector2d& p) const;
   int CollidingRobot(int i, const geometry::Pose2& pose) const;
   int CollidingRobotWithin(int i, const geometry::Pose2& pose, double margin_m) const;

@@ -1,5 +1,7 @@
 #include "sim/engine/world.h"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -48,6 +50,27 @@ void ReadSegments(io::YamlMap& m, const std::string& key, bool tables, std::vect
 }
 
 }  // namespace
+
+grid::OccupancyGrid SonarGroundTruthMap(const World& world) {
+  grid::OccupancyGrid map = world.map;
+  const auto& g = map.geometry();
+  const float occupied = map.options().log_odds_max;
+  for (const auto* list : {&world.glass, &world.tables}) {
+    for (const sensors::Segment& s : *list) {
+      const double len = (s.b - s.a).norm();
+      const int steps = std::max(1, static_cast<int>(std::ceil(len / (0.5 * g.resolution_m))));
+      for (int k = 0; k <= steps; ++k) {
+        const Eigen::Vector2d p = s.a + (s.b - s.a) * (static_cast<double>(k) / steps);
+        const Eigen::Vector2i c = g.WorldToCell(p);
+        // Two cells thick, so rays cannot slip through diagonally.
+        for (int dx = 0; dx <= 1; ++dx)
+          for (int dy = 0; dy <= 1; ++dy)
+            if (g.Contains(c.x() + dx, c.y() + dy)) map.SetLogOdds(c.x() + dx, c.y() + dy, occupied);
+      }
+    }
+  }
+  return map;
+}
 
 std::string DefaultRobotsDir() { return std::string(SONARFLEET_SOURCE_DIR) + "/config/robots"; }
 

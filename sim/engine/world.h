@@ -39,6 +39,11 @@ struct WorldLoadOptions {
 // the file and the key.
 Result<World> LoadWorld(const std::string& path, const WorldLoadOptions& options);
 
+// What a sonar sees of the world as an occupancy grid: the map plus glass and table-top
+// edges, drawn two cells thick. This is the ground-truth map for sonar localization
+// until the calibration rig builds one from real sonar readings.
+grid::OccupancyGrid SonarGroundTruthMap(const World& world);
+
 // The robot models directory of the source tree (config/robots).
 std::string DefaultRobotsDir();
 

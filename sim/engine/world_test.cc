@@ -2,35 +2,15 @@
 
 #include <gtest/gtest.h>
 
-#include <filesystem>
-#include <fstream>
-#include <random>
+#include <string>
 
+#include "core/common/testing/scratch_dir.h"
 #include "core/grid/distance_field.h"
 
 namespace sonarfleet::sim {
 namespace {
 
-namespace fs = std::filesystem;
-
-class TempDir {
- public:
-  TempDir() {
-    std::random_device rd;
-    path_ = fs::temp_directory_path() / ("sonarfleet_world_test_" + std::to_string(rd()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  std::string Write(const std::string& name, const std::string& text) const {
-    const fs::path p = path_ / name;
-    std::ofstream(p) << text;
-    return p.string();
-  }
-  std::string path() const { return path_.string(); }
-
- private:
-  fs::path path_;
-};
+using testing_support::ScratchDir;
 
 WorldLoadOptions Options() { return {DefaultRobotsDir()}; }
 
@@ -84,7 +64,7 @@ const char* kMinimalMap =
     "image: room.pgm\nresolution: 0.1\norigin: [0.0, 0.0, 0.0]\nnegate: 0\n"
     "occupied_thresh: 0.65\nfree_thresh: 0.196\n";
 
-void WriteRoomPgm(const TempDir& dir) {
+void WriteRoomPgm(const ScratchDir& dir) {
   std::string pgm = "P5\n20 20\n255\n";
   for (int y = 0; y < 20; ++y)
     for (int x = 0; x < 20; ++x) pgm += (x == 0 || y == 0 || x == 19 || y == 19) ? char(0) : char(254);
@@ -92,7 +72,7 @@ void WriteRoomPgm(const TempDir& dir) {
 }
 
 TEST(World, ErrorsNameTheFileAndTheKey) {
-  TempDir dir;
+  const ScratchDir dir("sonarfleet_world_test_");
   dir.Write("room.yaml", kMinimalMap);
   WriteRoomPgm(dir);
   const std::string good =

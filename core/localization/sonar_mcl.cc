@@ -1,0 +1,372 @@
+#include "core/localization/sonar_mcl.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <limits>
+
+namespace sonarfleet::localization {
+
+namespace {
+
+constexpr float kTwoPi = static_cast<float>(2.0 * M_PI);
+constexpr double kReferenceReadings = 8.0;  // augmented MCL's likelihood is per this many readings
+constexpr int kFineBins = 4096;              // 0.09 deg: trigonometry by table in the hot loops
+constexpr float kFinePerRad = static_cast<float>(kFineBins / (2.0 * M_PI));
+
+int FineBin(float theta) {
+  int b = static_cast<int>(theta * kFinePerRad + (theta >= 0 ? 0.5f : -0.5f));
+  b %= kFineBins;
+  return b < 0 ? b + kFineBins : b;
+}
+
+float WrapAngle(float a) {
+  if (a >= static_cast<float>(M_PI)) a -= kTwoPi;
+  if (a < -static_cast<float>(M_PI)) a += kTwoPi;
+  return a;
+}
+
+}  // namespace
+
+const char* MclStateName(MclState s) {
+  switch (s) {
+    case MclState::kUninitialized: return "uninitialized";
+    case MclState::kGlobal: return "global";
+    case MclState::kConverging: return "converging";
+    case MclState::kLocalized: return "localized";
+    case MclState::kLost: return "lost";
+  }
+  return "?";
+}
+
+SonarMcl::SonarMcl(std::shared_ptr<const SonarRangeTable> table, const robot::RobotModel& model,
+                   const MclOptions& options, uint64_t seed)
+    : options_(options), rng_(seed) {
+  int max_index = 0;
+  for (const auto& m : model.sonar.mounts) max_index = std::max(max_index, m.index);
+  mounts_.assign(max_index + 1, Mount{0.f, 0.f, -1});
+  SetTable(std::move(table));
+  for (const auto& m : model.sonar.mounts)
+    mounts_[m.index] = {static_cast<float>(m.pose.x), static_cast<float>(m.pose.y), table_->HeadingBin(m.pose.theta)};
+  fine_cos_.resize(kFineBins);
+  fine_sin_.resize(kFineBins);
+  for (int b = 0; b < kFineBins; ++b) {
+    fine_cos_[b] = static_cast<float>(std::cos(2.0 * M_PI * b / kFineBins));
+    fine_sin_[b] = static_cast<float>(std::sin(2.0 * M_PI * b / kFineBins));
+  }
+  bin_keys_.assign(1 << 16, 0);
+  bin_stamp_.assign(1 << 16, 0);
+}
+
+void SonarMcl::SetTable(std::shared_ptr<const SonarRangeTable> table) {
+  assert(table && !table->robot_cells().empty());
+  table_ = std::move(table);
+  likelihood_ = std::make_unique<SonarLikelihood>(*table_, options_.likelihood);
+  const int bins = table_->heading_bins();
+  cos_.resize(bins);
+  sin_.resize(bins);
+  for (int b = 0; b < bins; ++b) {
+    cos_[b] = static_cast<float>(std::cos(2.0 * M_PI * b / bins));
+    sin_[b] = static_cast<float>(std::sin(2.0 * M_PI * b / bins));
+  }
+}
+
+Particle SonarMcl::RandomParticle() {
+  const auto& cells = table_->robot_cells();
+  const auto& g = table_->geometry();
+  const int32_t c = cells[rng_.Below(static_cast<uint32_t>(cells.size()))];
+  const int cx = c % g.width, cy = c / g.width;
+  const float cell = static_cast<float>(g.resolution_m);
+  return {static_cast<float>(g.origin.x) + (cx + rng_.Uniform()) * cell,
+          static_cast<float>(g.origin.y) + (cy + rng_.Uniform()) * cell,
+          (rng_.Uniform() - 0.5f) * kTwoPi, 0.f};
+}
+
+void SonarMcl::InitializeUniform(int n) {
+  // Stratified over the free cells in memory order: as uniform as random draws but with
+  // less variance, and the first update reads the table almost sequentially.
+  particles_.resize(static_cast<size_t>(std::max(1, n)));
+  const auto& cells = table_->robot_cells();
+  const auto& g = table_->geometry();
+  const float cell = static_cast<float>(g.resolution_m);
+  const double per_particle = static_cast<double>(cells.size()) / particles_.size();
+  for (size_t i = 0; i < particles_.size(); ++i) {
+    const size_t k = std::min(cells.size() - 1, static_cast<size_t>((i + rng_.Uniform()) * per_particle));
+    const int cx = cells[k] % g.width, cy = cells[k] / g.width;
+    particles_[i] = {static_cast<float>(g.origin.x) + (cx + rng_.Uniform()) * cell,
+                     static_cast<float>(g.origin.y) + (cy + rng_.Uniform()) * cell,
+                     (rng_.Uniform() - 0.5f) * kTwoPi, 0.f};
+  }
+  weights_.assign(particles_.size(), 1.0 / particles_.size());
+  w_slow_ = w_fast_ = 0.0;
+  localized_streak_ = 0;
+  UpdateEstimate();
+  estimate_.state = MclState::kGlobal;
+}
+
+void SonarMcl::InitializeGaussian(const geometry::Pose2& mean, const Eigen::Vector3d& sd, int n) {
+  particles_.resize(static_cast<size_t>(std::max(1, n)));
+  for (auto& p : particles_) {
+    p = {static_cast<float>(mean.x + sd.x() * rng_.Normal()), static_cast<float>(mean.y + sd.y() * rng_.Normal()),
+         WrapAngle(static_cast<float>(mean.theta + sd.z() * rng_.Normal())), 0.f};
+  }
+  weights_.assign(particles_.size(), 1.0 / particles_.size());
+  w_slow_ = w_fast_ = 0.0;
+  localized_streak_ = 0;
+  UpdateEstimate();
+  estimate_.state = MclState::kConverging;
+}
+
+void SonarMcl::Predict(const geometry::Pose2& d) {
+  // Odometry model (Probabilistic Robotics table 5.6) on the delta: rot1, trans, rot2.
+  const double trans = std::hypot(d.x, d.y);
+  const double rot1 = trans < 1e-4 ? 0.0 : std::atan2(d.y, d.x);
+  const double rot2 = geometry::NormalizeAngle(d.theta - rot1);
+  // Driving backwards: the model measures rot1 from the backward direction.
+  const bool backward = std::abs(rot1) > M_PI / 2;
+  const double r1 = backward ? geometry::NormalizeAngle(rot1 - M_PI) : rot1;
+  const double r2 = backward ? geometry::NormalizeAngle(rot2 - M_PI) : rot2;
+  const double signed_trans = backward ? -trans : trans;
+  const float sd_r1 = static_cast<float>(std::sqrt(options_.alpha_rot_from_rot * r1 * r1 +
+                                                   options_.alpha_rot_from_trans * trans * trans) +
+                                         options_.min_rot_noise_rad);
+  const float sd_t = static_cast<float>(std::sqrt(options_.alpha_trans_from_trans * trans * trans +
+                                                  options_.alpha_trans_from_rot * (r1 * r1 + r2 * r2)) +
+                                        options_.min_trans_noise_m);
+  const float sd_r2 = static_cast<float>(std::sqrt(options_.alpha_rot_from_rot * r2 * r2 +
+                                                   options_.alpha_rot_from_trans * trans * trans) +
+                                         options_.min_rot_noise_rad);
+  for (auto& p : particles_) {
+    const float h1 = static_cast<float>(r1) + sd_r1 * rng_.Normal();
+    const float t = static_cast<float>(signed_trans) + sd_t * rng_.Normal();
+    const float h2 = static_cast<float>(r2) + sd_r2 * rng_.Normal();
+    const float a = p.theta + h1;
+    const int b = FineBin(a);
+    p.x += t * fine_cos_[b];
+    p.y += t * fine_sin_[b];
+    p.theta = WrapAngle(WrapAngle(a) + h2);
+  }
+}
+
+void SonarMcl::Correct(const std::vector<SonarObservation>& observations) {
+  if (particles_.empty()) return;
+  // One column of the likelihood table per reading: log p(z_k | code) for all codes.
+  struct Column {
+    float x, y;
+    int heading_bin;
+    float log_p[256];
+  };
+  std::vector<Column> cols;
+  cols.reserve(observations.size());
+  for (const auto& o : observations) {
+    if (o.index < 0 || o.index >= static_cast<int>(mounts_.size()) || mounts_[o.index].heading_bin < 0) continue;
+    Column c;
+    c.x = mounts_[o.index].x;
+    c.y = mounts_[o.index].y;
+    c.heading_bin = mounts_[o.index].heading_bin;
+    const int z = likelihood_->ReadingCode(o.range_m, o.echo);
+    for (int code = 0; code < 256; ++code)
+      c.log_p[code] = static_cast<float>(options_.likelihood_exponent) *
+                      likelihood_->LogLikelihood(static_cast<uint8_t>(code), z);
+    cols.push_back(c);
+  }
+  if (cols.empty()) return;
+
+  const int bins = table_->heading_bins();
+  const SonarRangeTable& table = *table_;
+  float max_lw = -std::numeric_limits<float>::infinity();
+  double sum_reading_likelihood = 0.0;
+  const float inv_n = 1.0f / static_cast<float>(cols.size());
+  for (auto& p : particles_) {
+    const int hb = HeadingBin(p.theta);
+    const float c = cos_[hb], s = sin_[hb];
+    float ll = 0.f;
+    for (const Column& col : cols) {
+      const float sx = p.x + c * col.x - s * col.y;
+      const float sy = p.y + s * col.x + c * col.y;
+      int sb = hb + col.heading_bin;
+      if (sb >= bins) sb -= bins;
+      ll += col.log_p[table.Lookup(sx, sy, sb)];
+    }
+    // Scaled to a fixed number of readings, so updates with fewer readings compare.
+    sum_reading_likelihood += std::exp(ll * inv_n * static_cast<float>(kReferenceReadings));
+    p.log_weight += ll;
+    max_lw = std::max(max_lw, p.log_weight);
+  }
+  ++updates_;
+
+  // Augmented MCL: long- and short-term averages of the measurement likelihood.
+  const double w_avg = sum_reading_likelihood / particles_.size();
+  if (w_slow_ == 0.0) {
+    w_slow_ = w_fast_ = w_avg;
+  } else {
+    w_slow_ += options_.alpha_slow * (w_avg - w_slow_);
+    w_fast_ += options_.alpha_fast * (w_avg - w_fast_);
+  }
+  const double injection = options_.random_injection && w_slow_ > 0
+                               ? std::clamp(1.0 - w_fast_ / w_slow_, 0.0, options_.max_injection_fraction)
+                               : 0.0;
+
+  // Normalize in the log domain; effective sample size decides on resampling.
+  for (auto& p : particles_) p.log_weight -= max_lw;
+  ComputeWeights();
+  double sum2 = 0.0;
+  for (double w : weights_) sum2 += w * w;
+  const double ess = 1.0 / sum2;
+  // The estimate is the weighted posterior, before resampling adds random particles.
+  estimate_.injection_fraction = injection;
+  UpdateEstimate();
+  const bool too_many = static_cast<int>(particles_.size()) > options_.max_particles;
+  if (too_many || ess < options_.resample_ess_fraction * particles_.size() || injection > 0.0) {
+    Resample(injection);
+  }
+  // The readings stopped fitting the cloud (w_fast << w_slow): whatever its spread,
+  // the filter no longer knows where it is.
+  if (injection > options_.lost_injection_fraction) {
+    localized_streak_ = 0;
+    if (estimate_.state == MclState::kLocalized) estimate_.state = MclState::kLost;
+  }
+}
+
+int SonarMcl::KldCount() const {
+  // Number of occupied (x, y, theta) bins among particles carrying weight, through an
+  // open-addressing set reset by a stamp.
+  if (++stamp_ == 0) {
+    std::fill(bin_stamp_.begin(), bin_stamp_.end(), 0);
+    stamp_ = 1;
+  }
+  const float inv_xy = static_cast<float>(1.0 / options_.kld_bin_xy_m);
+  const float inv_th = static_cast<float>(1.0 / options_.kld_bin_theta_rad);
+  const float min_lw = std::log(1e-4f / particles_.size());
+  const size_t mask = bin_keys_.size() - 1;
+  int k = 0;
+  for (const auto& p : particles_) {
+    if (p.log_weight < min_lw) continue;
+    // Offsets keep the bin coordinates positive, so truncation is flooring.
+    const uint64_t key = (static_cast<uint64_t>(static_cast<int64_t>(p.x * inv_xy + 65536.f) & 0xFFFFF) << 40) |
+                         (static_cast<uint64_t>(static_cast<int64_t>(p.y * inv_xy + 65536.f) & 0xFFFFF) << 20) |
+                         (static_cast<uint64_t>(static_cast<int64_t>(p.theta * inv_th + 64.f) & 0xFFFFF));
+    size_t h = (key * 0x9E3779B97F4A7C15ULL) >> 48;
+    while (true) {
+      h &= mask;
+      if (bin_stamp_[h] != stamp_) {
+        bin_stamp_[h] = stamp_;
+        bin_keys_[h] = key;
+        ++k;
+        break;
+      }
+      if (bin_keys_[h] == key) break;
+      ++h;
+    }
+    if (k > static_cast<int>(mask / 2)) break;  // more bins than we could ever need particles for
+  }
+  if (k <= 1) return options_.min_particles;
+  // Fox 2003, eq. (10): Wilson-Hilferty approximation of the chi-square quantile.
+  const double km1 = k - 1;
+  const double a = 2.0 / (9.0 * km1);
+  const double n = km1 / (2.0 * options_.kld_epsilon) * std::pow(1.0 - a + std::sqrt(a) * options_.kld_z, 3);
+  return static_cast<int>(std::clamp(n, static_cast<double>(options_.min_particles),
+                                     static_cast<double>(options_.max_particles)));
+}
+
+void SonarMcl::Resample(double injection_fraction) {
+  const int m = KldCount();
+  const int injected = static_cast<int>(std::lround(injection_fraction * m));
+  const int drawn = m - injected;
+  // Low-variance (systematic) resampling, Probabilistic Robotics table 4.4, on the
+  // normalized weights_ of this update.
+  scratch_.clear();
+  scratch_.reserve(m);
+  const double step = 1.0 / drawn;
+  double target = rng_.Uniform() * step;
+  double cumulative = weights_[0];
+  size_t i = 0;
+  const size_t last = particles_.size() - 1;
+  for (int k = 0; k < drawn; ++k) {
+    while (cumulative < target && i < last) cumulative += weights_[++i];
+    Particle p = particles_[i];
+    p.log_weight = 0.f;
+    scratch_.push_back(p);
+    target += step;
+  }
+  for (int k = 0; k < injected; ++k) scratch_.push_back(RandomParticle());
+  particles_.swap(scratch_);
+}
+
+int SonarMcl::HeadingBin(float theta) const {
+  const int bins = table_->heading_bins();
+  // Nearest table bin (as SonarRangeTable::HeadingBin), through the fine bin.
+  return static_cast<int>((static_cast<int64_t>(FineBin(theta)) * bins + kFineBins / 2) / kFineBins) % bins;
+}
+
+void SonarMcl::ComputeWeights() {
+  weights_.resize(particles_.size());
+  float max_lw = -std::numeric_limits<float>::infinity();
+  for (const auto& p : particles_) max_lw = std::max(max_lw, p.log_weight);
+  double sum = 0.0;
+  for (size_t i = 0; i < particles_.size(); ++i) sum += (weights_[i] = std::exp(particles_[i].log_weight - max_lw));
+  const double inv = 1.0 / sum;
+  for (auto& w : weights_) w *= inv;
+}
+
+std::vector<double> SonarMcl::Weights() const {
+  std::vector<double> w(particles_.size());
+  double sum = 0.0;
+  float max_lw = -std::numeric_limits<float>::infinity();
+  for (const auto& p : particles_) max_lw = std::max(max_lw, p.log_weight);
+  for (size_t i = 0; i < w.size(); ++i) sum += (w[i] = std::exp(static_cast<double>(particles_[i].log_weight - max_lw)));
+  for (auto& v : w) v /= sum;
+  return w;
+}
+
+void SonarMcl::UpdateEstimate() {
+  if (weights_.size() != particles_.size()) ComputeWeights();
+  const std::vector<double>& w = weights_;
+  double mx = 0, my = 0, mc = 0, ms = 0;
+  for (size_t i = 0; i < w.size(); ++i) {
+    const int b = FineBin(particles_[i].theta);
+    mx += w[i] * particles_[i].x;
+    my += w[i] * particles_[i].y;
+    mc += w[i] * fine_cos_[b];
+    ms += w[i] * fine_sin_[b];
+  }
+  const double mt = std::atan2(ms, mc);
+  // Second moments accumulated directly (no per-particle matrices).
+  double sxx = 0, sxy = 0, syy = 0, sxt = 0, syt = 0, stt = 0;
+  for (size_t i = 0; i < w.size(); ++i) {
+    const double dx = particles_[i].x - mx, dy = particles_[i].y - my;
+    double dt = particles_[i].theta - mt;
+    if (dt >= M_PI) dt -= 2 * M_PI;
+    if (dt < -M_PI) dt += 2 * M_PI;
+    sxx += w[i] * dx * dx;
+    sxy += w[i] * dx * dy;
+    syy += w[i] * dy * dy;
+    sxt += w[i] * dx * dt;
+    syt += w[i] * dy * dt;
+    stt += w[i] * dt * dt;
+  }
+  Eigen::Matrix3d cov;
+  cov << sxx, sxy, sxt, sxy, syy, syt, sxt, syt, stt;
+  estimate_.pose = {mx, my, mt};
+  estimate_.covariance = cov;
+  estimate_.num_particles = static_cast<int>(particles_.size());
+
+  const double std_xy = std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(
+                                                    cov.topLeftCorner<2, 2>()).eigenvalues().maxCoeff()));
+  const double std_theta = std::sqrt(cov(2, 2));
+  const bool tight = std_xy < options_.localized_std_xy_m && std_theta < options_.localized_std_theta_rad;
+  localized_streak_ = tight ? localized_streak_ + 1 : 0;
+  MclState& s = estimate_.state;
+  if (s == MclState::kLocalized) {
+    if (std_xy > options_.lost_std_xy_m) s = MclState::kLost;
+  } else if (localized_streak_ >= options_.localized_updates) {
+    s = MclState::kLocalized;
+  } else if (s != MclState::kUninitialized && std_xy < 1.0) {
+    s = MclState::kConverging;
+  } else if (s == MclState::kConverging && std_xy >= 1.0) {
+    s = MclState::kLost;
+  }
+}
+
+}  // namespace sonarfleet::localization

@@ -1,0 +1,131 @@
+#pragma once
+// Monte Carlo localization on sonar alone (seed 000, V-B; Thrun, Burgard, Fox,
+// Probabilistic Robotics ch. 8): odometry motion model, the cone measurement model as
+// table lookups (SonarRangeTable + SonarLikelihood), low-variance resampling with a
+// KLD-style adaptive sample count (Fox 2003), and augmented MCL's random injection
+// (alpha_slow / alpha_fast) so a kidnapped robot recovers. Pure: time and data come in
+// as arguments; every random draw comes from the seed.
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "core/geometry/pose2.h"
+#include "core/localization/fast_random.h"
+#include "core/localization/sonar_likelihood.h"
+#include "core/localization/sonar_range_table.h"
+#include "core/robot/robot_model.h"
+
+namespace sonarfleet::localization {
+
+struct MclOptions {
+  int min_particles = 1000;
+  int max_particles = 5000;
+  int initial_particles = 100000;  // global initialisation (uniform over free space)
+  // KLD adaptation (Fox 2003): bin sizes and the bound's error / quantile.
+  double kld_bin_xy_m = 0.5;
+  double kld_bin_theta_rad = 10.0 * M_PI / 180.0;
+  double kld_epsilon = 0.05;
+  double kld_z = 2.326;  // upper 0.99 quantile of N(0,1)
+  // Odometry motion model noise (Probabilistic Robotics table 5.6): alpha1..4.
+  double alpha_rot_from_rot = 0.1;
+  double alpha_rot_from_trans = 0.1;  // rad per m
+  double alpha_trans_from_trans = 0.1;
+  double alpha_trans_from_rot = 0.05;  // m per rad
+  double min_trans_noise_m = 0.005;    // per update, keeps the cloud from collapsing
+  double min_rot_noise_rad = 0.005;
+  // Augmented MCL (Probabilistic Robotics table 8.3).
+  bool random_injection = true;
+  double alpha_slow = 0.002;
+  double alpha_fast = 0.1;
+  double max_injection_fraction = 0.25;
+  // Resample when the effective sample size drops below this fraction of the count.
+  double resample_ess_fraction = 0.5;
+  // Localized when the cloud is this tight for `localized_updates` updates in a row.
+  double localized_std_xy_m = 0.2;
+  double localized_std_theta_rad = 8.0 * M_PI / 180.0;
+  int localized_updates = 5;
+  double lost_std_xy_m = 0.6;  // localized until the cloud spreads beyond this...
+  double lost_injection_fraction = 0.05;  // ...or the readings stop fitting (kidnapped)
+  // Readings of one update are not independent (same walls, same errors): their
+  // log-likelihoods are scaled by this (< 1 flattens the posterior, keeping more hypotheses).
+  double likelihood_exponent = 0.5;
+  SonarLikelihoodOptions likelihood;
+};
+
+enum class MclState { kUninitialized, kGlobal, kConverging, kLocalized, kLost };
+
+struct MclEstimate {
+  geometry::Pose2 pose;
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // x, y, theta
+  MclState state = MclState::kUninitialized;
+  int num_particles = 0;
+  double injection_fraction = 0.0;  // last update's random injection
+};
+
+struct SonarObservation {
+  int index = 0;        // sonar index (robot model mounts)
+  double range_m = 0.0;
+  bool echo = false;    // false: no echo within range
+};
+
+struct Particle {
+  float x, y, theta, log_weight;
+};
+
+class SonarMcl {
+ public:
+  SonarMcl(std::shared_ptr<const SonarRangeTable> table, const robot::RobotModel& model,
+           const MclOptions& options, uint64_t seed);
+
+  // Global localization: particles uniform over the free space where the robot fits.
+  void InitializeUniform(int num_particles);
+  void InitializeGaussian(const geometry::Pose2& mean, const Eigen::Vector3d& std_dev, int num_particles);
+  // Odometry motion since the previous call, in the robot's frame at that time.
+  void Predict(const geometry::Pose2& odometry_delta);
+  // Weighs the particles by the readings, resamples when needed, updates the estimate.
+  void Correct(const std::vector<SonarObservation>& observations);
+  // A new map (e.g. a new version from the fleet server): the particles are kept, so a
+  // converged filter stays converged where the maps agree.
+  void SetTable(std::shared_ptr<const SonarRangeTable> table);
+
+  const MclEstimate& estimate() const { return estimate_; }
+  const std::vector<Particle>& particles() const { return particles_; }
+  // Normalized weights of particles() (sum 1).
+  std::vector<double> Weights() const;
+  int updates() const { return updates_; }
+
+ private:
+  struct Mount {
+    float x, y;
+    int heading_bin;
+  };
+  Particle RandomParticle();
+  void Resample(double injection_fraction);
+  // Normalized weights into weights_ (from log weights relative to their max).
+  void ComputeWeights();
+  void UpdateEstimate();
+  int HeadingBin(float theta) const;
+  int KldCount() const;
+
+  std::shared_ptr<const SonarRangeTable> table_;
+  std::unique_ptr<SonarLikelihood> likelihood_;
+  MclOptions options_;
+  std::vector<Mount> mounts_;  // by sonar index (-1 heading bin: unknown index)
+  std::vector<float> cos_, sin_;            // per table heading bin
+  std::vector<float> fine_cos_, fine_sin_;  // 4096 bins: motion and estimates
+  std::vector<double> weights_;
+  FastRandom rng_;
+  std::vector<Particle> particles_;
+  std::vector<Particle> scratch_;
+  mutable std::vector<uint64_t> bin_keys_;
+  mutable std::vector<uint32_t> bin_stamp_;
+  mutable uint32_t stamp_ = 0;
+  double w_slow_ = 0.0, w_fast_ = 0.0;
+  int localized_streak_ = 0;
+  int updates_ = 0;
+  MclEstimate estimate_;
+};
+
+const char* MclStateName(MclState state);
+
+}  // namespace sonarfleet::localization

@@ -1,0 +1,161 @@
+#include "core/localization/sonar_mcl.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/sensors/range_scene.h"
+#include "core/sensors/sonar_model.h"
+
+namespace sonarfleet::localization {
+namespace {
+
+// An L-shaped 8 x 6 m room (no symmetry), 5 cm cells.
+grid::OccupancyGrid LRoom() {
+  grid::GridGeometry g;
+  g.resolution_m = 0.05;
+  g.width = 160;
+  g.height = 120;
+  grid::OccupancyGrid map(g);
+  for (int cy = 0; cy < g.height; ++cy)
+    for (int cx = 0; cx < g.width; ++cx) {
+      const bool outer = cx < 2 || cy < 2 || cx >= g.width - 2 || cy >= g.height - 2;
+      const bool notch = cx >= 100 && cy >= 70;  // the L's missing corner
+      const bool pillar = cx >= 40 && cx < 46 && cy >= 40 && cy < 46;
+      map.SetProbability(cx, cy, outer || notch || pillar ? 0.99 : 0.01);
+    }
+  return map;
+}
+
+robot::RobotModel Model() {
+  robot::RobotModel m;
+  m.name = "test";
+  for (int i = 0; i < 8; ++i) {
+    const double a = i * M_PI / 4;
+    m.sonar.mounts.push_back({i, {0.15 * std::cos(a), 0.15 * std::sin(a), a}, i % 2});
+  }
+  return m;
+}
+
+// Readings the robot at `pose` gets, from the simulator's noisy cone model.
+std::vector<SonarObservation> Observe(const sensors::RangeScene& scene, const robot::RobotModel& m,
+                                      const geometry::Pose2& pose, std::mt19937_64& rng) {
+  std::vector<SonarObservation> obs;
+  for (const auto& mount : m.sonar.mounts) {
+    const auto e = sensors::SimulateSonarEcho(scene, pose * mount.pose, m.sonar.model, rng);
+    obs.push_back({mount.index, e.range_m, e.status == sensors::SonarStatus::kValid});
+  }
+  return obs;
+}
+
+class SonarMclTest : public ::testing::Test {
+ protected:
+  SonarMclTest()
+      : map_(LRoom()),
+        scene_(grid::DistanceField(map_, {true, 1e9}), {}),
+        model_(Model()),
+        table_(std::make_shared<SonarRangeTable>(map_, model_.sonar.model)) {}
+
+  // Drives a loop through the room; returns the final error after `laps` of it.
+  struct Outcome {
+    double err_xy, err_theta;
+    MclState state;
+  };
+  Outcome DriveLoop(SonarMcl& mcl, uint64_t seed, int steps) {
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> slip(0.0, 0.01);
+    // A rectangle in the L's long part, 5 cm steps.
+    const std::vector<Eigen::Vector2d> corners = {{1.2, 1.2}, {6.5, 1.2}, {6.5, 2.8}, {1.2, 2.8}};
+    geometry::Pose2 truth(1.2, 1.2, 0.0);
+    int corner = 1;
+    for (int k = 0; k < steps; ++k) {
+      const Eigen::Vector2d to = corners[corner] - truth.translation();
+      geometry::Pose2 step;
+      const double heading = std::atan2(to.y(), to.x());
+      const double turn = geometry::NormalizeAngle(heading - truth.theta);
+      if (std::abs(turn) > 0.05) {
+        step = {0.0, 0.0, std::clamp(turn, -0.3, 0.3)};
+      } else {
+        step = {std::min(0.05, to.norm()), 0.0, turn};
+        if (to.norm() < 0.06) corner = (corner + 1) % corners.size();
+      }
+      truth = truth * step;
+      // Odometry sees the step with a little slip.
+      const geometry::Pose2 odom(step.x * (1 + slip(rng)), step.y, step.theta * (1 + slip(rng)));
+      mcl.Predict(odom);
+      mcl.Correct(Observe(scene_, model_, truth, rng));
+    }
+    const auto& e = mcl.estimate();
+    return {(e.pose.translation() - truth.translation()).norm(),
+            std::abs(geometry::NormalizeAngle(e.pose.theta - truth.theta)), e.state};
+  }
+
+  grid::OccupancyGrid map_;
+  sensors::RangeScene scene_;
+  robot::RobotModel model_;
+  std::shared_ptr<SonarRangeTable> table_;
+};
+
+TEST_F(SonarMclTest, GlobalLocalizationFromAUniformPrior) {
+  for (uint64_t seed : {1, 2, 3}) {
+    SonarMcl mcl(table_, model_, MclOptions{}, seed);
+    mcl.InitializeUniform(20000);
+    const Outcome o = DriveLoop(mcl, seed, 400);  // ~14 m of driving and turning
+    EXPECT_EQ(o.state, MclState::kLocalized) << "seed " << seed;
+    // The sonar model's noise (~1-2 cm) and the table's 10 cm cells: a few cm.
+    EXPECT_LT(o.err_xy, 0.15) << "seed " << seed;
+    EXPECT_LT(o.err_theta, 5.0 * M_PI / 180.0) << "seed " << seed;
+    EXPECT_LE(mcl.estimate().num_particles, MclOptions{}.max_particles);
+  }
+}
+
+TEST_F(SonarMclTest, TrackingFromAKnownPoseStaysAccurate) {
+  SonarMcl mcl(table_, model_, MclOptions{}, 7);
+  mcl.InitializeGaussian({1.2, 1.2, 0.0}, {0.1, 0.1, 0.05}, 2000);
+  const Outcome o = DriveLoop(mcl, 7, 300);
+  EXPECT_EQ(o.state, MclState::kLocalized);
+  EXPECT_LT(o.err_xy, 0.15);
+}
+
+TEST_F(SonarMclTest, KeepsAConvergedCloudWhenANewMapVersionArrives) {
+  SonarMcl mcl(table_, model_, MclOptions{}, 9);
+  mcl.InitializeGaussian({1.2, 1.2, 0.0}, {0.05, 0.05, 0.02}, 2000);
+  DriveLoop(mcl, 9, 300);
+  const auto before = mcl.estimate();
+  ASSERT_EQ(before.state, MclState::kLocalized);
+  mcl.SetTable(std::make_shared<SonarRangeTable>(map_, model_.sonar.model));
+  EXPECT_EQ(mcl.estimate().state, MclState::kLocalized);
+  EXPECT_NEAR(mcl.estimate().pose.x, before.pose.x, 1e-9);
+  EXPECT_EQ(mcl.particles().size(), static_cast<size_t>(before.num_particles));
+}
+
+TEST_F(SonarMclTest, SameSeedSameResult) {
+  auto run = [&](uint64_t seed) {
+    SonarMcl mcl(table_, model_, MclOptions{}, seed);
+    mcl.InitializeUniform(5000);
+    DriveLoop(mcl, 4, 50);
+    return std::make_pair(mcl.estimate().pose.x, mcl.estimate().pose.y);
+  };
+  EXPECT_EQ(run(11), run(11));
+  EXPECT_NE(run(11), run(12));
+}
+
+TEST(FastRandom, NormalTableHasUnitVarianceAndUniformIsInRange) {
+  FastRandom rng(3);
+  double sum = 0, sum2 = 0;
+  const int n = 200000;
+  for (int i = 0; i < n; ++i) {
+    const double z = rng.Normal();
+    sum += z;
+    sum2 += z * z;
+    const float u = rng.Uniform();
+    ASSERT_GE(u, 0.f);
+    ASSERT_LT(u, 1.f);
+  }
+  // Mean within 5 sigma/sqrt(n); the table cuts tails beyond ~3.5 sigma, losing < 1% variance.
+  EXPECT_NEAR(sum / n, 0.0, 5.0 / std::sqrt(n));
+  EXPECT_NEAR(sum2 / n, 1.0, 0.02);
+}
+
+}  // namespace
+}  // namespace sonarfleet::localization

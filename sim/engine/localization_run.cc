@@ -1,0 +1,149 @@
+#include "sim/engine/localization_run.h"
+
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <random>
+
+namespace sonarfleet::sim {
+
+namespace {
+
+constexpr int kConfirmUpdates = 20;  // "and stays": this many updates in a row within bounds
+
+geometry::Pose2 RandomFreePose(const localization::SonarRangeTable& table, std::mt19937_64& rng,
+                               const geometry::Pose2* far_from = nullptr) {
+  const auto& cells = table.robot_cells();
+  const auto& g = table.geometry();
+  std::uniform_int_distribution<size_t> pick(0, cells.size() - 1);
+  std::uniform_real_distribution<double> u(-M_PI, M_PI);
+  for (int attempt = 0;; ++attempt) {
+    const int c = cells[pick(rng)];
+    const Eigen::Vector2d p = g.CellCenter(c % g.width, c / g.width);
+    // Prefer starts with a little room around (a robot is rarely parked touching a wall).
+    bool roomy = true;
+    for (int dx = -1; dx <= 1 && roomy; ++dx)
+      for (int dy = -1; dy <= 1 && roomy; ++dy)
+        roomy = std::binary_search(cells.begin(), cells.end(), c + dy * g.width + dx);
+    if (!roomy && attempt < 100) continue;
+    if (far_from && (p - far_from->translation()).norm() < 3.0 && attempt < 100) continue;
+    return {p.x(), p.y(), u(rng)};
+  }
+}
+
+}  // namespace
+
+LocalizationRunResult RunLocalization(const World& world, std::shared_ptr<const localization::SonarRangeTable> table,
+                                      const LocalizationRunOptions& o) {
+  World w = world;
+  WorldRobot robot = w.robots.at(o.robot);
+  std::mt19937_64 rng(o.seed * 7919 + 17);
+  if (o.random_start) robot.start = RandomFreePose(*table, rng);
+  w.robots = {robot};
+  FleetSimulatorOptions so;
+  so.seed = o.seed;
+  FleetSimulator sim(std::move(w), so);
+  control::Wander wander(o.wander, robot.nominal.sonar.mounts, o.seed + 101);
+  localization::SonarMcl mcl(table, robot.nominal, o.mcl, o.seed + 202);
+  mcl.InitializeUniform(o.mcl.initial_particles);
+
+  LocalizationRunResult r;
+  r.snapshots.emplace_back(0.0, mcl.particles());
+  std::map<int, localization::SonarObservation> fresh;
+  geometry::Pose2 odom_now, odom_at_update;
+  bool have_odom = false;
+  int64_t last_update_utime = sim.utime();
+  double sum_sq_xy = 0, sum_sq_th = 0, update_ms = 0;
+  int n_err = 0, streak = 0, kidnap_streak = 0;
+  double candidate_travel = -1, kidnap_travel = -1;
+  StepOutput out;
+  for (int64_t step = 0;; ++step) {
+    const double travel = sim.state(0).distance_travelled_m;
+    if (travel > o.max_travel_m) break;
+    if (r.kidnapped && (r.kidnap_recovered || travel - kidnap_travel > o.kidnap_recover_within_m)) break;
+    if (!o.kidnap && r.converged && travel > r.travel_to_converge_m + o.kidnap_after_m) break;
+    if (r.converged && o.kidnap && !r.kidnapped && travel > r.travel_to_converge_m + o.kidnap_after_m) {
+      const geometry::Pose2 here = sim.state(0).pose;
+      sim.SetPose(0, RandomFreePose(*table, rng, &here));
+      r.kidnapped = true;
+      kidnap_travel = travel;
+    }
+    if (step % 5 == 0) sim.SetCommand(0, wander.Command(sim.utime()));
+    out.Clear();
+    sim.Step(&out);
+    for (const auto& [i, scan] : out.sonar) {
+      wander.OnSonar(scan);
+      for (const auto& m : scan.readings)
+        fresh[m.index] = {m.index, m.range_m, m.status == sensors::SonarStatus::kValid};
+    }
+    for (const auto& [i, odom] : out.odometry) {
+      wander.OnOdometry(odom);
+      odom_now = odom.pose;
+      if (!have_odom) odom_at_update = odom_now;
+      have_odom = true;
+    }
+    if (!have_odom || fresh.empty()) continue;
+    const geometry::Pose2 delta = geometry::Between(odom_at_update, odom_now);
+    const bool moved = std::hypot(delta.x, delta.y) >= o.update_min_travel_m ||
+                       std::abs(delta.theta) >= o.update_min_rotation_rad ||
+                       (sim.utime() - last_update_utime) * 1e-6 >= o.update_max_interval_s;
+    if (!moved) continue;
+
+    std::vector<localization::SonarObservation> obs;
+    for (const auto& [k, v] : fresh) obs.push_back(v);
+    fresh.clear();
+    const auto t0 = std::chrono::steady_clock::now();
+    mcl.Predict(delta);
+    mcl.Correct(obs);
+    update_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    odom_at_update = odom_now;
+    last_update_utime = sim.utime();
+    ++r.updates;
+
+    const geometry::Pose2 truth = sim.state(0).pose;
+    const auto& est = mcl.estimate();
+    const double err_xy = (est.pose.translation() - truth.translation()).norm();
+    const double err_th = std::abs(geometry::NormalizeAngle(est.pose.theta - truth.theta));
+    const bool localized = est.state == localization::MclState::kLocalized;
+    const bool within = localized && err_xy <= o.converged_xy_m && err_th <= o.converged_theta_rad;
+    if (localized && err_xy > o.false_localized_xy_m) ++r.false_localized_updates;
+    if (!r.kidnapped) {
+      ++r.updates_before_kidnap;
+      if (localized && err_xy > o.false_localized_xy_m) ++r.false_localized_before_kidnap;
+    }
+    r.samples.push_back({sim.utime() * 1e-6, travel, truth, est.pose, est.state, est.num_particles});
+
+    if (!r.converged) {
+      if (within) {
+        if (streak++ == 0) candidate_travel = travel;
+        if (streak >= kConfirmUpdates) {
+          r.converged = true;
+          r.travel_to_converge_m = candidate_travel;
+          r.snapshots.emplace_back(travel, mcl.particles());
+        }
+      } else {
+        streak = 0;
+      }
+    } else if (!r.kidnapped) {
+      sum_sq_xy += err_xy * err_xy;
+      sum_sq_th += err_th * err_th;
+      ++n_err;
+    } else if (!r.kidnap_recovered) {
+      kidnap_streak = within ? kidnap_streak + 1 : 0;
+      if (kidnap_streak >= kConfirmUpdates) {
+        r.kidnap_recovered = true;
+        r.travel_to_recover_m = travel - kidnap_travel;
+        r.snapshots.emplace_back(travel, mcl.particles());
+      }
+    }
+  }
+  if (n_err > 0) {
+    r.rmse_m = std::sqrt(sum_sq_xy / n_err);
+    r.rmse_deg = std::sqrt(sum_sq_th / n_err) * 180.0 / M_PI;
+  }
+  r.update_ms_mean = r.updates > 0 ? update_ms / r.updates : 0.0;
+  r.snapshots.emplace_back(sim.state(0).distance_travelled_m, mcl.particles());
+  return r;
+}
+
+}  // namespace sonarfleet::sim

@@ -1,0 +1,58 @@
+#pragma once
+// One closed-loop localization experiment in the simulator: a robot wanders on its
+// sonars while SonarMcl localizes it from a uniform prior; optionally the robot is
+// kidnapped once converged. Pure: runs the engine in-process on sim time.
+#include <memory>
+#include <vector>
+
+#include "core/control/wander.h"
+#include "core/localization/sonar_mcl.h"
+#include "sim/engine/fleet_simulator.h"
+
+namespace sonarfleet::sim {
+
+struct LocalizationRunOptions {
+  uint64_t seed = 1;
+  int robot = 0;                      // which world robot drives (the others are removed)
+  bool random_start = true;           // start anywhere the robot fits (seeded), not at the world's start
+  double max_travel_m = 40.0;         // give up after this much travel
+  double update_min_travel_m = 0.05;  // filter update after this much motion...
+  double update_min_rotation_rad = 0.05;
+  double update_max_interval_s = 0.5;  // ...or this much time
+  // Converged: localized and within these bounds of the truth, and it stays.
+  double converged_xy_m = 0.3;
+  double converged_theta_rad = 10.0 * M_PI / 180.0;
+  double false_localized_xy_m = 1.0;
+  bool kidnap = true;
+  double kidnap_after_m = 5.0;        // travel after convergence before the kidnapping
+  double kidnap_recover_within_m = 20.0;
+  localization::MclOptions mcl;
+  control::WanderOptions wander;
+};
+
+struct LocalizationSample {
+  double t_s, travel_m;
+  geometry::Pose2 truth, estimate;
+  localization::MclState state;
+  int particles;
+};
+
+struct LocalizationRunResult {
+  bool converged = false;
+  double travel_to_converge_m = -1.0;
+  // After convergence (and before any kidnapping): errors of every update.
+  double rmse_m = 0.0, rmse_deg = 0.0;
+  int updates = 0, false_localized_updates = 0;
+  int updates_before_kidnap = 0, false_localized_before_kidnap = 0;
+  bool kidnapped = false, kidnap_recovered = false;
+  double travel_to_recover_m = -1.0;
+  double update_ms_mean = 0.0;
+  std::vector<LocalizationSample> samples;
+  std::vector<std::pair<double, std::vector<localization::Particle>>> snapshots;  // travel_m, cloud
+};
+
+// `table` must be built from `world.map` with the robot's sonar options.
+LocalizationRunResult RunLocalization(const World& world, std::shared_ptr<const localization::SonarRangeTable> table,
+                                      const LocalizationRunOptions& options);
+
+}  // namespace sonarfleet::sim

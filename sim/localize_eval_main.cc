@@ -1,0 +1,109 @@
+// localize-eval [--worlds classroom,office,willow] [--runs N] [--seed S] [--no-kidnap]
+// Global sonar localization in the simulator: for each world, N seeded runs from a
+// uniform prior (random start), then a kidnapping. Prints a table to stderr and, as the
+// last stdout line, one JSON object keyed by world (scripts/eval localize-sim).
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <sstream>
+
+#include "core/common/flags.h"
+#include "sim/engine/localization_run.h"
+
+using namespace sonarfleet;
+
+namespace {
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return -1.0;
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+std::vector<std::string> Split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  for (std::string item; std::getline(in, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Flags flags(argc, argv, {"no-kidnap"});
+  const auto worlds = Split(flags.String("worlds", "classroom,office,willow"));
+  const int runs = static_cast<int>(flags.Int("runs", 20));
+  const uint64_t seed = static_cast<uint64_t>(flags.Int("seed", 1));
+  const bool kidnap = !flags.Bool("no-kidnap");
+  localization::MclOptions mcl;
+  mcl.max_particles = static_cast<int>(flags.Int("max-particles", mcl.max_particles));
+  mcl.localized_updates = static_cast<int>(flags.Int("localized-updates", mcl.localized_updates));
+  mcl.likelihood_exponent = flags.Double("likelihood-exponent", mcl.likelihood_exponent);
+  mcl.max_injection_fraction = flags.Double("max-injection", mcl.max_injection_fraction);
+  mcl.min_particles = static_cast<int>(flags.Int("min-particles", mcl.min_particles));
+  if (const std::string e = flags.Errors(); !e.empty()) {
+    std::fprintf(stderr, "localize-eval: %s\n", e.c_str());
+    return 2;
+  }
+  std::string json = "{";
+  for (const std::string& name : worlds) {
+    auto world = sim::LoadWorld(sim::ResolveWorldPath(name), {sim::DefaultRobotsDir()});
+    if (!world) {
+      std::fprintf(stderr, "localize-eval: %s\n", world.error().c_str());
+      return 1;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    const robot::RobotModel& model = world->robots[0].nominal;
+    // The map a sonar robot would localize on: ground truth as sonar sees it (walls,
+    // glass, table tops) until the rig's sonar mapping exists.
+    auto table = std::make_shared<const localization::SonarRangeTable>(sim::SonarGroundTruthMap(*world),
+                                                                       model.sonar.model);
+    const double table_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::vector<double> travel, rmse_m, rmse_deg, update_ms;
+    int converged = 0, kidnapped = 0, recovered = 0, updates = 0, false_loc = 0;
+    for (int k = 0; k < runs; ++k) {
+      sim::LocalizationRunOptions o;
+      o.seed = seed + k;
+      o.kidnap = kidnap;
+      o.mcl = mcl;
+      const auto r = sim::RunLocalization(*world, table, o);
+      converged += r.converged;
+      if (r.converged) {
+        travel.push_back(r.travel_to_converge_m);
+        rmse_m.push_back(r.rmse_m);
+        rmse_deg.push_back(r.rmse_deg);
+      }
+      kidnapped += r.kidnapped;
+      recovered += r.kidnap_recovered;
+      updates += r.updates;
+      false_loc += r.false_localized_updates;
+      update_ms.push_back(r.update_ms_mean);
+      std::fprintf(stderr, "%-10s run %2d: %s after %5.1f m, rmse %.3f m %.2f deg, false %d/%d (before kidnap %d/%d), kidnap %s (%.1f m), %.3f ms/update\n",
+                   name.c_str(), k, r.converged ? "converged" : "NOT converged", r.travel_to_converge_m, r.rmse_m,
+                   r.rmse_deg, r.false_localized_updates, r.updates, r.false_localized_before_kidnap, r.updates_before_kidnap,
+                   !r.kidnapped ? "-" : r.kidnap_recovered ? "recovered" : "NOT recovered", r.travel_to_recover_m,
+                   r.update_ms_mean);
+    }
+    // RMSE over runs: root of the mean of the per-run mean squares.
+    double ms_m = 0, ms_deg = 0;
+    for (size_t i = 0; i < rmse_m.size(); ++i) {
+      ms_m += rmse_m[i] * rmse_m[i];
+      ms_deg += rmse_deg[i] * rmse_deg[i];
+    }
+    const double n = std::max<size_t>(1, rmse_m.size());
+    char buf[512];
+    std::snprintf(buf, sizeof(buf),
+                  "%s\"%s\": {\"runs\": %d, \"converged_rate\": %.3f, \"travel_to_converge_m_median\": %.2f, "
+                  "\"rmse_m\": %.4f, \"rmse_deg\": %.3f, \"false_localized_rate\": %.4f, \"kidnap_recovered_rate\": %.3f, "
+                  "\"update_ms_mean\": %.3f, \"table_build_s\": %.2f, \"table_mb\": %.2f}",
+                  json.size() > 1 ? ", " : "", name.c_str(), runs, static_cast<double>(converged) / runs,
+                  Median(travel), std::sqrt(ms_m / n), std::sqrt(ms_deg / n),
+                  updates ? static_cast<double>(false_loc) / updates : 0.0,
+                  kidnapped ? static_cast<double>(recovered) / kidnapped : 0.0, Median(update_ms), table_s,
+                  table->memory_bytes() / 1e6);
+    json += buf;
+  }
+  std::printf("%s}\n", json.c_str());
+  return 0;
+}
