@@ -6,6 +6,7 @@
 #include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <sonarfleet/ground_truth_t.hpp>
+#include <sonarfleet/robot_status_t.hpp>
 #include <sonarfleet/sim_event_t.hpp>
 #include <sonarfleet/sonar_scan_t.hpp>
 
@@ -92,6 +93,24 @@ int main(int argc, char** argv) {
           robots[i].echoes.push_back(last_pose[i] * m.pose * Eigen::Vector2d(r.range_m, 0.0));
         }
       }
+    } else if (auto rid = ch::RobotIdFromChannel(ch::kind::kStatus, channel)) {
+      auto it = index.find(*rid);
+      robot_status_t msg;
+      if (it == index.end()) continue;
+      if (msg.decode(ev->data, 0, ev->datalen) < 0) {
+        bad.Increment("status");
+        continue;
+      }
+      auto& parts = robots[it->second].estimated;
+      const bool localized = msg.localization_state == robot_status_t::LOC_LOCALIZED;
+      const Eigen::Vector2d p(msg.pose.x_m, msg.pose.y_m);
+      if (!localized) {
+        if (!parts.empty() && !parts.back().empty()) parts.emplace_back();
+        continue;
+      }
+      if (parts.empty()) parts.emplace_back();
+      if (!parts.back().empty() && (parts.back().back() - p).norm() > 1.0) parts.emplace_back();  // a jump
+      parts.back().push_back(p);
     } else if (channel == ch::kSimEvent) {
       sim_event_t msg;
       if (msg.decode(ev->data, 0, ev->datalen) < 0) {

@@ -1,4 +1,5 @@
 // localize-eval [--worlds classroom,office,willow] [--runs N] [--seed S] [--no-kidnap]
+//               [--png-dir DIR]   (a picture of every run: trajectories and particle clouds)
 // Global sonar localization in the simulator: for each world, N seeded runs from a
 // uniform prior (random start), then a kidnapping. Prints a table to stderr and, as the
 // last stdout line, one JSON object keyed by world (scripts/eval localize-sim).
@@ -7,7 +8,10 @@
 #include <cstdio>
 #include <sstream>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include "core/common/flags.h"
+#include "core/viz/localization_render.h"
 #include "sim/engine/localization_run.h"
 
 using namespace sonarfleet;
@@ -31,11 +35,13 @@ std::vector<std::string> Split(const std::string& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  Flags flags(argc, argv, {"no-kidnap"});
+  Flags flags(argc, argv, {"no-kidnap", "wander"});
   const auto worlds = Split(flags.String("worlds", "classroom,office,willow"));
   const int runs = static_cast<int>(flags.Int("runs", 20));
   const uint64_t seed = static_cast<uint64_t>(flags.Int("seed", 1));
   const bool kidnap = !flags.Bool("no-kidnap");
+  const std::string png_dir = flags.String("png-dir", "");
+  const bool wander = flags.Bool("wander");
   localization::MclOptions mcl;
   mcl.max_particles = static_cast<int>(flags.Int("max-particles", mcl.max_particles));
   mcl.localized_updates = static_cast<int>(flags.Int("localized-updates", mcl.localized_updates));
@@ -57,17 +63,35 @@ int main(int argc, char** argv) {
     const robot::RobotModel& model = world->robots[0].nominal;
     // The map a sonar robot would localize on: ground truth as sonar sees it (walls,
     // glass, table tops) until the rig's sonar mapping exists.
-    auto table = std::make_shared<const localization::SonarRangeTable>(sim::SonarGroundTruthMap(*world),
-                                                                       model.sonar.model);
+    const grid::OccupancyGrid sonar_map = sim::SonarGroundTruthMap(*world);
+    auto table = std::make_shared<const localization::SonarRangeTable>(sonar_map, model.sonar.model);
     const double table_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::vector<double> travel, rmse_m, rmse_deg, update_ms;
     int converged = 0, kidnapped = 0, recovered = 0, updates = 0, false_loc = 0;
+    int updates_before = 0, false_before = 0;
     for (int k = 0; k < runs; ++k) {
       sim::LocalizationRunOptions o;
       o.seed = seed + k;
       o.kidnap = kidnap;
       o.mcl = mcl;
+      o.goal_directed = !wander;
       const auto r = sim::RunLocalization(*world, table, o);
+      if (!png_dir.empty()) {
+        viz::LocalizationRenderInput in;
+        in.map = &sonar_map;
+        for (const auto& smp : r.samples)
+          in.frames.push_back({smp.truth, smp.estimate, smp.state == localization::MclState::kLocalized});
+        const char* labels[] = {"start", "converged", "recovered", "end"};
+        for (size_t c = 0; c < r.snapshots.size(); ++c) {
+          char label[64];
+          std::snprintf(label, sizeof(label), "%s (%.1f m)", c + 1 == r.snapshots.size() ? "end" : labels[std::min<size_t>(c, 2)],
+                        r.snapshots[c].first);
+          in.clouds.emplace_back(label, r.snapshots[c].second);
+        }
+        in.title = "sonar MCL, world '" + name + "', seed " + std::to_string(o.seed);
+        const std::string path = png_dir + "/localize-" + name + "-" + std::to_string(o.seed) + ".png";
+        if (!cv::imwrite(path, viz::RenderLocalization(in))) std::fprintf(stderr, "localize-eval: cannot write %s\n", path.c_str());
+      }
       converged += r.converged;
       if (r.converged) {
         travel.push_back(r.travel_to_converge_m);
@@ -78,9 +102,11 @@ int main(int argc, char** argv) {
       recovered += r.kidnap_recovered;
       updates += r.updates;
       false_loc += r.false_localized_updates;
+      updates_before += r.updates_before_kidnap;
+      false_before += r.false_localized_before_kidnap;
       update_ms.push_back(r.update_ms_mean);
-      std::fprintf(stderr, "%-10s run %2d: %s after %5.1f m, rmse %.3f m %.2f deg, false %d/%d (before kidnap %d/%d), kidnap %s (%.1f m), %.3f ms/update\n",
-                   name.c_str(), k, r.converged ? "converged" : "NOT converged", r.travel_to_converge_m, r.rmse_m,
+      std::fprintf(stderr, "%-10s run %2d: %2d goals, %d collisions, %s after %5.1f m, rmse %.3f m %.2f deg, false %d/%d (before kidnap %d/%d), kidnap %s (%.1f m), %.3f ms/update\n",
+                   name.c_str(), k, r.goals_reached, r.collisions, r.converged ? "converged" : "NOT converged", r.travel_to_converge_m, r.rmse_m,
                    r.rmse_deg, r.false_localized_updates, r.updates, r.false_localized_before_kidnap, r.updates_before_kidnap,
                    !r.kidnapped ? "-" : r.kidnap_recovered ? "recovered" : "NOT recovered", r.travel_to_recover_m,
                    r.update_ms_mean);
@@ -95,11 +121,13 @@ int main(int argc, char** argv) {
     char buf[512];
     std::snprintf(buf, sizeof(buf),
                   "%s\"%s\": {\"runs\": %d, \"converged_rate\": %.3f, \"travel_to_converge_m_median\": %.2f, "
-                  "\"rmse_m\": %.4f, \"rmse_deg\": %.3f, \"false_localized_rate\": %.4f, \"kidnap_recovered_rate\": %.3f, "
+                  "\"rmse_m\": %.4f, \"rmse_deg\": %.3f, \"false_localized_rate\": %.4f, "
+                  "\"false_localized_rate_before_kidnap\": %.4f, \"kidnap_recovered_rate\": %.3f, "
                   "\"update_ms_mean\": %.3f, \"table_build_s\": %.2f, \"table_mb\": %.2f}",
                   json.size() > 1 ? ", " : "", name.c_str(), runs, static_cast<double>(converged) / runs,
                   Median(travel), std::sqrt(ms_m / n), std::sqrt(ms_deg / n),
                   updates ? static_cast<double>(false_loc) / updates : 0.0,
+                  updates_before ? static_cast<double>(false_before) / updates_before : 0.0,
                   kidnapped ? static_cast<double>(recovered) / kidnapped : 0.0, Median(update_ms), table_s,
                   table->memory_bytes() / 1e6);
     json += buf;

@@ -16,3 +16,7 @@ add_test(NAME multiprocess.java_types_decode_log
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/java_decode_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR}
           ${CMAKE_BINARY_DIR}/share/java/sonarfleet-types.jar ${CMAKE_CURRENT_SOURCE_DIR}/java)
 set_tests_properties(multiprocess.java_types_decode_log PROPERTIES LABELS multiprocess TIMEOUT 180 RUN_SERIAL TRUE)
+
+add_test(NAME multiprocess.agents_localize_and_reach_goals
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/agent_lockstep_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+set_tests_properties(multiprocess.agents_localize_and_reach_goals PROPERTIES LABELS multiprocess TIMEOUT 300 RUN_SERIAL TRUE)

@@ -156,6 +156,10 @@ void SonarMcl::Correct(const std::vector<SonarObservation>& observations) {
     float x, y;
     int heading_bin;
     float log_p[256];
+    // For augmented MCL's fit measure: a reading shorter than expected counts as if it
+    // matched (people, chairs, other robots explain it), so a neighbour does not look
+    // like a kidnapping; long readings and missing echoes still count.
+    float log_p_fit[256];
   };
   std::vector<Column> cols;
   cols.reserve(observations.size());
@@ -166,9 +170,15 @@ void SonarMcl::Correct(const std::vector<SonarObservation>& observations) {
     c.y = mounts_[o.index].y;
     c.heading_bin = mounts_[o.index].heading_bin;
     const int z = likelihood_->ReadingCode(o.range_m, o.echo);
-    for (int code = 0; code < 256; ++code)
-      c.log_p[code] = static_cast<float>(options_.likelihood_exponent) *
-                      likelihood_->LogLikelihood(static_cast<uint8_t>(code), z);
+    for (int code = 0; code < 256; ++code) {
+      const auto u = static_cast<uint8_t>(code);
+      c.log_p[code] = static_cast<float>(options_.likelihood_exponent) * likelihood_->LogLikelihood(u, z);
+      const bool shorter = code <= SonarRangeTable::kMaxRangeCode && z < code &&
+                           z != likelihood_->no_echo_code();
+      c.log_p_fit[code] = shorter ? static_cast<float>(options_.likelihood_exponent) *
+                                        likelihood_->LogLikelihood(u, std::min(code, likelihood_->no_echo_code() - 1))
+                                  : c.log_p[code];
+    }
     cols.push_back(c);
   }
   if (cols.empty()) return;
@@ -181,16 +191,18 @@ void SonarMcl::Correct(const std::vector<SonarObservation>& observations) {
   for (auto& p : particles_) {
     const int hb = HeadingBin(p.theta);
     const float c = cos_[hb], s = sin_[hb];
-    float ll = 0.f;
+    float ll = 0.f, fit = 0.f;
     for (const Column& col : cols) {
       const float sx = p.x + c * col.x - s * col.y;
       const float sy = p.y + s * col.x + c * col.y;
       int sb = hb + col.heading_bin;
       if (sb >= bins) sb -= bins;
-      ll += col.log_p[table.Lookup(sx, sy, sb)];
+      const uint8_t code = table.Lookup(sx, sy, sb);
+      ll += col.log_p[code];
+      fit += col.log_p_fit[code];
     }
     // Scaled to a fixed number of readings, so updates with fewer readings compare.
-    sum_reading_likelihood += std::exp(ll * inv_n * static_cast<float>(kReferenceReadings));
+    sum_reading_likelihood += std::exp(fit * inv_n * static_cast<float>(kReferenceReadings));
     p.log_weight += ll;
     max_lw = std::max(max_lw, p.log_weight);
   }
@@ -223,7 +235,8 @@ void SonarMcl::Correct(const std::vector<SonarObservation>& observations) {
   }
   // The readings stopped fitting the cloud (w_fast << w_slow): whatever its spread,
   // the filter no longer knows where it is.
-  if (injection > options_.lost_injection_fraction) {
+  misfit_streak_ = injection > options_.lost_injection_fraction ? misfit_streak_ + 1 : 0;
+  if (misfit_streak_ >= options_.lost_injection_updates) {
     localized_streak_ = 0;
     if (estimate_.state == MclState::kLocalized) estimate_.state = MclState::kLost;
   }

@@ -45,7 +45,8 @@ struct MclOptions {
   double localized_std_theta_rad = 8.0 * M_PI / 180.0;
   int localized_updates = 5;
   double lost_std_xy_m = 0.6;  // localized until the cloud spreads beyond this...
-  double lost_injection_fraction = 0.05;  // ...or the readings stop fitting (kidnapped)
+  double lost_injection_fraction = 0.05;  // ...or the readings stop fitting (kidnapped)...
+  int lost_injection_updates = 25;        // ...for this many updates in a row (not one passing robot)
   // Readings of one update are not independent (same walls, same errors): their
   // log-likelihoods are scaled by this (< 1 flattens the posterior, keeping more hypotheses).
   double likelihood_exponent = 0.5;
@@ -122,6 +123,7 @@ class SonarMcl {
   mutable uint32_t stamp_ = 0;
   double w_slow_ = 0.0, w_fast_ = 0.0;
   int localized_streak_ = 0;
+  int misfit_streak_ = 0;
   int updates_ = 0;
   MclEstimate estimate_;
 };

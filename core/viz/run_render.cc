@@ -87,6 +87,11 @@ cv::Mat RenderRun(const RenderInput& in, const RenderOptions& options) {
       const Eigen::Vector2d nose = end * Eigen::Vector2d(r.radius_m, 0.0);
       cv::line(img, canvas.ToPixel(end.translation()), canvas.ToPixel(nose), cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
     }
+    for (const auto& part : r.estimated) {
+      std::vector<cv::Point> est;
+      for (const auto& p : part) est.push_back(canvas.ToPixel(p));
+      if (est.size() >= 2) cv::polylines(img, est, false, Lighter(color, 0.2), 1, cv::LINE_AA);
+    }
     for (const auto& c : r.collisions) {
       const cv::Point p = canvas.ToPixel(c);
       cv::drawMarker(img, p, cv::Scalar(0, 0, 255), cv::MARKER_TILTED_CROSS, 14, 2);
@@ -102,8 +107,9 @@ cv::Mat RenderRun(const RenderInput& in, const RenderOptions& options) {
                 cv::LINE_AA);
     x += 40 + 10 * static_cast<int>(in.robots[i].id.size());
   }
-  const std::string key = "line: true trajectory, dots: sonar echoes, X: collision, cyan: glass, brown: table tops";
-  cv::putText(img, key, {std::max(x + 10, img.cols - 720), 48}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+  const std::string key =
+      "thick: true path, thin: estimate (localized), dots: echoes, X: collision, cyan: glass, brown: tables";
+  if (options.key) cv::putText(img, key, {std::max(x + 10, img.cols - 720), 48}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
               cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
   return img;
 }

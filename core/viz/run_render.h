@@ -17,6 +17,8 @@ struct RenderRobot {
   std::vector<geometry::Pose2> trajectory;  // map frame, in time order
   std::vector<Eigen::Vector2d> echoes;      // map frame points where a sonar echo came from
   std::vector<Eigen::Vector2d> collisions;  // map frame points of collision events
+  // The robot's own estimate while it said it was localized; a gap splits the line.
+  std::vector<std::vector<Eigen::Vector2d>> estimated;
 };
 
 struct RenderInput {
@@ -30,6 +32,7 @@ struct RenderInput {
 struct RenderOptions {
   int target_width_px = 1400;  // the map is scaled to about this width
   int legend_height_px = 60;
+  bool key = true;  // the line explaining trajectories, echoes and collisions
 };
 
 // BGR image of the run.

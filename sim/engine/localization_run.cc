@@ -44,6 +44,20 @@ LocalizationRunResult RunLocalization(const World& world, std::shared_ptr<const 
   so.seed = o.seed;
   FleetSimulator sim(std::move(w), so);
   control::Wander wander(o.wander, robot.nominal.sonar.mounts, o.seed + 101);
+  // The goal-directed driver plans on the map the robot is localized on (the table's).
+  std::unique_ptr<navigation::Navigator> driver;
+  if (o.goal_directed) driver = std::make_unique<navigation::Navigator>(world.map, robot.nominal, o.navigator, o.seed + 303);
+  auto next_goal = [&](const geometry::Pose2& from) {
+    for (int attempt = 0; attempt < 50; ++attempt) {
+      const geometry::Pose2 g = RandomFreePose(*table, rng);
+      if ((g.translation() - from.translation()).norm() < o.min_goal_distance_m) continue;
+      navigation::Goal goal;
+      goal.id = "explore";
+      goal.pose = g;
+      goal.xy_tolerance_m = 0.3;
+      if (driver->SetGoal(goal) == navigation::NavFailure::kNone) return;
+    }
+  };
   localization::SonarMcl mcl(table, robot.nominal, o.mcl, o.seed + 202);
   mcl.InitializeUniform(o.mcl.initial_particles);
 
@@ -60,6 +74,7 @@ LocalizationRunResult RunLocalization(const World& world, std::shared_ptr<const 
   for (int64_t step = 0;; ++step) {
     const double travel = sim.state(0).distance_travelled_m;
     if (travel > o.max_travel_m) break;
+    if ((sim.utime() - so.start_utime) * 1e-6 > o.max_sim_time_s) break;
     if (r.kidnapped && (r.kidnap_recovered || travel - kidnap_travel > o.kidnap_recover_within_m)) break;
     if (!o.kidnap && r.converged && travel > r.travel_to_converge_m + o.kidnap_after_m) break;
     if (r.converged && o.kidnap && !r.kidnapped && travel > r.travel_to_converge_m + o.kidnap_after_m) {
@@ -68,15 +83,31 @@ LocalizationRunResult RunLocalization(const World& world, std::shared_ptr<const 
       r.kidnapped = true;
       kidnap_travel = travel;
     }
-    if (step % 5 == 0) sim.SetCommand(0, wander.Command(sim.utime()));
+    if (step % 5 == 0) {
+      if (driver) {
+        localization::MclEstimate truth_estimate;
+        truth_estimate.pose = sim.state(0).pose;
+        truth_estimate.state = localization::MclState::kLocalized;
+        if (!driver->goal()) next_goal(sim.state(0).pose);
+        const auto nav = driver->Step(sim.utime(), truth_estimate, sim.state(0).twist, 0.05);
+        if (nav.state == navigation::NavState::kArrived) ++r.goals_reached;
+        sim.SetCommand(0, nav.twist);
+      } else {
+        sim.SetCommand(0, wander.Command(sim.utime()));
+      }
+    }
     out.Clear();
     sim.Step(&out);
+    for (const auto& e : out.events)
+      r.collisions += e.type == SimEvent::Type::kCollisionWall || e.type == SimEvent::Type::kCollisionRobot;
     for (const auto& [i, scan] : out.sonar) {
+      if (driver) driver->OnSonar(scan);
       wander.OnSonar(scan);
       for (const auto& m : scan.readings)
         fresh[m.index] = {m.index, m.range_m, m.status == sensors::SonarStatus::kValid};
     }
     for (const auto& [i, odom] : out.odometry) {
+      if (driver) driver->OnOdometry(odom);
       wander.OnOdometry(odom);
       odom_now = odom.pose;
       if (!have_odom) odom_at_update = odom_now;

@@ -7,6 +7,7 @@
 
 #include "core/control/wander.h"
 #include "core/localization/sonar_mcl.h"
+#include "core/navigation/navigator.h"
 #include "sim/engine/fleet_simulator.h"
 
 namespace sonarfleet::sim {
@@ -15,7 +16,12 @@ struct LocalizationRunOptions {
   uint64_t seed = 1;
   int robot = 0;                      // which world robot drives (the others are removed)
   bool random_start = true;           // start anywhere the robot fits (seeded), not at the world's start
-  double max_travel_m = 40.0;         // give up after this much travel
+  // How the robot moves, independently of the filter under test: true = to random goals
+  // through the building (a navigator fed with the TRUE pose), false = sonar wandering.
+  bool goal_directed = true;
+  double min_goal_distance_m = 4.0;
+  double max_travel_m = 40.0;         // give up after this much travel...
+  double max_sim_time_s = 600.0;      // ...or this much time (a robot that cannot move)
   double update_min_travel_m = 0.05;  // filter update after this much motion...
   double update_min_rotation_rad = 0.05;
   double update_max_interval_s = 0.5;  // ...or this much time
@@ -28,6 +34,7 @@ struct LocalizationRunOptions {
   double kidnap_recover_within_m = 20.0;
   localization::MclOptions mcl;
   control::WanderOptions wander;
+  navigation::NavigatorOptions navigator;
 };
 
 struct LocalizationSample {
@@ -47,6 +54,7 @@ struct LocalizationRunResult {
   bool kidnapped = false, kidnap_recovered = false;
   double travel_to_recover_m = -1.0;
   double update_ms_mean = 0.0;
+  int goals_reached = 0, collisions = 0;
   std::vector<LocalizationSample> samples;
   std::vector<std::pair<double, std::vector<localization::Particle>>> snapshots;  // travel_m, cloud
 };

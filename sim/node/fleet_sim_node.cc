@@ -64,6 +64,12 @@ void FleetSimNode::OnDrive(const lcm::ReceiveBuffer* rbuf, const std::string& ch
                    channel + ": robot_id '" + msg->robot_id + "' does not match the channel");
       return;
     }
+    if (options_.lockstep && msg->utime > sim_.utime()) {
+      // A lockstep answer is stamped with the tick it answers; a later stamp would ack
+      // ticks the sender has not seen.
+      rejected_.Increment("future_stamp");
+      return;
+    }
     auto twist = bridge::FromLcm(*msg);
     if (!twist || !sim_.SetCommand(robot, *twist)) {
       rejected_.Increment("nan");

@@ -1,0 +1,4 @@
+# fleet-agent: one per sonar robot (node/ = LCM wiring around core/navigation and
+# core/localization; fleet_agent_main.cc = flags and the loop).
+sf_library(NAME sonarfleet_agent DIRS node DEPS sonarfleet_core sonarfleet_bridge Threads::Threads)
+sf_executables(DIR . DEPS sonarfleet_agent)

@@ -1,0 +1,130 @@
+// fleet-agent --robot ID --map MAP.yaml [--model NAME] [--seed S] [--url URL]
+//             [--patrol "x,y;x,y;..."] [--patrol-random N] [--robots-dir DIR]
+// Localizes the robot globally on its sonars (no initial guess), then drives it to the
+// goals of its directive (DIRECTIVE_<id>) or, without one, around its patrol list.
+#include <chrono>
+#include <cstdio>
+#include <lcm/lcm-cpp.hpp>
+#include <random>
+#include <sstream>
+#include <thread>
+
+#include "agents/node/fleet_agent_node.h"
+#include "core/bridge/process_support.h"
+#include "core/common/flags.h"
+#include "core/common/robot_id.h"
+#include "core/io/map_io.h"
+#include "core/io/robot_model_io.h"
+
+#ifndef SONARFLEET_SOURCE_DIR
+#define SONARFLEET_SOURCE_DIR "."
+#endif
+
+using namespace sonarfleet;
+
+namespace {
+
+bool ParsePatrol(const std::string& text, std::vector<navigation::Goal>* goals) {
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ';');) {
+    double x, y;
+    char comma;
+    std::stringstream p(item);
+    if (!(p >> x >> comma >> y) || comma != ',') return false;
+    navigation::Goal g;
+    g.id = "patrol-" + std::to_string(goals->size());
+    g.pose = {x, y, 0.0};
+    g.xy_tolerance_m = 0.25;
+    goals->push_back(g);
+  }
+  return !goals->empty();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Flags flags(argc, argv, {"help"});
+  if (flags.Has("help")) {
+    std::printf("usage: fleet-agent --robot ID --map MAP.yaml [--model NAME] [--seed S] [--url URL]\n"
+                "                   [--patrol \"x,y;x,y\"] [--patrol-random N] [--robots-dir DIR]\n");
+    return 0;
+  }
+  agents::FleetAgentOptions options;
+  options.robot_id = flags.String("robot", "");
+  const std::string map_path = flags.String("map", "");
+  const std::string model_name = flags.String("model", "default");
+  options.seed = static_cast<uint64_t>(flags.Int("seed", 1));
+  const std::string url = flags.String("url", "");
+  const std::string patrol = flags.String("patrol", "");
+  const long long patrol_random = flags.Int("patrol-random", 0);
+  const std::string robots_dir = flags.String("robots-dir", std::string(SONARFLEET_SOURCE_DIR) + "/config/robots");
+  if (const std::string e = flags.Errors(); !e.empty()) {
+    std::fprintf(stderr, "fleet-agent: %s\n", e.c_str());
+    return 2;
+  }
+  if (!IsValidRobotId(options.robot_id) || map_path.empty()) {
+    std::fprintf(stderr, "fleet-agent: --robot ID ([A-Za-z0-9-]{1,32}) and --map MAP.yaml are required\n");
+    return 2;
+  }
+  if (!patrol.empty() && !ParsePatrol(patrol, &options.patrol)) {
+    std::fprintf(stderr, "fleet-agent: --patrol: expected \"x,y;x,y;...\", got '%s'\n", patrol.c_str());
+    return 2;
+  }
+  auto model = io::LoadRobotModel(robots_dir + "/" + model_name + ".yaml");
+  if (!model) {
+    std::fprintf(stderr, "fleet-agent: %s\n", model.error().c_str());
+    return 1;
+  }
+  auto map = io::LoadRosMap(map_path);
+  if (!map) {
+    std::fprintf(stderr, "fleet-agent: %s\n", map.error().c_str());
+    return 1;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  auto table = std::make_shared<const localization::SonarRangeTable>(map->grid, model->sonar.model);
+  std::fprintf(stderr, "fleet-agent %s: map %s, sonar tables %.1f MB in %.1f s\n", options.robot_id.c_str(),
+               map_path.c_str(), table->memory_bytes() / 1e6,
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  if (patrol_random > 0) {
+    // Random goals where the robot fits, at least 2 m apart, from the seed.
+    std::mt19937_64 rng(options.seed * 31 + std::hash<std::string>{}(options.robot_id) % 1000);
+    const auto& cells = table->robot_cells();
+    const auto& g = table->geometry();
+    std::uniform_int_distribution<size_t> pick(0, cells.size() - 1);
+    for (int attempt = 0; attempt < 1000 && static_cast<long long>(options.patrol.size()) < patrol_random; ++attempt) {
+      const int c = cells[pick(rng)];
+      const Eigen::Vector2d p = g.CellCenter(c % g.width, c / g.width);
+      if (!options.patrol.empty() && (options.patrol.back().pose.translation() - p).norm() < 2.0) continue;
+      navigation::Goal goal;
+      goal.id = "patrol-" + std::to_string(options.patrol.size());
+      goal.pose = {p.x(), p.y(), 0.0};
+      goal.xy_tolerance_m = 0.25;
+      options.patrol.push_back(goal);
+    }
+  }
+  lcm::LCM lcm(url);
+  if (!lcm.good()) {
+    std::fprintf(stderr, "fleet-agent: cannot open LCM (url '%s')\n", url.c_str());
+    return 1;
+  }
+  auto& stop = bridge::InstallStopSignalHandlers();
+  agents::FleetAgentNode node(lcm, *model, map->grid, table, options);
+  bridge::HeartbeatPublisher heartbeat(lcm, "fleet-agent", options.robot_id);
+  // A simulator announces itself with SIM_CLOCK; without one for a second this is a real
+  // robot and the agent ticks on the wall clock.
+  const auto start = std::chrono::steady_clock::now();
+  auto next_tick = start + std::chrono::seconds(1);
+  while (!stop.load()) {
+    lcm.handleTimeout(10);
+    heartbeat.MaybePublish(bridge::WallUtime());
+    // Without a simulator clock (a real robot) the agent ticks on the wall clock.
+    if (!node.follows_sim_clock() && std::chrono::steady_clock::now() >= next_tick) {
+      node.Tick(bridge::WallUtime());
+      next_tick += std::chrono::microseconds(static_cast<int64_t>(options.control_period_s * 1e6));
+    }
+  }
+  std::fprintf(stderr, "fleet-agent %s: %d goals reached, final state %s / %s, rejected inputs: %s\n",
+               options.robot_id.c_str(), node.goals_reached(), localization::MclStateName(node.estimate().state),
+               navigation::NavStateName(node.nav_state()), node.rejected().ToString().c_str());
+  return 0;
+}

@@ -1,0 +1,339 @@
+#include "agents/node/fleet_agent_node.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sonarfleet/drive_command_t.hpp>
+#include <sonarfleet/odometry_t.hpp>
+#include <sonarfleet/particle_cloud_t.hpp>
+#include <sonarfleet/path_t.hpp>
+#include <sonarfleet/robot_directive_t.hpp>
+#include <sonarfleet/robot_status_t.hpp>
+#include <sonarfleet/sim_clock_t.hpp>
+#include <sonarfleet/sonar_scan_t.hpp>
+
+#include "core/bridge/channels.h"
+#include "core/bridge/decode.h"
+#include "core/bridge/sensor_conversions.h"
+
+namespace sonarfleet::agents {
+
+namespace ch = bridge::channels;
+using navigation::NavState;
+
+namespace {
+
+int8_t ToLcm(localization::MclState s) {
+  switch (s) {
+    case localization::MclState::kUninitialized: return robot_status_t::LOC_INITIALIZING;
+    case localization::MclState::kGlobal: return robot_status_t::LOC_LOST;
+    case localization::MclState::kConverging: return robot_status_t::LOC_CONVERGING;
+    case localization::MclState::kLocalized: return robot_status_t::LOC_LOCALIZED;
+    case localization::MclState::kLost: return robot_status_t::LOC_LOST;
+  }
+  return robot_status_t::LOC_UNKNOWN;
+}
+
+int8_t ToLcm(NavState s, bool stopped) {
+  if (stopped) return robot_status_t::NAV_STOPPED;
+  switch (s) {
+    case NavState::kIdle: return robot_status_t::NAV_IDLE;
+    case NavState::kLocalizing: return robot_status_t::NAV_IDLE;
+    case NavState::kFollowing: return robot_status_t::NAV_FOLLOWING;
+    case NavState::kAvoiding: return robot_status_t::NAV_AVOIDING;
+    case NavState::kStuck: return robot_status_t::NAV_STUCK;
+    case NavState::kPaused: return robot_status_t::NAV_PAUSED;
+    case NavState::kArrived: return robot_status_t::NAV_ARRIVED;
+    case NavState::kFailed: return robot_status_t::NAV_IDLE;
+  }
+  return robot_status_t::NAV_UNKNOWN;
+}
+
+int8_t ErrorCode(navigation::NavFailure f) {
+  switch (f) {
+    case navigation::NavFailure::kNone: return robot_status_t::ERROR_NONE;
+    case navigation::NavFailure::kInvalidGoal: return robot_status_t::ERROR_PLAN_FAILED;
+    case navigation::NavFailure::kGoalOutsideMap: return robot_status_t::ERROR_GOAL_OUTSIDE_MAP;
+    case navigation::NavFailure::kGoalInObstacle: return robot_status_t::ERROR_GOAL_IN_OBSTACLE;
+    case navigation::NavFailure::kUnreachable: return robot_status_t::ERROR_PLAN_FAILED;
+    case navigation::NavFailure::kStuck: return robot_status_t::ERROR_STUCK;
+    case navigation::NavFailure::kBlocked: return robot_status_t::ERROR_STUCK;
+  }
+  return robot_status_t::ERROR_INTERNAL;
+}
+
+}  // namespace
+
+FleetAgentNode::FleetAgentNode(lcm::LCM& lcm, const robot::RobotModel& model, const grid::OccupancyGrid& map,
+                               std::shared_ptr<const localization::SonarRangeTable> table,
+                               const FleetAgentOptions& options)
+    : lcm_(lcm),
+      model_(model),
+      options_(options),
+      mcl_(table, model, options.mcl, options.seed),
+      navigator_(map, model, options.navigator, options.seed + 1),
+      drive_channel_(ch::Drive(options.robot_id)) {
+  mcl_.InitializeUniform(options_.mcl.initial_particles);  // global: no initial guess
+  lcm_.subscribe(ch::Odometry(options_.robot_id), &FleetAgentNode::OnOdometry, this);
+  lcm_.subscribe(ch::Sonar(options_.robot_id), &FleetAgentNode::OnSonar, this);
+  lcm_.subscribe(ch::kSimClock, &FleetAgentNode::OnClock, this);
+  lcm_.subscribe(ch::Directive(options_.robot_id), &FleetAgentNode::OnDirective, this);
+}
+
+void FleetAgentNode::OnOdometry(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  try {
+    auto msg = bridge::Decode<odometry_t>(rbuf, channel);
+    auto odom = msg ? bridge::FromLcm(*msg) : Result<sensors::OdometryMeasurement>::Failure(msg.error());
+    if (!odom || msg->robot_id != options_.robot_id) {
+      rejected_.Increment(odom ? "robot_id_mismatch" : "malformed");
+      return;
+    }
+    if (have_odometry_) distance_m_ += (odom->pose.translation() - odom_pose_.translation()).norm();
+    odom_pose_ = odom->pose;
+    measured_twist_ = {odom->v_mps, odom->omega_radps};
+    if (!have_odometry_) odom_at_update_ = odom_pose_;
+    have_odometry_ = true;
+    navigator_.OnOdometry(*odom);
+  } catch (const std::exception& e) {
+    rejected_.Increment("exception");
+  }
+}
+
+void FleetAgentNode::OnSonar(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  try {
+    auto msg = bridge::Decode<sonar_scan_t>(rbuf, channel);
+    auto scan = msg ? bridge::FromLcm(*msg) : Result<sensors::SonarScan>::Failure(msg.error());
+    if (!scan || msg->robot_id != options_.robot_id) {
+      rejected_.Increment(scan ? "robot_id_mismatch" : "malformed");
+      return;
+    }
+    for (const auto& r : scan->readings)
+      fresh_[r.index] = {r.index, r.range_m, r.status == sensors::SonarStatus::kValid};
+    navigator_.OnSonar(*scan);
+  } catch (const std::exception& e) {
+    rejected_.Increment("exception");
+  }
+}
+
+void FleetAgentNode::OnClock(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  try {
+    auto clock = bridge::Decode<sim_clock_t>(rbuf, channel);
+    if (!clock) {
+      rejected_.Increment("malformed");
+      return;
+    }
+    if (last_clock_utime_ < 0) last_tick_utime_ = -1;  // from now on the simulator's clock rules
+    last_clock_utime_ = std::max(last_clock_utime_, clock->utime);
+    if (clock->utime > last_tick_utime_) {
+      Tick(clock->utime);
+    } else if (clock->utime == last_tick_utime_) {
+      PublishDrive(clock->utime);  // a resent tick: the same answer again
+    }
+  } catch (const std::exception& e) {
+    rejected_.Increment("exception");
+    std::fprintf(stderr, "fleet-agent %s: %s\n", options_.robot_id.c_str(), e.what());
+  }
+}
+
+void FleetAgentNode::OnDirective(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  try {
+    auto d = bridge::Decode<robot_directive_t>(rbuf, channel);
+    if (!d) {
+      rejected_.Increment("malformed");
+      return;
+    }
+    if (d->robot_id != options_.robot_id) {
+      rejected_.Increment("robot_id_mismatch");
+      return;
+    }
+    // The auth envelope is verified once the fleet server signs (issue 5); until then
+    // unsigned directives are accepted and counted.
+    if (d->auth.key_id == 0) rejected_.Increment("unsigned_accepted");
+    switch (d->mode) {
+      case robot_directive_t::MODE_RUN: {
+        stopped_ = false;
+        navigator_.SetPaused(false);
+        if (!d->has_task) {
+          rejected_.Increment("run_without_task");
+          return;
+        }
+        const task_t& t = d->task;
+        if (t.task_id.empty()) {
+          rejected_.Increment("invalid_task");
+          return;
+        }
+        if (t.task_id == task_id_ || t.task_id == finished_task_id_) return;  // stateless repeats
+        navigation::Goal goal;
+        goal.id = t.task_id;
+        goal.pose = bridge::FromLcm(t.target);
+        goal.xy_tolerance_m = t.tolerance_xy_m;
+        if (t.tolerance_theta_rad >= 0) goal.yaw_tolerance_rad = t.tolerance_theta_rad;
+        std::string why;
+        const auto f = navigator_.SetGoal(goal, &why);
+        if (f != navigation::NavFailure::kNone) {
+          rejected_.Increment("invalid_goal");
+          error_code_ = ErrorCode(f);
+          error_detail_ = "task " + t.task_id + ": " + why;
+          finished_task_id_ = t.task_id;  // failed: don't retry on every repeat
+          task_id_.clear();
+          return;
+        }
+        task_id_ = t.task_id;
+        error_code_ = robot_status_t::ERROR_NONE;
+        error_detail_.clear();
+        break;
+      }
+      case robot_directive_t::MODE_PAUSE: navigator_.SetPaused(true); break;
+      case robot_directive_t::MODE_IDLE:
+      case robot_directive_t::MODE_STOP:
+        navigator_.SetPaused(false);
+        navigator_.CancelGoal();
+        task_id_.clear();
+        stopped_ = d->mode == robot_directive_t::MODE_STOP;
+        options_.patrol.clear();  // the server is in charge now
+        break;
+      default: rejected_.Increment("bad_mode");
+    }
+  } catch (const std::exception& e) {
+    rejected_.Increment("exception");
+  }
+}
+
+void FleetAgentNode::Localize(int64_t utime) {
+  if (!have_odometry_ || fresh_.empty()) return;
+  const geometry::Pose2 delta = geometry::Between(odom_at_update_, odom_pose_);
+  const bool due = std::hypot(delta.x, delta.y) >= options_.update_min_travel_m ||
+                   std::abs(delta.theta) >= options_.update_min_rotation_rad ||
+                   (utime - last_update_utime_) * 1e-6 >= options_.update_max_interval_s;
+  if (!due) return;
+  std::vector<localization::SonarObservation> obs;
+  for (const auto& [index, o] : fresh_) obs.push_back(o);
+  fresh_.clear();
+  mcl_.Predict(delta);
+  mcl_.Correct(obs);
+  odom_at_update_ = odom_pose_;
+  last_update_utime_ = utime;
+}
+
+void FleetAgentNode::StartNextPatrolGoal() {
+  if (options_.patrol.empty() || stopped_) return;
+  for (size_t attempt = 0; attempt < options_.patrol.size(); ++attempt) {
+    const navigation::Goal& g = options_.patrol[patrol_index_++ % options_.patrol.size()];
+    if (navigator_.SetGoal(g) == navigation::NavFailure::kNone) {
+      task_id_ = g.id;
+      return;
+    }
+  }
+}
+
+void FleetAgentNode::Tick(int64_t utime) {
+  const double dt = last_tick_utime_ < 0 ? options_.control_period_s : (utime - last_tick_utime_) * 1e-6;
+  last_tick_utime_ = utime;
+  Localize(utime);
+  if (!navigator_.goal() && task_id_.empty()) StartNextPatrolGoal();
+  const navigation::NavOutput out =
+      navigator_.Step(utime, mcl_.estimate(), measured_twist_, std::clamp(dt, 0.001, 0.5));
+  command_ = stopped_ ? kinematics::Twist{} : out.twist;
+  nav_state_ = out.state;
+  if (out.state == NavState::kArrived && !task_id_.empty()) {
+    ++goals_reached_;
+    finished_task_id_ = task_id_;
+    task_id_.clear();
+  }
+  if (out.state == NavState::kFailed && !task_id_.empty()) {
+    error_code_ = ErrorCode(out.failure);
+    error_detail_ = "task " + task_id_ + ": " + out.detail;
+    finished_task_id_ = task_id_;
+    task_id_.clear();
+  }
+  PublishDrive(utime);
+  if (out.path_changed) PublishPath(utime);
+  if (utime >= next_status_utime_) {
+    PublishStatus(utime);
+    next_status_utime_ = utime + static_cast<int64_t>(options_.status_period_s * 1e6);
+  }
+  if (utime >= next_particles_utime_) {
+    PublishParticles(utime);
+    next_particles_utime_ = utime + static_cast<int64_t>(options_.particles_period_s * 1e6);
+  }
+}
+
+void FleetAgentNode::PublishDrive(int64_t utime) {
+  const drive_command_t msg = bridge::ToLcm(command_, utime, options_.robot_id);
+  lcm_.publish(drive_channel_, &msg);
+}
+
+void FleetAgentNode::PublishStatus(int64_t utime) {
+  const auto& e = mcl_.estimate();
+  robot_status_t s{};
+  s.utime = utime;
+  s.robot_id = options_.robot_id;
+  s.pose = bridge::ToLcm(e.pose);
+  for (int i = 0; i < 9; ++i) s.covariance[i] = e.covariance(i / 3, i % 3);
+  s.v_mps = measured_twist_.v_mps;
+  s.omega_radps = measured_twist_.omega_radps;
+  s.localization_state = ToLcm(e.state);
+  s.navigation_state = ToLcm(nav_state_, stopped_);
+  s.task_id = task_id_;
+  s.error_code = error_code_;
+  s.error_detail = error_detail_;
+  s.map_version = 0;
+  s.calibration_utime = 0;
+  s.battery_fraction = -1.f;
+  s.distance_travelled_m = distance_m_;
+  for (const auto& [name, value] : rejected_.all()) {
+    if (static_cast<int>(s.counters.size()) >= robot_status_t::MAX_NUM_COUNTERS) break;
+    counter_t c;
+    c.name = name;
+    c.value = value;
+    s.counters.push_back(c);
+  }
+  counter_t goals;
+  goals.name = "goals_reached";
+  goals.value = goals_reached_;
+  s.counters.push_back(goals);
+  s.num_counters = static_cast<int32_t>(s.counters.size());
+  lcm_.publish(ch::Status(options_.robot_id), &s);
+}
+
+void FleetAgentNode::PublishParticles(int64_t utime) {
+  const auto& ps = mcl_.particles();
+  const std::vector<double> w = mcl_.Weights();
+  particle_cloud_t msg;
+  msg.utime = utime;
+  msg.robot_id = options_.robot_id;
+  msg.num_particles_total = static_cast<int32_t>(ps.size());
+  const size_t n = std::min<size_t>(ps.size(), static_cast<size_t>(options_.particles_published));
+  const size_t stride = std::max<size_t>(1, ps.size() / std::max<size_t>(1, n));
+  double sum = 0.0;
+  for (size_t i = 0; i < ps.size() && msg.x_m.size() < n; i += stride) {
+    msg.x_m.push_back(ps[i].x);
+    msg.y_m.push_back(ps[i].y);
+    msg.theta_rad.push_back(ps[i].theta);
+    msg.weight.push_back(static_cast<float>(w[i]));
+    sum += w[i];
+  }
+  for (auto& v : msg.weight) v = static_cast<float>(sum > 0 ? v / sum : 0.0);
+  msg.num_particles = static_cast<int32_t>(msg.x_m.size());
+  lcm_.publish(ch::Particles(options_.robot_id), &msg);
+}
+
+void FleetAgentNode::PublishPath(int64_t utime) {
+  path_t msg;
+  msg.utime = utime;
+  msg.robot_id = options_.robot_id;
+  msg.task_id = task_id_;
+  msg.frame = "map";
+  double length = 0.0;
+  const auto& path = navigator_.path();
+  for (size_t i = 0; i < path.size() && static_cast<int>(i) < path_t::MAX_NUM_POSES; ++i) {
+    msg.poses.push_back(bridge::ToLcm(path[i]));
+    if (i > 0) length += (path[i].translation() - path[i - 1].translation()).norm();
+  }
+  msg.num_poses = static_cast<int32_t>(msg.poses.size());
+  msg.length_m = length;
+  msg.cost = length;
+  lcm_.publish(ch::Path(options_.robot_id), &msg);
+}
+
+}  // namespace sonarfleet::agents

@@ -1,0 +1,92 @@
+#pragma once
+// fleet-agent over LCM: localizes one robot with sonar MCL, navigates it to the goals
+// of its directive (DIRECTIVE_<id>) or of its own patrol list, drives it through the
+// driver's channels (DRIVE_<id>; the simulator's now, a serial driver later), and
+// publishes STATUS_<id> (10 Hz), PARTICLES_<id> (2 Hz), PATH_<id> and HEARTBEAT. It
+// follows SIM_CLOCK when there is one: in lockstep it answers every tick exactly once.
+#include <lcm/lcm-cpp.hpp>
+
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/common/counters.h"
+#include "core/localization/sonar_mcl.h"
+#include "core/navigation/navigator.h"
+
+namespace sonarfleet::agents {
+
+struct FleetAgentOptions {
+  std::string robot_id;
+  double status_period_s = 0.1;
+  double particles_period_s = 0.5;
+  int particles_published = 300;
+  double control_period_s = 0.05;
+  double update_min_travel_m = 0.05;  // localization update after this much motion...
+  double update_min_rotation_rad = 0.05;
+  double update_max_interval_s = 0.5;  // ...or this much time
+  std::vector<navigation::Goal> patrol;  // goals to cycle through when no directive gives one
+  localization::MclOptions mcl;
+  navigation::NavigatorOptions navigator;
+  uint64_t seed = 1;
+};
+
+class FleetAgentNode {
+ public:
+  FleetAgentNode(lcm::LCM& lcm, const robot::RobotModel& model, const grid::OccupancyGrid& map,
+                 std::shared_ptr<const localization::SonarRangeTable> table, const FleetAgentOptions& options);
+
+  // One control step at utime: localization update when due, navigation, DRIVE and the
+  // periodic messages. Called by SIM_CLOCK when the simulator runs, else by the main loop.
+  void Tick(int64_t utime);
+  // True while SIM_CLOCK messages arrive (the main loop then leaves ticking to them).
+  bool follows_sim_clock() const { return last_clock_utime_ >= 0; }
+  const Counters& rejected() const { return rejected_; }
+  const localization::MclEstimate& estimate() const { return mcl_.estimate(); }
+  navigation::NavState nav_state() const { return nav_state_; }
+  int goals_reached() const { return goals_reached_; }
+
+ private:
+  void OnOdometry(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void OnSonar(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void OnClock(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void OnDirective(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void Localize(int64_t utime);
+  void PublishDrive(int64_t utime);
+  void PublishStatus(int64_t utime);
+  void PublishParticles(int64_t utime);
+  void PublishPath(int64_t utime);
+  void StartNextPatrolGoal();
+
+  lcm::LCM& lcm_;
+  robot::RobotModel model_;
+  FleetAgentOptions options_;
+  localization::SonarMcl mcl_;
+  navigation::Navigator navigator_;
+  Counters rejected_;
+  std::string drive_channel_;
+  // Sensor state.
+  bool have_odometry_ = false;
+  geometry::Pose2 odom_pose_, odom_at_update_;
+  int64_t last_update_utime_ = 0;
+  kinematics::Twist measured_twist_;
+  double distance_m_ = 0.0;
+  std::map<int, localization::SonarObservation> fresh_;
+  // Control state.
+  int64_t last_clock_utime_ = -1;
+  int64_t last_tick_utime_ = -1;
+  kinematics::Twist command_;
+  navigation::NavState nav_state_ = navigation::NavState::kIdle;
+  int8_t error_code_ = 1;  // robot_status_t::ERROR_NONE
+  std::string error_detail_;
+  std::string task_id_;
+  std::string finished_task_id_;  // a directive repeating a finished task does not restart it
+  bool stopped_ = false;
+  size_t patrol_index_ = 0;
+  int goals_reached_ = 0;
+  int64_t next_status_utime_ = 0, next_particles_utime_ = 0;
+};
+
+}  // namespace sonarfleet::agents

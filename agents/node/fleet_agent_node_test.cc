@@ -1,0 +1,125 @@
+#include "agents/node/fleet_agent_node.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <lcm/lcm-cpp.hpp>
+#include <sonarfleet/drive_command_t.hpp>
+#include <sonarfleet/robot_directive_t.hpp>
+#include <sonarfleet/robot_status_t.hpp>
+#include <sonarfleet/sim_clock_t.hpp>
+
+#include "core/bridge/channels.h"
+#include "core/io/map_io.h"
+#include "core/io/robot_model_io.h"
+
+namespace sonarfleet::agents {
+namespace {
+
+namespace ch = bridge::channels;
+
+struct Listener {
+  std::vector<robot_status_t> status;
+  std::vector<drive_command_t> drive;
+  void OnStatus(const lcm::ReceiveBuffer*, const std::string&, const robot_status_t* s) { status.push_back(*s); }
+  void OnDrive(const lcm::ReceiveBuffer*, const std::string&, const drive_command_t* d) { drive.push_back(*d); }
+};
+
+class FleetAgentNodeTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto model = io::LoadRobotModel(std::string(SONARFLEET_SOURCE_DIR) + "/config/robots/default.yaml");
+    ASSERT_TRUE(model.ok()) << model.error();
+    model_ = *model;
+    auto map = io::LoadRosMap(std::string(SONARFLEET_SOURCE_DIR) + "/maps/classroom.yaml");
+    ASSERT_TRUE(map.ok()) << map.error();
+    map_ = map->grid;
+    table_ = std::make_shared<localization::SonarRangeTable>(map_, model_.sonar.model);
+    options_.robot_id = "r0";
+    options_.mcl.initial_particles = 2000;
+  }
+  robot::RobotModel model_;
+  grid::OccupancyGrid map_;
+  std::shared_ptr<localization::SonarRangeTable> table_;
+  FleetAgentOptions options_;
+};
+
+robot_directive_t Directive(const std::string& robot, int8_t mode, double x, double y, const std::string& task) {
+  robot_directive_t d{};
+  d.utime = 1;
+  d.robot_id = robot;
+  d.mode = mode;
+  d.has_task = !task.empty();
+  d.task.task_id = task;
+  d.task.target.x_m = x;
+  d.task.target.y_m = y;
+  d.task.tolerance_xy_m = 0.2;
+  d.task.tolerance_theta_rad = -1;
+  d.num_waypoints = 0;
+  return d;
+}
+
+TEST_F(FleetAgentNodeTest, BadInputIsCountedAndReportedNeverFatal) {
+  lcm::LCM lcm("memq://");
+  ASSERT_TRUE(lcm.good());
+  FleetAgentNode node(lcm, model_, map_, table_, options_);
+  Listener listener;
+  lcm.subscribe(ch::Status("r0"), &Listener::OnStatus, &listener);
+  lcm.subscribe(ch::Drive("r0"), &Listener::OnDrive, &listener);
+
+  const uint8_t garbage[7] = {9, 9, 9, 9, 9, 9, 9};
+  lcm.publish(ch::Directive("r0"), garbage, sizeof(garbage));  // malformed
+  lcm.publish(ch::Odometry("r0"), garbage, sizeof(garbage));   // malformed
+  lcm.publish(ch::Sonar("r0"), garbage, sizeof(garbage));      // malformed
+  auto other = Directive("r9", robot_directive_t::MODE_RUN, 1, 1, "t0");
+  lcm.publish(ch::Directive("r0"), &other);  // robot id mismatch
+  auto nan = Directive("r0", robot_directive_t::MODE_RUN, std::nan(""), 1, "t1");
+  lcm.publish(ch::Directive("r0"), &nan);  // NaN goal
+  auto outside = Directive("r0", robot_directive_t::MODE_RUN, 500.0, 500.0, "t2");
+  lcm.publish(ch::Directive("r0"), &outside);  // goal outside the map
+  auto bad_mode = Directive("r0", 42, 1, 1, "t3");
+  lcm.publish(ch::Directive("r0"), &bad_mode);
+  while (lcm.handleTimeout(0) > 0) {
+  }
+  node.Tick(1'000'000);
+  while (lcm.handleTimeout(0) > 0) {
+  }
+  EXPECT_EQ(node.rejected().Get("malformed"), 3);
+  EXPECT_EQ(node.rejected().Get("robot_id_mismatch"), 1);
+  EXPECT_EQ(node.rejected().Get("invalid_goal"), 2);
+  EXPECT_EQ(node.rejected().Get("bad_mode"), 1);
+  ASSERT_FALSE(listener.status.empty());
+  const robot_status_t& s = listener.status.back();
+  EXPECT_EQ(s.error_code, robot_status_t::ERROR_GOAL_OUTSIDE_MAP) << s.error_detail;
+  EXPECT_NE(s.error_detail.find("t2"), std::string::npos);
+  bool counted = false;
+  for (const auto& c : s.counters) counted |= c.name == "malformed" && c.value == 3;
+  EXPECT_TRUE(counted) << "rejections are visible in the status message";
+  ASSERT_FALSE(listener.drive.empty());
+  EXPECT_TRUE(std::isfinite(listener.drive.back().v_mps));
+}
+
+TEST_F(FleetAgentNodeTest, AnswersEverySimClockTickOnceWithItsTime) {
+  lcm::LCM lcm("memq://");
+  FleetAgentNode node(lcm, model_, map_, table_, options_);
+  Listener listener;
+  lcm.subscribe(ch::Drive("r0"), &Listener::OnDrive, &listener);
+  for (int64_t t : {1'000'000, 1'050'000, 1'050'000, 1'100'000}) {  // the middle one is a resend
+    sim_clock_t c{};
+    c.utime = t;
+    c.lockstep = true;
+    lcm.publish(ch::kSimClock, &c);
+    while (lcm.handleTimeout(0) > 0) {
+    }
+  }
+  ASSERT_EQ(listener.drive.size(), 4u);
+  EXPECT_EQ(listener.drive[0].utime, 1'000'000);
+  EXPECT_EQ(listener.drive[1].utime, 1'050'000);
+  EXPECT_EQ(listener.drive[2].utime, 1'050'000);
+  EXPECT_EQ(listener.drive[2].v_mps, listener.drive[1].v_mps) << "a resent tick gets the same answer";
+  EXPECT_EQ(listener.drive[3].utime, 1'100'000);
+  EXPECT_TRUE(node.follows_sim_clock());
+}
+
+}  // namespace
+}  // namespace sonarfleet::agents

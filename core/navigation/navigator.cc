@@ -1,0 +1,237 @@
+#include "core/navigation/navigator.h"
+
+#include <cmath>
+
+namespace sonarfleet::navigation {
+
+namespace {
+constexpr double kMapObstacleRadiusM = 1.5;  // map obstacles the avoidance keeps clear of
+}  // namespace
+
+const char* NavStateName(NavState s) {
+  switch (s) {
+    case NavState::kIdle: return "idle";
+    case NavState::kLocalizing: return "localizing";
+    case NavState::kFollowing: return "following";
+    case NavState::kAvoiding: return "avoiding";
+    case NavState::kStuck: return "stuck";
+    case NavState::kPaused: return "paused";
+    case NavState::kArrived: return "arrived";
+    case NavState::kFailed: return "failed";
+  }
+  return "?";
+}
+
+const char* NavFailureName(NavFailure f) {
+  switch (f) {
+    case NavFailure::kNone: return "none";
+    case NavFailure::kInvalidGoal: return "invalid goal";
+    case NavFailure::kGoalOutsideMap: return "goal outside the map";
+    case NavFailure::kGoalInObstacle: return "goal in an obstacle";
+    case NavFailure::kUnreachable: return "goal unreachable";
+    case NavFailure::kStuck: return "stuck";
+    case NavFailure::kBlocked: return "blocked";
+  }
+  return "?";
+}
+
+Navigator::Navigator(const grid::OccupancyGrid& map, const robot::RobotModel& model, const NavigatorOptions& options,
+                     uint64_t seed)
+    : model_(model),
+      options_(options),
+      follower_(options.follower, model.limits),
+      avoidance_(options.avoidance, model),
+      stuck_(options.stuck),
+      explore_(options.explore, model.sonar.mounts, seed) {
+  options_.costmap.robot_radius_m = model.radius_m;
+  SetMap(map);
+}
+
+void Navigator::SetMap(const grid::OccupancyGrid& map) {
+  map_ = map;
+  costmap_ = std::make_unique<planning::Costmap>(map_, options_.costmap);
+  landmarks_ = std::make_unique<planning::LandmarkHeuristic>(*costmap_);
+  planner_ = std::make_unique<planning::AStarPlanner>(*costmap_, landmarks_.get(), options_.astar);
+  path_.clear();  // replanned on the next step
+  follower_.Clear();
+}
+
+NavFailure Navigator::SetGoal(const Goal& goal, std::string* detail) {
+  auto reject = [&](NavFailure f, const std::string& why) {
+    if (detail) *detail = why;
+    return f;
+  };
+  if (!goal.pose.IsFinite() || !std::isfinite(goal.xy_tolerance_m) || goal.xy_tolerance_m <= 0)
+    return reject(NavFailure::kInvalidGoal, "goal pose or tolerance not finite/positive");
+  const Eigen::Vector2i c = map_.geometry().WorldToCell(goal.pose.translation());
+  if (!map_.geometry().Contains(c)) return reject(NavFailure::kGoalOutsideMap, "goal is outside the map");
+  if (costmap_->Class(c.x(), c.y()) != planning::CellClass::kFree)
+    return reject(NavFailure::kGoalInObstacle, "goal is in or too close to an obstacle");
+  goal_ = goal;
+  path_.clear();
+  follower_.Clear();
+  control::PathFollowerOptions fo = options_.follower;
+  fo.xy_goal_tolerance_m = goal.xy_tolerance_m;
+  fo.yaw_goal_tolerance_rad = goal.yaw_tolerance_rad;
+  follower_ = control::PathFollower(fo, model_.limits);
+  blocked_replans_ = stuck_recoveries_ = 0;
+  recovery_start_utime_ = -1;
+  return NavFailure::kNone;
+}
+
+void Navigator::CancelGoal() {
+  goal_.reset();
+  path_.clear();
+  follower_.Clear();
+  state_ = NavState::kIdle;
+}
+
+void Navigator::OnSonar(const sensors::SonarScan& scan) {
+  avoidance_.OnSonar(scan);
+  explore_.OnSonar(scan);
+}
+
+void Navigator::OnOdometry(const sensors::OdometryMeasurement& odometry) {
+  odom_pose_ = odometry.pose;
+  explore_.OnOdometry(odometry);
+}
+
+void Navigator::Fail(NavFailure failure, const std::string& detail, NavOutput* out) {
+  out->failure = failure;
+  out->detail = detail;
+  out->state = state_ = NavState::kFailed;
+  goal_.reset();
+  path_.clear();
+  follower_.Clear();
+}
+
+bool Navigator::Replan(const geometry::Pose2& from, int64_t utime, bool with_obstacles, NavOutput* out) {
+  last_replan_utime_ = utime;
+  planning::PlanResult plan;
+  std::unique_ptr<planning::Costmap> temporary;
+  if (with_obstacles) {
+    // What blocks the path is not in the map: mark the echoes and plan around them
+    // (octile heuristic: the landmark tables belong to the map without them).
+    grid::OccupancyGrid marked = map_;
+    const auto& g = marked.geometry();
+    const int r = static_cast<int>(std::ceil(options_.obstacle_inflation_m / g.resolution_m));
+    for (const auto& p : avoidance_.ObstaclePointsInMap(from, utime)) {
+      const Eigen::Vector2i c = g.WorldToCell(p);
+      for (int dx = -r; dx <= r; ++dx)
+        for (int dy = -r; dy <= r; ++dy)
+          if (g.Contains(c.x() + dx, c.y() + dy)) marked.SetProbability(c.x() + dx, c.y() + dy, 0.99);
+    }
+    temporary = std::make_unique<planning::Costmap>(marked, options_.costmap);
+    planning::AStarOptions ao = options_.astar;
+    ao.heuristic = planning::HeuristicKind::kOctile;
+    plan = planning::AStarPlanner(*temporary, nullptr, ao).Plan(from.translation(), goal_->pose.translation());
+  } else {
+    plan = planner_->Plan(from.translation(), goal_->pose.translation());
+  }
+  if (!plan.ok()) {
+    if (with_obstacles) return false;  // keep the old path; the caller counts blocked replans
+    const planning::PlanError e = *plan.error;
+    const NavFailure f = e == planning::PlanError::kGoalOutsideMap   ? NavFailure::kGoalOutsideMap
+                         : e == planning::PlanError::kGoalInObstacle ? NavFailure::kGoalInObstacle
+                         : e == planning::PlanError::kInvalidInput   ? NavFailure::kInvalidGoal
+                                                                     : NavFailure::kUnreachable;
+    Fail(f, plan.reason, out);
+    return false;
+  }
+  const planning::SmoothedPath smoothed =
+      planning::SmoothPath(temporary ? *temporary : *costmap_, plan.path.points_m, options_.smoother);
+  path_ = smoothed.poses;
+  if (!path_.empty() && goal_->yaw_tolerance_rad) path_.back().theta = goal_->pose.theta;
+  follower_.SetPath(path_);
+  out->path_changed = true;
+  return true;
+}
+
+NavOutput Navigator::Step(int64_t utime, const localization::MclEstimate& est, const kinematics::Twist& current,
+                          double dt_s) {
+  NavOutput out;
+  if (paused_) {
+    out.twist = kinematics::LimitTwist(model_.limits, current, {}, dt_s);
+    out.state = state_ = NavState::kPaused;
+    return out;
+  }
+  const bool localized = est.state == localization::MclState::kLocalized;
+  if (!localized) {
+    // Explore to localize: sonar-reactive wandering (it backs up on its own when stuck).
+    out.twist = kinematics::LimitTwist(model_.limits, current, explore_.Command(utime), dt_s);
+    out.state = state_ = NavState::kLocalizing;
+    path_.clear();  // plan again from the pose found
+    follower_.Clear();
+    return out;
+  }
+  if (!goal_) {
+    out.twist = kinematics::LimitTwist(model_.limits, current, {}, dt_s);
+    out.state = state_ = (state_ == NavState::kArrived || state_ == NavState::kFailed) ? state_ : NavState::kIdle;
+    return out;
+  }
+  // Recovering from being stuck: back up and turn, guarded by the sonars.
+  if (recovery_start_utime_ >= 0) {
+    const double elapsed = (utime - recovery_start_utime_) * 1e-6;
+    if (elapsed < recovery_.duration_s()) {
+      const auto r = avoidance_.Filter(utime, recovery_.CommandAt(elapsed), current, {0.0, 0.0}, dt_s);
+      out.twist = r.twist;
+      out.state = state_ = NavState::kStuck;
+      stuck_.Update(utime, out.twist, odom_pose_);
+      return out;
+    }
+    recovery_start_utime_ = -1;
+    stuck_.Reset();
+    path_.clear();
+  }
+  if (path_.empty() && !Replan(est.pose, utime, false, &out)) return out;
+
+  control::FollowResult fr = follower_.Compute(est.pose, current, dt_s);
+  out.distance_remaining_m = fr.distance_remaining_m;
+  if (fr.status == control::FollowStatus::kArrived) {
+    out.twist = fr.twist;
+    out.state = state_ = NavState::kArrived;
+    goal_.reset();
+    path_.clear();
+    return out;
+  }
+  const bool may_replan =
+      last_replan_utime_ < 0 || (utime - last_replan_utime_) * 1e-6 >= options_.min_replan_interval_s;
+  if (fr.status == control::FollowStatus::kOffPath && may_replan) {
+    if (!Replan(est.pose, utime, false, &out)) return out;
+    fr = follower_.Compute(est.pose, current, dt_s);
+  }
+  control::AvoidanceRequest request;
+  request.desired = fr.twist;
+  request.current = current;
+  const geometry::Pose2 to_base = est.pose.Inverse();
+  request.carrot_base = to_base * fr.lookahead_map;
+  request.goal_base = to_base * fr.progress_point_map;
+  request.pose = odom_pose_;  // a fixed frame for remembering echoes while going around
+  // Furniture legs and other thin things the sonars may miss, from the map.
+  if (options_.avoid_map_obstacles)
+    request.map_points_base = control::MapObstaclesNear(map_, est.pose, kMapObstacleRadiusM);
+  const control::AvoidanceResult ar = avoidance_.Filter(utime, request, dt_s);
+  out.twist = ar.twist;
+  out.state = state_ = ar.state == control::AvoidanceState::kClear ? NavState::kFollowing : NavState::kAvoiding;
+  if (ar.blocked && may_replan) {
+    if (++blocked_replans_ > options_.max_blocked_replans) {
+      Fail(NavFailure::kBlocked, "path blocked by obstacles the map does not show", &out);
+      out.twist = kinematics::LimitTwist(model_.limits, current, {}, dt_s);
+      return out;
+    }
+    Replan(est.pose, utime, true, &out);
+  }
+  if (stuck_.Update(utime, out.twist, odom_pose_)) {
+    if (++stuck_recoveries_ > options_.max_stuck_recoveries) {
+      Fail(NavFailure::kStuck, "no progress despite recoveries", &out);
+      out.twist = kinematics::LimitTwist(model_.limits, current, {}, dt_s);
+      return out;
+    }
+    recovery_ = stuck_.Hint();
+    recovery_start_utime_ = utime;
+    out.state = state_ = NavState::kStuck;
+  }
+  return out;
+}
+
+}  // namespace sonarfleet::navigation

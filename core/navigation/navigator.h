@@ -1,0 +1,109 @@
+#pragma once
+// A robot's navigation on sonar alone, as one state machine: explore (wander) until the
+// localizer says localized, then plan with A* on the inflated costmap, follow the path,
+// let the sonar avoidance slow, stop or go around what the map does not show, replan
+// when blocked or off the path, and recover when stuck. Pure: sensor data, the
+// localization estimate and time come in as arguments; a twist goes out.
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/control/path_follower.h"
+#include "core/control/sonar_avoidance.h"
+#include "core/control/stuck_detector.h"
+#include "core/control/wander.h"
+#include "core/localization/sonar_mcl.h"
+#include "core/planning/astar_planner.h"
+#include "core/planning/costmap.h"
+#include "core/planning/heuristic.h"
+#include "core/planning/path_smoother.h"
+
+namespace sonarfleet::navigation {
+
+enum class NavState { kIdle, kLocalizing, kFollowing, kAvoiding, kStuck, kPaused, kArrived, kFailed };
+const char* NavStateName(NavState state);
+
+enum class NavFailure { kNone, kInvalidGoal, kGoalOutsideMap, kGoalInObstacle, kUnreachable, kStuck, kBlocked };
+const char* NavFailureName(NavFailure failure);
+
+struct Goal {
+  std::string id;
+  geometry::Pose2 pose;                    // map frame
+  double xy_tolerance_m = 0.15;
+  std::optional<double> yaw_tolerance_rad;  // none: any heading
+};
+
+struct NavigatorOptions {
+  planning::CostmapOptions costmap;
+  planning::AStarOptions astar;
+  planning::PathSmootherOptions smoother;
+  control::PathFollowerOptions follower;
+  control::SonarAvoidanceOptions avoidance;
+  control::StuckDetectorOptions stuck;
+  control::WanderOptions explore;      // while not localized
+  double min_replan_interval_s = 1.0;  // off-path or blocked: replan at most this often
+  int max_blocked_replans = 6;         // then the goal fails (kBlocked)
+  int max_stuck_recoveries = 4;        // then the goal fails (kStuck)
+  double obstacle_inflation_m = 0.05;  // echoes marked in the map for a replan, this thick
+  bool avoid_map_obstacles = false;    // go-arounds also keep clear of mapped obstacles nearby
+};
+
+struct NavOutput {
+  kinematics::Twist twist;
+  NavState state = NavState::kIdle;
+  NavFailure failure = NavFailure::kNone;
+  std::string detail;                // why, for failures
+  bool path_changed = false;         // a new path was planned this step
+  double distance_remaining_m = 0.0;
+};
+
+class Navigator {
+ public:
+  Navigator(const grid::OccupancyGrid& map, const robot::RobotModel& model, const NavigatorOptions& options,
+            uint64_t seed);
+
+  // A new map (e.g. a new version from the server): rebuilds the costmap; the goal stays.
+  void SetMap(const grid::OccupancyGrid& map);
+  // Validates and takes a goal; on an invalid goal returns the failure (and keeps none).
+  NavFailure SetGoal(const Goal& goal, std::string* detail = nullptr);
+  void CancelGoal();
+  void SetPaused(bool paused) { paused_ = paused; }
+
+  void OnSonar(const sensors::SonarScan& scan);
+  void OnOdometry(const sensors::OdometryMeasurement& odometry);
+  // One control step at utime (us), dt_s after the previous one.
+  NavOutput Step(int64_t utime, const localization::MclEstimate& estimate, const kinematics::Twist& current,
+                 double dt_s);
+
+  const std::optional<Goal>& goal() const { return goal_; }
+  const std::vector<geometry::Pose2>& path() const { return path_; }
+  NavState state() const { return state_; }
+
+ private:
+  bool Replan(const geometry::Pose2& from, int64_t utime, bool with_obstacles, NavOutput* out);
+  void Fail(NavFailure failure, const std::string& detail, NavOutput* out);
+
+  robot::RobotModel model_;
+  NavigatorOptions options_;
+  grid::OccupancyGrid map_;
+  std::unique_ptr<planning::Costmap> costmap_;
+  std::unique_ptr<planning::LandmarkHeuristic> landmarks_;
+  std::unique_ptr<planning::AStarPlanner> planner_;
+  control::PathFollower follower_;
+  control::SonarAvoidance avoidance_;
+  control::StuckDetector stuck_;
+  control::Wander explore_;
+  geometry::Pose2 odom_pose_;
+  std::optional<Goal> goal_;
+  std::vector<geometry::Pose2> path_;
+  bool paused_ = false;
+  NavState state_ = NavState::kIdle;
+  int64_t last_replan_utime_ = -1;
+  int blocked_replans_ = 0;
+  int stuck_recoveries_ = 0;
+  int64_t recovery_start_utime_ = -1;
+  control::RecoveryHint recovery_;
+};
+
+}  // namespace sonarfleet::navigation
