@@ -1,6 +1,7 @@
 #include "core/planning/astar_planner.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstdio>
 #include <numeric>
@@ -37,6 +38,8 @@ const char* PlanErrorName(PlanError error) {
 
 AStarPlanner::AStarPlanner(const Costmap& costmap, const LandmarkHeuristic* landmarks, const AStarOptions& options)
     : costmap_(costmap), landmarks_(landmarks), options_(options) {
+  assert(landmarks == nullptr || landmarks->CompatibleWith(costmap));
+  if (landmarks_ != nullptr && !landmarks_->CompatibleWith(costmap)) landmarks_ = nullptr;
   const size_t n = static_cast<size_t>(costmap.num_nodes());
   state_.assign(n, NodeState{0, 0, 0, 0});
   parent_move_.assign(n, 0xFF);
@@ -153,12 +156,16 @@ void AStarPlanner::PrepareHeuristic(int start, int goal) {
   if (active_kind_ != HeuristicKind::kLandmarks) return;
   const int k = landmarks_->num_landmarks();
   const CostUnits* rg = landmarks_->Row(goal);
+  const CostUnits* rs = landmarks_->Row(start);
+  if (rg == nullptr || rs == nullptr) {  // free here but not where the table was built
+    active_kind_ = HeuristicKind::kOctile;
+    return;
+  }
   if (options_.max_active_landmarks <= 0 || options_.max_active_landmarks >= k) {
     goal_row_.assign(rg, rg + k);
     return;
   }
   // Active landmarks: the ones with the best bound between start and goal (G&H 2005).
-  const CostUnits* rs = landmarks_->Row(start);
   std::vector<int> order(static_cast<size_t>(k));
   std::iota(order.begin(), order.end(), 0);
   auto bound = [&](int l) -> CostUnits {
@@ -182,6 +189,7 @@ inline CostUnits AStarPlanner::Heuristic(int node, int x, int y, CostUnits* tie)
   // Landmarks not connected to the goal are not connected to the node either: both
   // distances are kUnreachable, the difference is 0 and the sum saturates.
   const CostUnits* row = landmarks_->Row(node);
+  if (row == nullptr) return octile;  // free here but not where the table was built
   const CostUnits* goal_row = goal_row_.data();
   CostUnits h = octile;
   uint64_t upper = ~uint64_t{0};

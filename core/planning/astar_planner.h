@@ -88,7 +88,10 @@ struct PlanResult {
 
 class AStarPlanner {
  public:
-  // `landmarks` may be null (kLandmarks then searches with octile only).
+  // `landmarks` may be null (kLandmarks then searches with octile only). It may come
+  // from another costmap of the same grid whose costs are nowhere higher, e.g. the static
+  // map when `costmap` has new obstacles marked: see LandmarkHeuristic::CompatibleWith().
+  // One of another grid size is a programming error (asserted; ignored without asserts).
   AStarPlanner(const Costmap& costmap, const LandmarkHeuristic* landmarks, const AStarOptions& options = {});
 
   const AStarOptions& options() const { return options_; }

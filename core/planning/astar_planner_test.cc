@@ -355,6 +355,41 @@ TEST(AStarPlannerTest, DeterministicWithReusedBuffers) {
   }
 }
 
+TEST(AStarPlannerTest, StaticMapLandmarksStayExactWithNewObstaclesMarked) {
+  // Replanning around obstacles the map does not show: the table of the static map is a
+  // valid (admissible, consistent) bound on the marked costmap, whose costs are only higher.
+  grid::OccupancyGrid grid = FreeGrid(100, 80);
+  std::mt19937 rng(5);
+  for (int i = 0; i < 40; ++i) grid.SetProbability(static_cast<int>(rng() % 100), static_cast<int>(rng() % 80), 0.99);
+  const Costmap static_map(grid);
+  const LandmarkHeuristic alt(static_map);
+  grid::OccupancyGrid marked = grid;
+  for (int i = 0; i < 25; ++i) {  // new obstacles: 3 x 3 blocks
+    const int cx = static_cast<int>(rng() % 97), cy = static_cast<int>(rng() % 77);
+    for (int dy = 0; dy < 3; ++dy)
+      for (int dx = 0; dx < 3; ++dx) marked.SetProbability(cx + dx, cy + dy, 0.99);
+  }
+  const Costmap now(marked);
+  ASSERT_TRUE(alt.CompatibleWith(now));
+  AStarPlanner with_table(now, &alt);
+  AStarPlanner dijkstra(now, nullptr, WithHeuristic(HeuristicKind::kNone));
+  int compared = 0;
+  for (int q = 0; q < 60; ++q) {
+    const Eigen::Vector2i s(static_cast<int>(rng() % 100), static_cast<int>(rng() % 80));
+    const Eigen::Vector2i g(static_cast<int>(rng() % 100), static_cast<int>(rng() % 80));
+    const PlanResult a = with_table.Plan(Center(now, s.x(), s.y()), Center(now, g.x(), g.y()));
+    const PlanResult b = dijkstra.Plan(Center(now, s.x(), s.y()), Center(now, g.x(), g.y()));
+    ASSERT_EQ(a.ok(), b.ok());
+    if (!a.ok()) continue;
+    EXPECT_EQ(a.path.cost_units, b.path.cost_units) << "query " << q;
+    ExpectValidPath(now, a.path);
+    ++compared;
+  }
+  EXPECT_GT(compared, 20);
+  // A table for another grid size is not compatible.
+  EXPECT_FALSE(alt.CompatibleWith(Costmap(FreeGrid(99, 80))));
+}
+
 TEST(AStarPlannerTest, LandmarkKindWithoutLandmarksFallsBackToOctile) {
   const Costmap costmap(FreeGrid(40, 30), PointRobot());
   AStarPlanner no_table(costmap, nullptr);

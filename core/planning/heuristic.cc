@@ -79,7 +79,8 @@ void ComputeCostFrom(const Costmap& costmap, int source_node, std::vector<CostUn
   }
 }
 
-LandmarkHeuristic::LandmarkHeuristic(const Costmap& costmap, const LandmarkOptions& options) {
+LandmarkHeuristic::LandmarkHeuristic(const Costmap& costmap, const LandmarkOptions& options)
+    : stride_(costmap.stride()) {
   const int n = costmap.num_nodes();
   row_of_.assign(static_cast<size_t>(n), -1);
   int rows = 0;

@@ -44,6 +44,15 @@ class LandmarkHeuristic {
   // from: same node numbering and costs.
   explicit LandmarkHeuristic(const Costmap& costmap, const LandmarkOptions& options = {});
 
+  // True when built for a costmap with this one's node numbering (same grid size). The
+  // table then also serves a costmap of the same grid whose costs are only higher, such
+  // as the static map with new obstacles marked: true costs there are no lower, so the
+  // bound stays admissible, and h(n) <= c_old(n, m) + h(m) <= c_new(n, m) + h(m) keeps it
+  // consistent. (Misused with a costmap that frees cells, those get the octile bound:
+  // paths stay valid but may not be optimal.)
+  bool CompatibleWith(const Costmap& costmap) const {
+    return static_cast<int>(row_of_.size()) == costmap.num_nodes() && stride_ == costmap.stride();
+  }
   int num_landmarks() const { return static_cast<int>(landmarks_.size()); }
   int landmark_node(int i) const { return landmarks_[i]; }
   const std::vector<int>& landmark_nodes() const { return landmarks_; }
@@ -66,6 +75,7 @@ class LandmarkHeuristic {
 
  private:
 
+  int stride_ = 0;                 // of the costmap it was built for
   std::vector<int> landmarks_;     // nodes
   std::vector<int32_t> row_of_;    // node -> row of table_, -1 if not traversable
   std::vector<CostUnits> table_;   // row-major: num_traversable x num_landmarks, from table_offset_
