@@ -110,8 +110,8 @@ bool Navigator::Replan(const geometry::Pose2& from, int64_t utime, bool with_obs
   planning::PlanResult plan;
   std::unique_ptr<planning::Costmap> temporary;
   if (with_obstacles) {
-    // What blocks the path is not in the map: mark the echoes and plan around them
-    // (octile heuristic: the landmark tables belong to the map without them).
+    // What blocks the path is not in the map: mark the echoes and plan around them. Marking
+    // only raises costs, so the map's landmark table stays an admissible lower bound.
     grid::OccupancyGrid marked = map_;
     const auto& g = marked.geometry();
     const int r = static_cast<int>(std::ceil(options_.obstacle_inflation_m / g.resolution_m));
@@ -122,9 +122,11 @@ bool Navigator::Replan(const geometry::Pose2& from, int64_t utime, bool with_obs
           if (g.Contains(c.x() + dx, c.y() + dy)) marked.SetProbability(c.x() + dx, c.y() + dy, 0.99);
     }
     temporary = std::make_unique<planning::Costmap>(marked, options_.costmap);
+    const bool reuse = landmarks_->CompatibleWith(*temporary);
     planning::AStarOptions ao = options_.astar;
-    ao.heuristic = planning::HeuristicKind::kOctile;
-    plan = planning::AStarPlanner(*temporary, nullptr, ao).Plan(from.translation(), goal_->pose.translation());
+    if (!reuse) ao.heuristic = planning::HeuristicKind::kOctile;
+    plan = planning::AStarPlanner(*temporary, reuse ? landmarks_.get() : nullptr, ao)
+               .Plan(from.translation(), goal_->pose.translation());
   } else {
     plan = planner_->Plan(from.translation(), goal_->pose.translation());
   }

@@ -1,0 +1,85 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/navigation/navigator.h"
+#include "sim/engine/fleet_simulator.h"
+
+namespace sonarfleet::sim {
+namespace {
+
+// The navigator in the simulated classroom with the true pose as its estimate (the
+// localizer is tested elsewhere): typed failures for bad goals, then a goal across the
+// room reached without a collision.
+class NavigatorClosedLoop : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto world = LoadWorld(ResolveWorldPath("classroom"), {DefaultRobotsDir()});
+    ASSERT_TRUE(world.ok()) << world.error();
+    world->robots.resize(1);
+    world_ = std::move(*world);
+  }
+  World world_;
+};
+
+TEST_F(NavigatorClosedLoop, BadGoalsGetTypedFailures) {
+  navigation::Navigator nav(SonarGroundTruthMap(world_), world_.robots[0].nominal, {}, 1);
+  navigation::Goal g;
+  std::string why;
+  g.pose = {std::nan(""), 1.0, 0.0};
+  EXPECT_EQ(nav.SetGoal(g, &why), navigation::NavFailure::kInvalidGoal);
+  g.pose = {100.0, 100.0, 0.0};
+  EXPECT_EQ(nav.SetGoal(g, &why), navigation::NavFailure::kGoalOutsideMap);
+  EXPECT_FALSE(why.empty());
+  // A pillar's centre (the world's map has it near x = 10.1, y = 4.6; any occupied cell
+  // will do): find one.
+  const auto& map = world_.map;
+  bool found = false;
+  for (int cy = 0; cy < map.height() && !found; ++cy)
+    for (int cx = 0; cx < map.width() && !found; ++cx)
+      if (map.IsOccupied(cx, cy)) {
+        g.pose = {map.geometry().CellCenter(cx, cy).x(), map.geometry().CellCenter(cx, cy).y(), 0.0};
+        found = true;
+      }
+  ASSERT_TRUE(found);
+  EXPECT_EQ(nav.SetGoal(g, &why), navigation::NavFailure::kGoalInObstacle);
+  EXPECT_FALSE(nav.goal().has_value());
+}
+
+TEST_F(NavigatorClosedLoop, ReachesAGoalAcrossTheRoomWithoutCollisions) {
+  const geometry::Pose2 start = world_.robots[0].start;
+  navigation::Navigator nav(SonarGroundTruthMap(world_), world_.robots[0].nominal, {}, 1);
+  FleetSimulator sim(world_, {});
+  navigation::Goal goal;
+  goal.id = "across";
+  goal.pose = {10.5, 1.0, 0.0};
+  goal.xy_tolerance_m = 0.2;
+  ASSERT_EQ(nav.SetGoal(goal), navigation::NavFailure::kNone);
+  StepOutput out;
+  int collisions = 0;
+  bool arrived = false;
+  for (int step = 0; step < 20000 && !arrived; ++step) {  // 200 s
+    if (step % 5 == 0) {
+      localization::MclEstimate truth;
+      truth.pose = sim.state(0).pose;
+      truth.state = localization::MclState::kLocalized;
+      const auto o = nav.Step(sim.utime(), truth, sim.state(0).twist, 0.05);
+      ASSERT_NE(o.state, navigation::NavState::kFailed) << o.detail;
+      arrived = o.state == navigation::NavState::kArrived;
+      sim.SetCommand(0, o.twist);
+    }
+    out.Clear();
+    sim.Step(&out);
+    for (const auto& e : out.events)
+      collisions += e.type == SimEvent::Type::kCollisionWall || e.type == SimEvent::Type::kCollisionRobot;
+    for (const auto& [i, s] : out.sonar) nav.OnSonar(s);
+    for (const auto& [i, m] : out.odometry) nav.OnOdometry(m);
+  }
+  EXPECT_TRUE(arrived);
+  EXPECT_EQ(collisions, 0);
+  EXPECT_LT((sim.state(0).pose.translation() - goal.pose.translation()).norm(), goal.xy_tolerance_m + 0.05);
+  EXPECT_GT((start.translation() - goal.pose.translation()).norm(), 8.0) << "a real trip";
+}
+
+}  // namespace
+}  // namespace sonarfleet::sim
