@@ -9,7 +9,7 @@ SONARFLEET_DEBS=(
   liblcm-dev liblcm-bin liblcm-java libglib2.0-dev
   libeigen3-dev libopencv-dev liboctomap-dev libyaml-cpp-dev zlib1g-dev
   googletest libgtest-dev libgmock-dev libbenchmark-dev
-  default-jdk-headless iproute2 util-linux procps
+  default-jdk-headless libjchart2d-java iproute2 util-linux procps
 )
 
 log() { echo "[sonarfleet] $*" >&2; }
