@@ -4,25 +4,14 @@
 
 #include <cmath>
 
+#include "core/common/testing/test_grids.h"
 #include "core/localization/sonar_likelihood.h"
 
 namespace sonarfleet::localization {
 namespace {
 
 // A 6 x 4 m room at 5 cm with 10 cm walls (inner faces at x = 0.1 / 5.9, y = 0.1 / 3.9).
-grid::OccupancyGrid Room() {
-  grid::GridGeometry g;
-  g.resolution_m = 0.05;
-  g.width = 120;
-  g.height = 80;
-  grid::OccupancyGrid map(g);
-  for (int cy = 0; cy < g.height; ++cy)
-    for (int cx = 0; cx < g.width; ++cx) {
-      const bool wall = cx < 2 || cy < 2 || cx >= g.width - 2 || cy >= g.height - 2;
-      map.SetProbability(cx, cy, wall ? 0.99 : 0.01);
-    }
-  return map;
-}
+grid::OccupancyGrid Room() { return testing_support::WalledRoom(120, 80); }
 
 sensors::SonarModelOptions Sonar() {
   sensors::SonarModelOptions o;

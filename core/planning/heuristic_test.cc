@@ -8,19 +8,12 @@
 #include <random>
 #include <vector>
 
+#include "core/common/testing/test_grids.h"
+
 namespace sonarfleet::planning {
 namespace {
 
-grid::OccupancyGrid FreeGrid(int w, int h) {
-  grid::GridGeometry g;
-  g.resolution_m = 0.05;
-  g.width = w;
-  g.height = h;
-  grid::OccupancyGrid grid(g);
-  for (int cy = 0; cy < h; ++cy)
-    for (int cx = 0; cx < w; ++cx) grid.SetProbability(cx, cy, 0.01);
-  return grid;
-}
+using testing_support::FreeGrid;
 
 // Random blobs of obstacles; a small robot so that the map stays mostly connected.
 Costmap RandomCostmap(uint32_t seed, int w, int h) {

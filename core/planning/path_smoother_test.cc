@@ -10,19 +10,12 @@
 
 #include "core/planning/astar_planner.h"
 
+#include "core/common/testing/test_grids.h"
+
 namespace sonarfleet::planning {
 namespace {
 
-grid::OccupancyGrid FreeGrid(int w, int h) {
-  grid::GridGeometry g;
-  g.resolution_m = 0.05;
-  g.width = w;
-  g.height = h;
-  grid::OccupancyGrid grid(g);
-  for (int cy = 0; cy < h; ++cy)
-    for (int cx = 0; cx < w; ++cx) grid.SetProbability(cx, cy, 0.01);
-  return grid;
-}
+using testing_support::FreeGrid;
 
 std::vector<Eigen::Vector2d> Points(const std::vector<geometry::Pose2>& poses) {
   std::vector<Eigen::Vector2d> p;

@@ -1,0 +1,29 @@
+#pragma once
+// Small occupancy grids for unit tests.
+#include "core/grid/occupancy_grid.h"
+
+namespace sonarfleet::testing_support {
+
+// w x h cells at resolution_m, every cell free (p = 0.01), origin at (0, 0).
+inline grid::OccupancyGrid FreeGrid(int w, int h, double resolution_m = 0.05) {
+  grid::GridGeometry g;
+  g.resolution_m = resolution_m;
+  g.width = w;
+  g.height = h;
+  grid::OccupancyGrid grid(g);
+  for (int cy = 0; cy < h; ++cy)
+    for (int cx = 0; cx < w; ++cx) grid.SetProbability(cx, cy, 0.01);
+  return grid;
+}
+
+// The same with a border of `wall_cells` occupied cells all around.
+inline grid::OccupancyGrid WalledRoom(int w, int h, int wall_cells = 2, double resolution_m = 0.05) {
+  grid::OccupancyGrid grid = FreeGrid(w, h, resolution_m);
+  for (int cy = 0; cy < h; ++cy)
+    for (int cx = 0; cx < w; ++cx)
+      if (cx < wall_cells || cy < wall_cells || cx >= w - wall_cells || cy >= h - wall_cells)
+        grid.SetProbability(cx, cy, 0.99);
+  return grid;
+}
+
+}  // namespace sonarfleet::testing_support
