@@ -1,4 +1,5 @@
 # fleet-agent: one per sonar robot (node/ = LCM wiring around core/navigation and
 # core/localization; fleet_agent_main.cc = flags and the loop).
-sf_library(NAME sonarfleet_agent DIRS node DEPS sonarfleet_core sonarfleet_bridge Threads::Threads)
+sf_library(NAME sonarfleet_agent DIRS node DEPS sonarfleet_core sonarfleet_bridge Threads::Threads
+  TEST_DEPS sonarfleet_sim)
 sf_executables(DIR . DEPS sonarfleet_agent)

@@ -1,5 +1,6 @@
 // fleet-agent --robot ID --map MAP.yaml [--model NAME] [--seed S] [--url URL]
 //             [--patrol "x,y;x,y;..."] [--patrol-random N] [--robots-dir DIR]
+// fleet-agent --replay LOG --robot ID --map MAP.yaml --trajectory OUT [--model NAME] [--seed S]
 // Localizes the robot globally on its sonars (no initial guess), then drives it to the
 // goals of its directive (DIRECTIVE_<id>) or, without one, around its patrol list.
 #include <chrono>
@@ -10,6 +11,7 @@
 #include <thread>
 
 #include "agents/node/fleet_agent_node.h"
+#include "agents/node/replay.h"
 #include "core/bridge/process_support.h"
 #include "core/common/flags.h"
 #include "core/common/robot_id.h"
@@ -46,7 +48,8 @@ int main(int argc, char** argv) {
   Flags flags(argc, argv, {"help"});
   if (flags.Has("help")) {
     std::printf("usage: fleet-agent --robot ID --map MAP.yaml [--model NAME] [--seed S] [--url URL]\n"
-                "                   [--patrol \"x,y;x,y\"] [--patrol-random N] [--robots-dir DIR]\n");
+                "                   [--patrol \"x,y;x,y\"] [--patrol-random N] [--robots-dir DIR]\n"
+                "       fleet-agent --replay LOG --robot ID --map MAP.yaml --trajectory OUT [--model NAME] [--seed S]\n");
     return 0;
   }
   agents::FleetAgentOptions options;
@@ -57,6 +60,8 @@ int main(int argc, char** argv) {
   const std::string url = flags.String("url", "");
   const std::string patrol = flags.String("patrol", "");
   const long long patrol_random = flags.Int("patrol-random", 0);
+  const std::string replay = flags.String("replay", "");
+  const std::string trajectory = flags.String("trajectory", "");
   const std::string robots_dir = flags.String("robots-dir", std::string(SONARFLEET_SOURCE_DIR) + "/config/robots");
   if (const std::string e = flags.Errors(); !e.empty()) {
     std::fprintf(stderr, "fleet-agent: %s\n", e.c_str());
@@ -85,6 +90,23 @@ int main(int argc, char** argv) {
   std::fprintf(stderr, "fleet-agent %s: map %s, sonar tables %.1f MB in %.1f s\n", options.robot_id.c_str(),
                map_path.c_str(), table->memory_bytes() / 1e6,
                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  if (!replay.empty()) {
+    if (trajectory.empty()) {
+      std::fprintf(stderr, "fleet-agent: --replay needs --trajectory OUT\n");
+      return 2;
+    }
+    auto stats = agents::ReplayLocalization(replay, options.robot_id, table, *model, options.localizer,
+                                            options.seed, trajectory);
+    if (!stats) {
+      std::fprintf(stderr, "fleet-agent: %s\n", stats.error().c_str());
+      return 1;
+    }
+    std::fprintf(stderr, "fleet-agent --replay: %lld events, %lld updates, %lld localized, rejected: %s; wrote %s\n",
+                 static_cast<long long>(stats->events), static_cast<long long>(stats->updates),
+                 static_cast<long long>(stats->localized_updates), stats->rejected.ToString().c_str(),
+                 trajectory.c_str());
+    return 0;
+  }
   if (patrol_random > 0) {
     // Random goals where the robot fits, at least 2 m apart, from the seed.
     std::mt19937_64 rng(options.seed * 31 + std::hash<std::string>{}(options.robot_id) % 1000);

@@ -42,7 +42,8 @@ int main(int argc, char** argv) {
   const bool kidnap = !flags.Bool("no-kidnap");
   const std::string png_dir = flags.String("png-dir", "");
   const bool wander = flags.Bool("wander");
-  localization::MclOptions mcl;
+  localization::SonarLocalizerOptions localizer;
+  localization::MclOptions& mcl = localizer.mcl;
   mcl.max_particles = static_cast<int>(flags.Int("max-particles", mcl.max_particles));
   mcl.localized_updates = static_cast<int>(flags.Int("localized-updates", mcl.localized_updates));
   mcl.likelihood_exponent = flags.Double("likelihood-exponent", mcl.likelihood_exponent);
@@ -73,7 +74,7 @@ int main(int argc, char** argv) {
       sim::LocalizationRunOptions o;
       o.seed = seed + k;
       o.kidnap = kidnap;
-      o.mcl = mcl;
+      o.localizer = localizer;
       o.goal_directed = !wander;
       const auto r = sim::RunLocalization(*world, table, o);
       if (!png_dir.empty()) {

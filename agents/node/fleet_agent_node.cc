@@ -70,10 +70,9 @@ FleetAgentNode::FleetAgentNode(lcm::LCM& lcm, const robot::RobotModel& model, co
     : lcm_(lcm),
       model_(model),
       options_(options),
-      mcl_(table, model, options.mcl, options.seed),
+      localizer_(table, model, options.localizer, options.seed),
       navigator_(map, model, options.navigator, options.seed + 1),
       drive_channel_(ch::Drive(options.robot_id)) {
-  mcl_.InitializeUniform(options_.mcl.initial_particles);  // global: no initial guess
   lcm_.subscribe(ch::Odometry(options_.robot_id), &FleetAgentNode::OnOdometry, this);
   lcm_.subscribe(ch::Sonar(options_.robot_id), &FleetAgentNode::OnSonar, this);
   lcm_.subscribe(ch::kSimClock, &FleetAgentNode::OnClock, this);
@@ -91,8 +90,8 @@ void FleetAgentNode::OnOdometry(const lcm::ReceiveBuffer* rbuf, const std::strin
     if (have_odometry_) distance_m_ += (odom->pose.translation() - odom_pose_.translation()).norm();
     odom_pose_ = odom->pose;
     measured_twist_ = {odom->v_mps, odom->omega_radps};
-    if (!have_odometry_) odom_at_update_ = odom_pose_;
     have_odometry_ = true;
+    localizer_.OnOdometry(*odom);
     navigator_.OnOdometry(*odom);
   } catch (const std::exception& e) {
     rejected_.Increment("exception");
@@ -107,8 +106,7 @@ void FleetAgentNode::OnSonar(const lcm::ReceiveBuffer* rbuf, const std::string& 
       rejected_.Increment(scan ? "robot_id_mismatch" : "malformed");
       return;
     }
-    for (const auto& r : scan->readings)
-      fresh_[r.index] = {r.index, r.range_m, r.status == sensors::SonarStatus::kValid};
+    localizer_.OnSonar(*scan);
     navigator_.OnSonar(*scan);
   } catch (const std::exception& e) {
     rejected_.Increment("exception");
@@ -199,22 +197,6 @@ void FleetAgentNode::OnDirective(const lcm::ReceiveBuffer* rbuf, const std::stri
   }
 }
 
-void FleetAgentNode::Localize(int64_t utime) {
-  if (!have_odometry_ || fresh_.empty()) return;
-  const geometry::Pose2 delta = geometry::Between(odom_at_update_, odom_pose_);
-  const bool due = std::hypot(delta.x, delta.y) >= options_.update_min_travel_m ||
-                   std::abs(delta.theta) >= options_.update_min_rotation_rad ||
-                   (utime - last_update_utime_) * 1e-6 >= options_.update_max_interval_s;
-  if (!due) return;
-  std::vector<localization::SonarObservation> obs;
-  for (const auto& [index, o] : fresh_) obs.push_back(o);
-  fresh_.clear();
-  mcl_.Predict(delta);
-  mcl_.Correct(obs);
-  odom_at_update_ = odom_pose_;
-  last_update_utime_ = utime;
-}
-
 void FleetAgentNode::StartNextPatrolGoal() {
   if (options_.patrol.empty() || stopped_) return;
   for (size_t attempt = 0; attempt < options_.patrol.size(); ++attempt) {
@@ -229,10 +211,10 @@ void FleetAgentNode::StartNextPatrolGoal() {
 void FleetAgentNode::Tick(int64_t utime) {
   const double dt = last_tick_utime_ < 0 ? options_.control_period_s : (utime - last_tick_utime_) * 1e-6;
   last_tick_utime_ = utime;
-  Localize(utime);
+  localizer_.Update(utime);
   if (!navigator_.goal() && task_id_.empty()) StartNextPatrolGoal();
   const navigation::NavOutput out =
-      navigator_.Step(utime, mcl_.estimate(), measured_twist_, std::clamp(dt, 0.001, 0.5));
+      navigator_.Step(utime, localizer_.estimate(), measured_twist_, std::clamp(dt, 0.001, 0.5));
   command_ = stopped_ ? kinematics::Twist{} : out.twist;
   nav_state_ = out.state;
   if (out.state == NavState::kArrived && !task_id_.empty()) {
@@ -264,7 +246,7 @@ void FleetAgentNode::PublishDrive(int64_t utime) {
 }
 
 void FleetAgentNode::PublishStatus(int64_t utime) {
-  const auto& e = mcl_.estimate();
+  const auto& e = localizer_.estimate();
   robot_status_t s{};
   s.utime = utime;
   s.robot_id = options_.robot_id;
@@ -297,8 +279,8 @@ void FleetAgentNode::PublishStatus(int64_t utime) {
 }
 
 void FleetAgentNode::PublishParticles(int64_t utime) {
-  const auto& ps = mcl_.particles();
-  const std::vector<double> w = mcl_.Weights();
+  const auto& ps = localizer_.mcl().particles();
+  const std::vector<double> w = localizer_.mcl().Weights();
   particle_cloud_t msg;
   msg.utime = utime;
   msg.robot_id = options_.robot_id;

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "core/common/counters.h"
-#include "core/localization/sonar_mcl.h"
+#include "core/localization/sonar_localizer.h"
 #include "core/navigation/navigator.h"
 
 namespace sonarfleet::agents {
@@ -24,11 +24,8 @@ struct FleetAgentOptions {
   double particles_period_s = 0.5;
   int particles_published = 300;
   double control_period_s = 0.05;
-  double update_min_travel_m = 0.05;  // localization update after this much motion...
-  double update_min_rotation_rad = 0.05;
-  double update_max_interval_s = 0.5;  // ...or this much time
   std::vector<navigation::Goal> patrol;  // goals to cycle through when no directive gives one
-  localization::MclOptions mcl;
+  localization::SonarLocalizerOptions localizer;
   navigation::NavigatorOptions navigator;
   uint64_t seed = 1;
 };
@@ -44,7 +41,7 @@ class FleetAgentNode {
   // True while SIM_CLOCK messages arrive (the main loop then leaves ticking to them).
   bool follows_sim_clock() const { return last_clock_utime_ >= 0; }
   const Counters& rejected() const { return rejected_; }
-  const localization::MclEstimate& estimate() const { return mcl_.estimate(); }
+  const localization::MclEstimate& estimate() const { return localizer_.estimate(); }
   navigation::NavState nav_state() const { return nav_state_; }
   int goals_reached() const { return goals_reached_; }
 
@@ -53,7 +50,6 @@ class FleetAgentNode {
   void OnSonar(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void OnClock(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void OnDirective(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
-  void Localize(int64_t utime);
   void PublishDrive(int64_t utime);
   void PublishStatus(int64_t utime);
   void PublishParticles(int64_t utime);
@@ -63,17 +59,15 @@ class FleetAgentNode {
   lcm::LCM& lcm_;
   robot::RobotModel model_;
   FleetAgentOptions options_;
-  localization::SonarMcl mcl_;
+  localization::SonarLocalizer localizer_;
   navigation::Navigator navigator_;
   Counters rejected_;
   std::string drive_channel_;
   // Sensor state.
   bool have_odometry_ = false;
-  geometry::Pose2 odom_pose_, odom_at_update_;
-  int64_t last_update_utime_ = 0;
+  geometry::Pose2 odom_pose_;
   kinematics::Twist measured_twist_;
   double distance_m_ = 0.0;
-  std::map<int, localization::SonarObservation> fresh_;
   // Control state.
   int64_t last_clock_utime_ = -1;
   int64_t last_tick_utime_ = -1;

@@ -36,7 +36,7 @@ class FleetAgentNodeTest : public ::testing::Test {
     map_ = map->grid;
     table_ = std::make_shared<localization::SonarRangeTable>(map_, model_.sonar.model);
     options_.robot_id = "r0";
-    options_.mcl.initial_particles = 2000;
+    options_.localizer.mcl.initial_particles = 2000;
   }
   robot::RobotModel model_;
   grid::OccupancyGrid map_;

@@ -58,15 +58,11 @@ LocalizationRunResult RunLocalization(const World& world, std::shared_ptr<const 
       if (driver->SetGoal(goal) == navigation::NavFailure::kNone) return;
     }
   };
-  localization::SonarMcl mcl(table, robot.nominal, o.mcl, o.seed + 202);
-  mcl.InitializeUniform(o.mcl.initial_particles);
+  localization::SonarLocalizer localizer(table, robot.nominal, o.localizer, o.seed + 202);
+  const localization::SonarMcl& mcl = localizer.mcl();
 
   LocalizationRunResult r;
   r.snapshots.emplace_back(0.0, mcl.particles());
-  std::map<int, localization::SonarObservation> fresh;
-  geometry::Pose2 odom_now, odom_at_update;
-  bool have_odom = false;
-  int64_t last_update_utime = sim.utime();
   double sum_sq_xy = 0, sum_sq_th = 0, update_ms = 0;
   int n_err = 0, streak = 0, kidnap_streak = 0;
   double candidate_travel = -1, kidnap_travel = -1;
@@ -103,32 +99,16 @@ LocalizationRunResult RunLocalization(const World& world, std::shared_ptr<const 
     for (const auto& [i, scan] : out.sonar) {
       if (driver) driver->OnSonar(scan);
       wander.OnSonar(scan);
-      for (const auto& m : scan.readings)
-        fresh[m.index] = {m.index, m.range_m, m.status == sensors::SonarStatus::kValid};
+      localizer.OnSonar(scan);
     }
     for (const auto& [i, odom] : out.odometry) {
       if (driver) driver->OnOdometry(odom);
       wander.OnOdometry(odom);
-      odom_now = odom.pose;
-      if (!have_odom) odom_at_update = odom_now;
-      have_odom = true;
+      localizer.OnOdometry(odom);
     }
-    if (!have_odom || fresh.empty()) continue;
-    const geometry::Pose2 delta = geometry::Between(odom_at_update, odom_now);
-    const bool moved = std::hypot(delta.x, delta.y) >= o.update_min_travel_m ||
-                       std::abs(delta.theta) >= o.update_min_rotation_rad ||
-                       (sim.utime() - last_update_utime) * 1e-6 >= o.update_max_interval_s;
-    if (!moved) continue;
-
-    std::vector<localization::SonarObservation> obs;
-    for (const auto& [k, v] : fresh) obs.push_back(v);
-    fresh.clear();
     const auto t0 = std::chrono::steady_clock::now();
-    mcl.Predict(delta);
-    mcl.Correct(obs);
+    if (!localizer.Update(sim.utime())) continue;
     update_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    odom_at_update = odom_now;
-    last_update_utime = sim.utime();
     ++r.updates;
 
     const geometry::Pose2 truth = sim.state(0).pose;

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "core/control/wander.h"
-#include "core/localization/sonar_mcl.h"
+#include "core/localization/sonar_localizer.h"
 #include "core/navigation/navigator.h"
 #include "sim/engine/fleet_simulator.h"
 
@@ -22,9 +22,6 @@ struct LocalizationRunOptions {
   double min_goal_distance_m = 4.0;
   double max_travel_m = 40.0;         // give up after this much travel...
   double max_sim_time_s = 600.0;      // ...or this much time (a robot that cannot move)
-  double update_min_travel_m = 0.05;  // filter update after this much motion...
-  double update_min_rotation_rad = 0.05;
-  double update_max_interval_s = 0.5;  // ...or this much time
   // Converged: localized and within these bounds of the truth, and it stays.
   double converged_xy_m = 0.3;
   double converged_theta_rad = 10.0 * M_PI / 180.0;
@@ -32,7 +29,7 @@ struct LocalizationRunOptions {
   bool kidnap = true;
   double kidnap_after_m = 5.0;        // travel after convergence before the kidnapping
   double kidnap_recover_within_m = 20.0;
-  localization::MclOptions mcl;
+  localization::SonarLocalizerOptions localizer;
   control::WanderOptions wander;
   navigation::NavigatorOptions navigator;
 };

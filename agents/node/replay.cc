@@ -1,0 +1,78 @@
+#include "agents/node/replay.h"
+
+#include <cstdio>
+#include <lcm/lcm-cpp.hpp>
+#include <sonarfleet/odometry_t.hpp>
+#include <sonarfleet/sonar_scan_t.hpp>
+
+#include "core/bridge/channels.h"
+#include "core/bridge/sensor_conversions.h"
+
+namespace sonarfleet::agents {
+
+namespace ch = bridge::channels;
+
+namespace {
+
+// Decodes a logged message and converts it; counts and skips what fails.
+template <typename Msg, typename Out>
+bool DecodeEvent(const lcm::LogEvent& ev, ReplayStats* stats, Out* out) {
+  Msg msg;
+  if (msg.decode(ev.data, 0, ev.datalen) < 0) {
+    stats->rejected.Increment("undecodable");
+    return false;
+  }
+  auto converted = bridge::FromLcm(msg);
+  if (!converted) {
+    stats->rejected.Increment("malformed");
+    return false;
+  }
+  *out = *converted;
+  return true;
+}
+
+}  // namespace
+
+Result<ReplayStats> ReplayLocalization(const std::string& log_path, const std::string& robot_id,
+                                       std::shared_ptr<const localization::SonarRangeTable> table,
+                                       const robot::RobotModel& model,
+                                       const localization::SonarLocalizerOptions& options, uint64_t seed,
+                                       const std::string& trajectory_path) {
+  lcm::LogFile log(log_path, "r");
+  if (!log.good()) return Result<ReplayStats>::Failure(log_path + ": cannot open LCM log");
+  std::FILE* out = std::fopen(trajectory_path.c_str(), "w");
+  if (out == nullptr) return Result<ReplayStats>::Failure(trajectory_path + ": cannot write trajectory");
+  std::fprintf(out, "# timestamp_s x_m y_m theta_rad localized  (fleet-agent --replay %s, robot %s, seed %llu)\n",
+               log_path.c_str(), robot_id.c_str(), static_cast<unsigned long long>(seed));
+  localization::SonarLocalizer localizer(std::move(table), model, options, seed);
+  const std::string odom_channel = ch::Odometry(robot_id), sonar_channel = ch::Sonar(robot_id);
+  ReplayStats stats;
+  while (const lcm::LogEvent* ev = log.readNextEvent()) {
+    ++stats.events;
+    int64_t utime = -1;
+    if (ev->channel == odom_channel) {
+      sensors::OdometryMeasurement m;
+      if (!DecodeEvent<odometry_t>(*ev, &stats, &m)) continue;
+      localizer.OnOdometry(m);
+      utime = m.utime;
+    } else if (ev->channel == sonar_channel) {
+      sensors::SonarScan m;
+      if (!DecodeEvent<sonar_scan_t>(*ev, &stats, &m)) continue;
+      localizer.OnSonar(m);
+      utime = m.utime;
+    } else {
+      continue;
+    }
+    // Updates are decided at odometry times, as the live agent does at its ticks.
+    if (ev->channel != odom_channel || !localizer.Update(utime)) continue;
+    const auto& e = localizer.estimate();
+    const bool localized = e.state == localization::MclState::kLocalized;
+    ++stats.updates;
+    stats.localized_updates += localized;
+    std::fprintf(out, "%.6f %.4f %.4f %.5f %d\n", utime * 1e-6, e.pose.x, e.pose.y, e.pose.theta, localized ? 1 : 0);
+  }
+  std::fclose(out);
+  return stats;
+}
+
+}  // namespace sonarfleet::agents
