@@ -13,10 +13,10 @@
 #include <sonarfleet/odometry_t.hpp>
 #include <sonarfleet/sim_clock_t.hpp>
 #include <sonarfleet/sonar_scan_t.hpp>
-#include <sstream>
 
 #include "core/bridge/channels.h"
 #include "core/common/flags.h"
+#include "core/common/split.h"
 
 using namespace sonarfleet;
 namespace ch = bridge::channels;
@@ -68,14 +68,6 @@ class Probe {
   }
   lcm::LCM& lcm_;
 };
-
-std::vector<std::string> Split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream in(s);
-  for (std::string item; std::getline(in, item, ',');)
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
 
 }  // namespace
 

@@ -9,19 +9,12 @@
 #include <random>
 #include <vector>
 
+#include "core/common/testing/test_grids.h"
+
 namespace sonarfleet::planning {
 namespace {
 
-grid::OccupancyGrid FreeGrid(int w, int h, double res = 0.05) {
-  grid::GridGeometry g;
-  g.resolution_m = res;
-  g.width = w;
-  g.height = h;
-  grid::OccupancyGrid grid(g);
-  for (int cy = 0; cy < h; ++cy)
-    for (int cx = 0; cx < w; ++cx) grid.SetProbability(cx, cy, 0.01);
-  return grid;
-}
+using testing_support::FreeGrid;
 
 void Occupy(grid::OccupancyGrid* grid, int cx, int cy) { grid->SetProbability(cx, cy, 0.99); }
 
