@@ -1,5 +1,6 @@
 #pragma once
-// Splits command-line lists such as "r0,r1,r2" (empty items are dropped).
+// Splits command-line lists such as "r0,r1,r2" (empty items are dropped) and text
+// lines into whitespace-separated tokens.
 #include <sstream>
 #include <string>
 #include <vector>
@@ -11,6 +12,13 @@ inline std::vector<std::string> Split(const std::string& text, char separator = 
   std::stringstream in(text);
   for (std::string item; std::getline(in, item, separator);)
     if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+inline std::vector<std::string> SplitWhitespace(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string item; in >> item;) out.push_back(item);
   return out;
 }
 

@@ -1,0 +1,5 @@
+# calibration-rig: runs only on the laser reference robot (issue 3). node/ holds the
+# subcommands (slam, calibrate, map) and the LCM wiring; *_main.cc are the executables
+# (calibration-rig, carmen2lcm).
+sf_library(NAME sonarfleet_rig DIRS node DEPS sonarfleet_core sonarfleet_bridge sonarfleet_sim Threads::Threads)
+sf_executables(DIR . DEPS sonarfleet_rig)
