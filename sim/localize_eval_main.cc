@@ -41,6 +41,9 @@ int main(int argc, char** argv) {
   mcl.likelihood_exponent = flags.Double("likelihood-exponent", mcl.likelihood_exponent);
   mcl.max_injection_fraction = flags.Double("max-injection", mcl.max_injection_fraction);
   mcl.min_particles = static_cast<int>(flags.Int("min-particles", mcl.min_particles));
+  mcl.lost_injection_updates = static_cast<int>(flags.Int("lost-injection-updates", mcl.lost_injection_updates));
+  mcl.lost_injection_fraction = flags.Double("lost-injection-fraction", mcl.lost_injection_fraction);
+  mcl.localized_min_consistency = flags.Double("min-consistency", mcl.localized_min_consistency);
   if (const std::string e = flags.Errors(); !e.empty()) {
     std::fprintf(stderr, "localize-eval: %s\n", e.c_str());
     return 2;

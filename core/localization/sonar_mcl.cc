@@ -101,6 +101,7 @@ void SonarMcl::InitializeUniform(int n) {
   weights_.assign(particles_.size(), 1.0 / particles_.size());
   w_slow_ = w_fast_ = 0.0;
   localized_streak_ = 0;
+  consistency_ewma_ = 0.0;
   UpdateEstimate();
   estimate_.state = MclState::kGlobal;
 }
@@ -229,6 +230,14 @@ void SonarMcl::Correct(const std::vector<SonarObservation>& observations) {
   // The estimate is the weighted posterior, before resampling adds random particles.
   estimate_.injection_fraction = injection;
   UpdateEstimate();
+  estimate_.consistency = ConsistencyAt(estimate_.pose, observations);
+  consistency_ewma_ += options_.consistency_alpha * (estimate_.consistency - consistency_ewma_);
+  if (estimate_.state == MclState::kLocalized &&
+      consistency_ewma_ < options_.localized_min_consistency - options_.consistency_hysteresis) {
+    // The cloud is tight, but the map does not agree with the readings there.
+    estimate_.state = MclState::kLost;
+    localized_streak_ = 0;
+  }
   const bool too_many = static_cast<int>(particles_.size()) > options_.max_particles;
   if (too_many || ess < options_.resample_ess_fraction * particles_.size() || injection > 0.0) {
     Resample(injection);
@@ -240,6 +249,39 @@ void SonarMcl::Correct(const std::vector<SonarObservation>& observations) {
     localized_streak_ = 0;
     if (estimate_.state == MclState::kLocalized) estimate_.state = MclState::kLost;
   }
+}
+
+double SonarMcl::ConsistencyAt(const geometry::Pose2& pose, const std::vector<SonarObservation>& observations) const {
+  const SonarRangeTable& table = *table_;
+  const int bins = table.heading_bins();
+  const int hb = table.HeadingBin(pose.theta);
+  const double c = std::cos(pose.theta), s = std::sin(pose.theta);
+  const double step = table.options().range_step_m;
+  int agree = 0, counted = 0;
+  for (const auto& o : observations) {
+    if (o.index < 0 || o.index >= static_cast<int>(mounts_.size()) || mounts_[o.index].heading_bin < 0) continue;
+    const Mount& m = mounts_[o.index];
+    int sb = hb + m.heading_bin;
+    if (sb >= bins) sb -= bins;
+    const uint8_t code = table.Lookup(static_cast<float>(pose.x + c * m.x - s * m.y),
+                                      static_cast<float>(pose.y + s * m.x + c * m.y), sb);
+    const int z = likelihood_->ReadingCode(o.range_m, o.echo);
+    const bool silent = z == likelihood_->no_echo_code();
+    bool ok = false;
+    if (code > SonarRangeTable::kMaxRangeCode) {
+      // Nothing facing the cone: silence, a late echo off a grazed surface, or something close.
+      ok = silent || code == SonarRangeTable::kGrazingOnly || z * step < 1.0;
+    } else if (!silent) {
+      // A shorter reading disagrees too: it is what tells a wrong twin place from the
+      // right one. Passing people lower the share a little, not below the threshold.
+      const double expected = code * step;
+      ok = std::abs(z * step - expected) <=
+           options_.consistency_tolerance_m + options_.consistency_tolerance_per_m * expected;
+    }
+    agree += ok;
+    ++counted;
+  }
+  return counted == 0 ? 1.0 : static_cast<double>(agree) / counted;
 }
 
 int SonarMcl::KldCount() const {
@@ -373,7 +415,8 @@ void SonarMcl::UpdateEstimate() {
   MclState& s = estimate_.state;
   if (s == MclState::kLocalized) {
     if (std_xy > options_.lost_std_xy_m) s = MclState::kLost;
-  } else if (localized_streak_ >= options_.localized_updates) {
+  } else if (localized_streak_ >= options_.localized_updates &&
+             consistency_ewma_ >= options_.localized_min_consistency) {
     s = MclState::kLocalized;
   } else if (s != MclState::kUninitialized && std_xy < 1.0) {
     s = MclState::kConverging;

@@ -47,6 +47,15 @@ struct MclOptions {
   double lost_std_xy_m = 0.6;  // localized until the cloud spreads beyond this...
   double lost_injection_fraction = 0.05;  // ...or the readings stop fitting (kidnapped)...
   int lost_injection_updates = 25;        // ...for this many updates in a row (not one passing robot)
+  // ...or the map disagrees with the readings at the estimate: localized needs the
+  // running share of agreeing readings (ConsistencyAt, averaged with weight
+  // consistency_alpha) at or above localized_min_consistency, and it is lost below that
+  // minus the hysteresis.
+  double consistency_tolerance_m = 0.15;   // |measured - expected| agreeing...
+  double consistency_tolerance_per_m = 0.05;  // ...plus this per metre of expected range
+  double consistency_alpha = 0.2;
+  double localized_min_consistency = 0.8;
+  double consistency_hysteresis = 0.05;
   // Readings of one update are not independent (same walls, same errors): their
   // log-likelihoods are scaled by this (< 1 flattens the posterior, keeping more hypotheses).
   double likelihood_exponent = 0.5;
@@ -61,6 +70,7 @@ struct MclEstimate {
   MclState state = MclState::kUninitialized;
   int num_particles = 0;
   double injection_fraction = 0.0;  // last update's random injection
+  double consistency = 1.0;  // share of the last update's readings that agree with `pose`
 };
 
 struct SonarObservation {
@@ -94,6 +104,10 @@ class SonarMcl {
   // Normalized weights of particles() (sum 1).
   std::vector<double> Weights() const;
   int updates() const { return updates_; }
+  // Share of the readings that agree with what the map predicts at `pose`: the range
+  // within tolerance, or silence (or a late or very near echo) where the cone faces no
+  // surface. 1 when there is no reading.
+  double ConsistencyAt(const geometry::Pose2& pose, const std::vector<SonarObservation>& observations) const;
 
  private:
   struct Mount {
@@ -124,6 +138,7 @@ class SonarMcl {
   double w_slow_ = 0.0, w_fast_ = 0.0;
   int localized_streak_ = 0;
   int misfit_streak_ = 0;
+  double consistency_ewma_ = 0.0;
   int updates_ = 0;
   MclEstimate estimate_;
 };

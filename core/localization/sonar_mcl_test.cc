@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 
 #include "core/sensors/range_scene.h"
 #include "core/sensors/sonar_model.h"
@@ -61,7 +62,9 @@ class SonarMclTest : public ::testing::Test {
     double err_xy, err_theta;
     MclState state;
   };
-  Outcome DriveLoop(SonarMcl& mcl, uint64_t seed, int steps) {
+  // `after_update` (optional) sees every update with the true pose.
+  Outcome DriveLoop(SonarMcl& mcl, uint64_t seed, int steps,
+                    const std::function<void(const geometry::Pose2&)>& after_update = {}) {
     std::mt19937_64 rng(seed);
     std::normal_distribution<double> slip(0.0, 0.01);
     // A rectangle in the L's long part, 5 cm steps.
@@ -84,6 +87,7 @@ class SonarMclTest : public ::testing::Test {
       const geometry::Pose2 odom(step.x * (1 + slip(rng)), step.y, step.theta * (1 + slip(rng)));
       mcl.Predict(odom);
       mcl.Correct(Observe(scene_, model_, truth, rng));
+      if (after_update) after_update(truth);
     }
     const auto& e = mcl.estimate();
     return {(e.pose.translation() - truth.translation()).norm(),
@@ -138,6 +142,40 @@ TEST_F(SonarMclTest, SameSeedSameResult) {
   };
   EXPECT_EQ(run(11), run(11));
   EXPECT_NE(run(11), run(12));
+}
+
+TEST_F(SonarMclTest, ReadingsAgreeWithTheMapAtTheTruePoseOnly) {
+  SonarMcl mcl(table_, model_, MclOptions{}, 5);
+  std::mt19937_64 rng(5);
+  double at_truth = 0.0, off = 0.0;
+  const int n = 50;
+  for (int k = 0; k < n; ++k) {
+    const geometry::Pose2 truth(1.5 + 0.08 * k, 1.5 + 0.02 * k, 0.1 * k);
+    const auto obs = Observe(scene_, model_, truth, rng);
+    at_truth += mcl.ConsistencyAt(truth, obs) / n;
+    off += mcl.ConsistencyAt(truth * geometry::Pose2(1.0, 0.5, 0.0), obs) / n;
+  }
+  // Noise of a few cm and rare dropouts against a 15 cm tolerance: nearly all agree at
+  // the truth; 1.1 m off, the walls are elsewhere for most of the 8 cones.
+  EXPECT_GT(at_truth, 0.85);
+  EXPECT_LT(off, 0.6);
+}
+
+// A tight cloud in the wrong place (what a symmetric building or a kidnapping leaves)
+// must not be reported as localized just because it is tight.
+TEST_F(SonarMclTest, ATightCloudThatTheReadingsContradictIsNotLocalized) {
+  for (uint64_t seed : {1, 2}) {
+    SonarMcl mcl(table_, model_, MclOptions{}, seed);
+    // The loop starts at (1.2, 1.2); the cloud is put 2 m away along it, tight.
+    mcl.InitializeGaussian({3.2, 2.4, 0.0}, {0.03, 0.03, 0.01}, 2000);
+    int false_localized = 0, updates = 0;
+    DriveLoop(mcl, seed, 300, [&](const geometry::Pose2& truth) {
+      ++updates;
+      const auto& e = mcl.estimate();
+      false_localized += e.state == MclState::kLocalized && (e.pose.translation() - truth.translation()).norm() > 1.0;
+    });
+    EXPECT_LE(false_localized, 1) << "seed " << seed << ", " << updates << " updates";
+  }
 }
 
 TEST(FastRandom, NormalTableHasUnitVarianceAndUniformIsInRange) {
