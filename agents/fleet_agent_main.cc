@@ -1,5 +1,6 @@
 // fleet-agent --robot ID --map MAP.yaml [--model NAME] [--seed S] [--url URL]
 //             [--patrol "x,y;x,y;..."] [--patrol-random N] [--robots-dir DIR]
+//             [--fleet-key KEYS.yaml] [--allow-unsigned]
 // fleet-agent --replay LOG --robot ID --map MAP.yaml --trajectory OUT [--model NAME] [--seed S]
 // Localizes the robot globally on its sonars (no initial guess), then drives it to the
 // goals of its directive (DIRECTIVE_<id>) or, without one, around its patrol list.
@@ -15,6 +16,7 @@
 #include "core/bridge/process_support.h"
 #include "core/common/flags.h"
 #include "core/common/robot_id.h"
+#include "core/io/fleet_key_io.h"
 #include "core/io/map_io.h"
 #include "core/io/robot_model_io.h"
 
@@ -45,10 +47,13 @@ bool ParsePatrol(const std::string& text, std::vector<navigation::Goal>* goals) 
 }  // namespace
 
 int main(int argc, char** argv) {
-  Flags flags(argc, argv, {"help"});
+  Flags flags(argc, argv, {"help", "allow-unsigned"});
   if (flags.Has("help")) {
     std::printf("usage: fleet-agent --robot ID --map MAP.yaml [--model NAME] [--seed S] [--url URL]\n"
                 "                   [--patrol \"x,y;x,y\"] [--patrol-random N] [--robots-dir DIR]\n"
+                "                   [--fleet-key KEYS.yaml] [--allow-unsigned]\n"
+                "  Directives (DIRECTIVE_<id>) are obeyed only when signed by a server key of KEYS.yaml;\n"
+                "  --allow-unsigned also obeys unsigned ones (a bench without a fleet server).\n"
                 "       fleet-agent --replay LOG --robot ID --map MAP.yaml --trajectory OUT [--model NAME] [--seed S]\n");
     return 0;
   }
@@ -63,9 +68,19 @@ int main(int argc, char** argv) {
   const std::string replay = flags.String("replay", "");
   const std::string trajectory = flags.String("trajectory", "");
   const std::string robots_dir = flags.String("robots-dir", std::string(SONARFLEET_SOURCE_DIR) + "/config/robots");
+  const std::string key_file = flags.String("fleet-key", "");
+  options.allow_unsigned_directives = flags.Bool("allow-unsigned");
   if (const std::string e = flags.Errors(); !e.empty()) {
     std::fprintf(stderr, "fleet-agent: %s\n", e.c_str());
     return 2;
+  }
+  if (!key_file.empty()) {
+    auto keys = io::LoadKeyring(key_file);
+    if (!keys) {
+      std::fprintf(stderr, "fleet-agent: %s\n", keys.error().c_str());
+      return 1;
+    }
+    options.fleet_keys = std::move(*keys);
   }
   if (!IsValidRobotId(options.robot_id) || map_path.empty()) {
     std::fprintf(stderr, "fleet-agent: --robot ID ([A-Za-z0-9-]{1,32}) and --map MAP.yaml are required\n");

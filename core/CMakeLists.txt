@@ -1,8 +1,8 @@
 # The pure library: no LCM outside bridge/.
 sf_library(NAME sonarfleet_core
   DIRS common geometry grid io sensors kinematics robot viz control localization planning navigation
-       slam calibration mapping
-  DEPS Eigen3::Eigen ${OpenCV_LIBS} ${OCTOMAP_LIBRARIES} yaml-cpp ZLIB::ZLIB)
+       slam calibration mapping security
+  DEPS Eigen3::Eigen ${OpenCV_LIBS} ${OCTOMAP_LIBRARIES} yaml-cpp ZLIB::ZLIB OpenSSL::Crypto)
 target_include_directories(sonarfleet_core SYSTEM PUBLIC ${OCTOMAP_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 
 # The only LCM-aware part of core: channel names and ToLcm()/FromLcm().

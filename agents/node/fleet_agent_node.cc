@@ -72,6 +72,7 @@ FleetAgentNode::FleetAgentNode(lcm::LCM& lcm, const robot::RobotModel& model, co
       options_(options),
       localizer_(table, model, options.localizer, options.seed),
       navigator_(map, model, options.navigator, options.seed + 1),
+      directive_verifier_(options.fleet_keys, options.replay),
       drive_channel_(ch::Drive(options.robot_id)) {
   lcm_.subscribe(ch::Odometry(options_.robot_id), &FleetAgentNode::OnOdometry, this);
   lcm_.subscribe(ch::Sonar(options_.robot_id), &FleetAgentNode::OnSonar, this);
@@ -144,9 +145,16 @@ void FleetAgentNode::OnDirective(const lcm::ReceiveBuffer* rbuf, const std::stri
       rejected_.Increment("robot_id_mismatch");
       return;
     }
-    // The auth envelope is verified once the fleet server signs (issue 5); until then
-    // unsigned directives are accepted and counted.
-    if (d->auth.key_id == 0) rejected_.Increment("unsigned_accepted");
+    if (d->auth.key_id == 0 && options_.allow_unsigned_directives) {
+      rejected_.Increment("unsigned_accepted");
+    } else if (last_tick_utime_ < 0) {
+      rejected_.Increment("stale");  // no clock yet to judge freshness by
+      return;
+    } else if (const auto v = directive_verifier_.Verify(*d, channel, security::KeyRole::kServer, last_tick_utime_);
+               v != security::AuthVerdict::kOk) {
+      rejected_.Increment(security::AuthVerdictCounter(v));
+      return;
+    }
     switch (d->mode) {
       case robot_directive_t::MODE_RUN: {
         stopped_ = false;

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "core/bridge/auth.h"
 #include "core/common/counters.h"
 #include "core/localization/sonar_localizer.h"
 #include "core/navigation/navigator.h"
@@ -28,6 +29,12 @@ struct FleetAgentOptions {
   localization::SonarLocalizerOptions localizer;
   navigation::NavigatorOptions navigator;
   uint64_t seed = 1;
+  // Directives must be signed by a key of role "server" in fleet_keys, fresh and not
+  // replayed (core/bridge/auth.h); allow_unsigned_directives accepts key id 0 too (for a
+  // bench without a fleet server; counted as "unsigned_accepted").
+  security::Keyring fleet_keys;
+  security::ReplayGuardOptions replay;
+  bool allow_unsigned_directives = false;
 };
 
 class FleetAgentNode {
@@ -62,6 +69,7 @@ class FleetAgentNode {
   localization::SonarLocalizer localizer_;
   navigation::Navigator navigator_;
   Counters rejected_;
+  bridge::Verifier directive_verifier_;
   std::string drive_channel_;
   // Sensor state.
   bool have_odometry_ = false;

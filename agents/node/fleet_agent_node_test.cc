@@ -37,7 +37,15 @@ class FleetAgentNodeTest : public ::testing::Test {
     table_ = std::make_shared<localization::SonarRangeTable>(map_, model_.sonar.model);
     options_.robot_id = "r0";
     options_.localizer.mcl.initial_particles = 2000;
+    ASSERT_TRUE(options_.fleet_keys.Add({1, security::KeyRole::kServer, security::RandomSecret()}));
+    ASSERT_TRUE(options_.fleet_keys.Add({2, security::KeyRole::kOperator, security::RandomSecret()}));
   }
+  // Signed by the fleet server's key, as the server will.
+  robot_directive_t Signed(robot_directive_t d) {
+    bridge::Sign(&d, *options_.fleet_keys.Find(1), ++seq_, d.utime);
+    return d;
+  }
+  int64_t seq_ = 100;
   robot::RobotModel model_;
   grid::OccupancyGrid map_;
   std::shared_ptr<localization::SonarRangeTable> table_;
@@ -71,13 +79,14 @@ TEST_F(FleetAgentNodeTest, BadInputIsCountedAndReportedNeverFatal) {
   lcm.publish(ch::Directive("r0"), garbage, sizeof(garbage));  // malformed
   lcm.publish(ch::Odometry("r0"), garbage, sizeof(garbage));   // malformed
   lcm.publish(ch::Sonar("r0"), garbage, sizeof(garbage));      // malformed
-  auto other = Directive("r9", robot_directive_t::MODE_RUN, 1, 1, "t0");
+  node.Tick(900'000);  // the agent's clock, against which directives must be fresh
+  auto other = Signed(Directive("r9", robot_directive_t::MODE_RUN, 1, 1, "t0"));
   lcm.publish(ch::Directive("r0"), &other);  // robot id mismatch
-  auto nan = Directive("r0", robot_directive_t::MODE_RUN, std::nan(""), 1, "t1");
+  auto nan = Signed(Directive("r0", robot_directive_t::MODE_RUN, std::nan(""), 1, "t1"));
   lcm.publish(ch::Directive("r0"), &nan);  // NaN goal
-  auto outside = Directive("r0", robot_directive_t::MODE_RUN, 500.0, 500.0, "t2");
+  auto outside = Signed(Directive("r0", robot_directive_t::MODE_RUN, 500.0, 500.0, "t2"));
   lcm.publish(ch::Directive("r0"), &outside);  // goal outside the map
-  auto bad_mode = Directive("r0", 42, 1, 1, "t3");
+  auto bad_mode = Signed(Directive("r0", 42, 1, 1, "t3"));
   lcm.publish(ch::Directive("r0"), &bad_mode);
   while (lcm.handleTimeout(0) > 0) {
   }
@@ -97,6 +106,44 @@ TEST_F(FleetAgentNodeTest, BadInputIsCountedAndReportedNeverFatal) {
   EXPECT_TRUE(counted) << "rejections are visible in the status message";
   ASSERT_FALSE(listener.drive.empty());
   EXPECT_TRUE(std::isfinite(listener.drive.back().v_mps));
+}
+
+// Anyone on the classroom network can publish on DIRECTIVE_r0: only fresh directives
+// signed with the server's key move the robot.
+TEST_F(FleetAgentNodeTest, ObeysOnlyFreshDirectivesSignedByTheServer) {
+  lcm::LCM lcm("memq://");
+  FleetAgentNode node(lcm, model_, map_, table_, options_);
+  node.Tick(900'000);
+  const navigation::NavState before = node.nav_state();
+  auto drain = [&] {
+    while (lcm.handleTimeout(0) > 0) {
+    }
+  };
+  auto unsigned_goal = Directive("r0", robot_directive_t::MODE_RUN, 2, 2, "u1");
+  lcm.publish(ch::Directive("r0"), &unsigned_goal);
+  auto forged = Signed(Directive("r0", robot_directive_t::MODE_RUN, 2, 2, "u2"));
+  forged.task.target.x_m = 3.0;  // changed after signing
+  lcm.publish(ch::Directive("r0"), &forged);
+  auto by_operator = Directive("r0", robot_directive_t::MODE_RUN, 2, 2, "u3");
+  bridge::Sign(&by_operator, *options_.fleet_keys.Find(2), 1, by_operator.utime);
+  lcm.publish(ch::Directive("r0"), &by_operator);
+  auto old = Directive("r0", robot_directive_t::MODE_RUN, 2, 2, "u4");
+  old.utime = 900'000 - 60'000'000;  // signed a minute before the agent's clock
+  old = Signed(old);
+  lcm.publish(ch::Directive("r0"), &old);
+  drain();
+  EXPECT_EQ(node.rejected().Get("bad_signature"), 2);
+  EXPECT_EQ(node.rejected().Get("wrong_key_role"), 1);
+  EXPECT_EQ(node.rejected().Get("stale"), 1);
+  node.Tick(950'000);
+  EXPECT_EQ(node.nav_state(), before) << "no rejected directive set a goal";
+
+  auto good = Signed(Directive("r0", robot_directive_t::MODE_STOP, 0, 0, ""));
+  lcm.publish(ch::Directive("r0"), &good);
+  lcm.publish(ch::Directive("r0"), &good);  // the same bytes again: a replay
+  drain();
+  EXPECT_EQ(node.rejected().Get("replayed"), 1);
+  EXPECT_EQ(node.rejected().Get("bad_signature"), 2);
 }
 
 TEST_F(FleetAgentNodeTest, AnswersEverySimClockTickOnceWithItsTime) {
