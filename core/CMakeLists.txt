@@ -1,7 +1,7 @@
 # The pure library: no LCM outside bridge/.
 sf_library(NAME sonarfleet_core
   DIRS common geometry grid io sensors kinematics robot viz control localization planning navigation
-       slam calibration mapping security
+       slam calibration mapping security fleet
   DEPS Eigen3::Eigen ${OpenCV_LIBS} ${OCTOMAP_LIBRARIES} yaml-cpp ZLIB::ZLIB OpenSSL::Crypto)
 target_include_directories(sonarfleet_core SYSTEM PUBLIC ${OCTOMAP_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 
