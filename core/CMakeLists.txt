@@ -2,7 +2,7 @@
 sf_library(NAME sonarfleet_core
   DIRS common geometry grid io sensors kinematics robot viz control localization planning navigation
        slam calibration mapping security fleet
-  DEPS Eigen3::Eigen ${OpenCV_LIBS} ${OCTOMAP_LIBRARIES} yaml-cpp ZLIB::ZLIB OpenSSL::Crypto)
+  DEPS Eigen3::Eigen ${OpenCV_LIBS} ${OCTOMAP_LIBRARIES} yaml-cpp ZLIB::ZLIB OpenSSL::Crypto SQLite::SQLite3)
 target_include_directories(sonarfleet_core SYSTEM PUBLIC ${OCTOMAP_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 
 # The only LCM-aware part of core: channel names and ToLcm()/FromLcm().

@@ -129,6 +129,15 @@ std::vector<std::string> TaskBook::ExpireDeadlines(int64_t utime) {
   return expired;
 }
 
+void TaskBook::Restore(std::vector<TaskRecord> tasks, std::vector<TaskEvent> history) {
+  tasks_.clear();
+  for (auto& t : tasks) {
+    const std::string id = t.spec.id;
+    tasks_.emplace(id, std::move(t));
+  }
+  history_ = std::move(history);
+}
+
 std::vector<const TaskRecord*> TaskBook::Queue() const {
   std::vector<const TaskRecord*> q;
   for (const auto& [id, t] : tasks_)

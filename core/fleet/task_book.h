@@ -83,6 +83,8 @@ class TaskBook {
   const TaskRecord* Find(const std::string& id) const;
   const std::map<std::string, TaskRecord>& tasks() const { return tasks_; }
   const std::vector<TaskEvent>& history() const { return history_; }
+  // Puts back what a store saved (a restarted server resumes where it was).
+  void Restore(std::vector<TaskRecord> tasks, std::vector<TaskEvent> history);
 
  private:
   Status Transition(TaskRecord& t, TaskState to, int64_t utime, const std::string& reason);

@@ -7,7 +7,7 @@ BUILD="${SONARFLEET_BUILD_DIR:-$ROOT/build}"
 SONARFLEET_DEBS=(
   cmake g++ make pkg-config git
   liblcm-dev liblcm-bin liblcm-java libglib2.0-dev
-  libeigen3-dev libopencv-dev liboctomap-dev libyaml-cpp-dev zlib1g-dev libssl-dev
+  libeigen3-dev libopencv-dev liboctomap-dev libyaml-cpp-dev zlib1g-dev libssl-dev libsqlite3-dev
   googletest libgtest-dev libgmock-dev libbenchmark-dev
   default-jdk-headless libjchart2d-java iproute2 util-linux procps
 )

@@ -1,0 +1,176 @@
+#include "core/io/task_store.h"
+
+#include <sqlite3.h>
+
+#include <set>
+
+namespace sonarfleet::io {
+namespace {
+
+using fleet::TaskEvent;
+using fleet::TaskRecord;
+using fleet::TaskState;
+
+Result<TaskState> StateFromName(const std::string& name) {
+  for (TaskState s : {TaskState::kQueued, TaskState::kAssigned, TaskState::kActive, TaskState::kPaused,
+                      TaskState::kDone, TaskState::kFailed, TaskState::kCanceled})
+    if (name == fleet::TaskStateName(s)) return s;
+  return Result<TaskState>::Failure("unknown task state '" + name + "'");
+}
+
+// A prepared statement that finalizes itself.
+class Statement {
+ public:
+  Statement(sqlite3* db, const char* sql) { ok_ = sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr) == SQLITE_OK; }
+  ~Statement() { sqlite3_finalize(stmt_); }
+  bool ok() const { return ok_; }
+  Statement& Text(int i, const std::string& v) {
+    sqlite3_bind_text(stmt_, i, v.c_str(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
+    return *this;
+  }
+  Statement& Int(int i, int64_t v) {
+    sqlite3_bind_int64(stmt_, i, v);
+    return *this;
+  }
+  Statement& Real(int i, double v) {
+    sqlite3_bind_double(stmt_, i, v);
+    return *this;
+  }
+  int Step() { return sqlite3_step(stmt_); }
+  std::string ColText(int i) const {
+    const unsigned char* t = sqlite3_column_text(stmt_, i);
+    return t ? reinterpret_cast<const char*>(t) : "";
+  }
+  int64_t ColInt(int i) const { return sqlite3_column_int64(stmt_, i); }
+  double ColReal(int i) const { return sqlite3_column_double(stmt_, i); }
+
+ private:
+  sqlite3_stmt* stmt_ = nullptr;
+  bool ok_ = false;
+};
+
+constexpr const char* kSchema = R"sql(
+CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS tasks (
+  id TEXT PRIMARY KEY, priority INTEGER, x REAL, y REAL, theta REAL, tolerance_xy REAL,
+  tolerance_theta REAL, pinned_robot TEXT, deadline_utime INTEGER, description TEXT,
+  submit_utime INTEGER, state TEXT, robot_id TEXT, attempts INTEGER, updated_utime INTEGER, reason TEXT);
+CREATE TABLE IF NOT EXISTS events (
+  seq INTEGER PRIMARY KEY, utime INTEGER, task_id TEXT, state TEXT, robot_id TEXT, reason TEXT);
+)sql";
+
+}  // namespace
+
+Result<std::unique_ptr<TaskStore>> TaskStore::Open(const std::string& path) {
+  using R = Result<std::unique_ptr<TaskStore>>;
+  sqlite3* db = nullptr;
+  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) != SQLITE_OK) {
+    const std::string e = db ? sqlite3_errmsg(db) : "out of memory";
+    sqlite3_close(db);
+    return R::Failure(path + ": cannot open database (" + e + ")");
+  }
+  std::unique_ptr<TaskStore> store(new TaskStore(db, path));
+  for (const char* sql : {"PRAGMA journal_mode=WAL;", "PRAGMA synchronous=FULL;", kSchema}) {
+    if (auto s = store->Exec(sql); !s) return R::Failure(s.error());
+  }
+  Statement get(db, "SELECT value FROM meta WHERE key = 'format_version'");
+  if (!get.ok()) return R::Failure(path + ": " + sqlite3_errmsg(db));
+  if (get.Step() == SQLITE_ROW) {
+    if (get.ColText(0) != std::to_string(kTaskStoreFormatVersion))
+      return R::Failure(path + ": task store format version " + get.ColText(0) + ", this build reads " +
+                        std::to_string(kTaskStoreFormatVersion));
+  } else if (auto s = store->Exec("INSERT INTO meta VALUES ('format_version', '" +
+                                  std::to_string(kTaskStoreFormatVersion) + "');");
+             !s) {
+    return R::Failure(s.error());
+  }
+  return store;
+}
+
+TaskStore::~TaskStore() { sqlite3_close(db_); }
+
+Status TaskStore::Exec(const std::string& sql) {
+  char* err = nullptr;
+  if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
+    const std::string e = err ? err : sqlite3_errmsg(db_);
+    sqlite3_free(err);
+    return Status::Failure(path_ + ": " + e);
+  }
+  return OkStatus();
+}
+
+Status TaskStore::SaveChanges(const fleet::TaskBook& book) {
+  const auto& history = book.history();
+  if (saved_events_ >= history.size()) return OkStatus();
+  if (auto s = Exec("BEGIN IMMEDIATE;"); !s) return s;
+  auto fail = [&](const std::string& what) {
+    const std::string e = path_ + ": " + what + ": " + sqlite3_errmsg(db_);
+    Exec("ROLLBACK;");
+    return Status::Failure(e);
+  };
+  std::set<std::string> touched;
+  for (size_t i = saved_events_; i < history.size(); ++i) {
+    const TaskEvent& e = history[i];
+    Statement ins(db_, "INSERT INTO events (seq, utime, task_id, state, robot_id, reason) VALUES (?,?,?,?,?,?)");
+    ins.Int(1, static_cast<int64_t>(i)).Int(2, e.utime).Text(3, e.task_id).Text(4, fleet::TaskStateName(e.state));
+    ins.Text(5, e.robot_id).Text(6, e.reason);
+    if (!ins.ok() || ins.Step() != SQLITE_DONE) return fail("writing event " + std::to_string(i));
+    touched.insert(e.task_id);
+  }
+  for (const std::string& id : touched) {
+    const TaskRecord* t = book.Find(id);
+    if (!t) continue;
+    Statement up(db_, "INSERT OR REPLACE INTO tasks VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
+    up.Text(1, t->spec.id).Int(2, t->spec.priority).Real(3, t->spec.target.x).Real(4, t->spec.target.y);
+    up.Real(5, t->spec.target.theta).Real(6, t->spec.tolerance_xy_m).Real(7, t->spec.tolerance_theta_rad);
+    up.Text(8, t->spec.robot_id).Int(9, t->spec.deadline_utime).Text(10, t->spec.description);
+    up.Int(11, t->submit_utime).Text(12, fleet::TaskStateName(t->state)).Text(13, t->robot_id);
+    up.Int(14, t->attempts).Int(15, t->updated_utime).Text(16, t->reason);
+    if (!up.ok() || up.Step() != SQLITE_DONE) return fail("writing task " + id);
+  }
+  if (auto s = Exec("COMMIT;"); !s) {
+    Exec("ROLLBACK;");
+    return s;
+  }
+  saved_events_ = history.size();
+  return OkStatus();
+}
+
+Status TaskStore::Load(fleet::TaskBook* book) {
+  std::vector<TaskRecord> tasks;
+  Statement q(db_, "SELECT * FROM tasks ORDER BY id");
+  if (!q.ok()) return Status::Failure(path_ + ": " + sqlite3_errmsg(db_));
+  while (q.Step() == SQLITE_ROW) {
+    TaskRecord t;
+    t.spec.id = q.ColText(0);
+    t.spec.priority = static_cast<int>(q.ColInt(1));
+    t.spec.target = {q.ColReal(2), q.ColReal(3), q.ColReal(4)};
+    t.spec.tolerance_xy_m = q.ColReal(5);
+    t.spec.tolerance_theta_rad = q.ColReal(6);
+    t.spec.robot_id = q.ColText(7);
+    t.spec.deadline_utime = q.ColInt(8);
+    t.spec.description = q.ColText(9);
+    t.submit_utime = q.ColInt(10);
+    auto state = StateFromName(q.ColText(11));
+    if (!state) return Status::Failure(path_ + ": task " + t.spec.id + ": " + state.error());
+    t.state = *state;
+    t.robot_id = q.ColText(12);
+    t.attempts = static_cast<int>(q.ColInt(13));
+    t.updated_utime = q.ColInt(14);
+    t.reason = q.ColText(15);
+    tasks.push_back(std::move(t));
+  }
+  std::vector<TaskEvent> history;
+  Statement h(db_, "SELECT utime, task_id, state, robot_id, reason FROM events ORDER BY seq");
+  if (!h.ok()) return Status::Failure(path_ + ": " + sqlite3_errmsg(db_));
+  while (h.Step() == SQLITE_ROW) {
+    auto state = StateFromName(h.ColText(2));
+    if (!state) return Status::Failure(path_ + ": event of " + h.ColText(1) + ": " + state.error());
+    history.push_back({h.ColInt(0), h.ColText(1), *state, h.ColText(3), h.ColText(4)});
+  }
+  saved_events_ = history.size();
+  book->Restore(std::move(tasks), std::move(history));
+  return OkStatus();
+}
+
+}  // namespace sonarfleet::io
