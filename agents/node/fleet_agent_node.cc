@@ -181,6 +181,7 @@ void FleetAgentNode::OnDirective(const lcm::ReceiveBuffer* rbuf, const std::stri
           error_code_ = ErrorCode(f);
           error_detail_ = "task " + t.task_id + ": " + why;
           finished_task_id_ = t.task_id;  // failed: don't retry on every repeat
+          finished_ok_ = false;
           task_id_.clear();
           return;
         }
@@ -228,12 +229,14 @@ void FleetAgentNode::Tick(int64_t utime) {
   if (out.state == NavState::kArrived && !task_id_.empty()) {
     ++goals_reached_;
     finished_task_id_ = task_id_;
+    finished_ok_ = true;
     task_id_.clear();
   }
   if (out.state == NavState::kFailed && !task_id_.empty()) {
     error_code_ = ErrorCode(out.failure);
     error_detail_ = "task " + task_id_ + ": " + out.detail;
     finished_task_id_ = task_id_;
+    finished_ok_ = false;
     task_id_.clear();
   }
   PublishDrive(utime);
@@ -265,6 +268,14 @@ void FleetAgentNode::PublishStatus(int64_t utime) {
   s.localization_state = ToLcm(e.state);
   s.navigation_state = ToLcm(nav_state_, stopped_);
   s.task_id = task_id_;
+  // Stateless: until the next task, the status keeps saying how the last one ended, so a
+  // server that missed the one status of the arrival still learns it.
+  const bool at_rest = nav_state_ == NavState::kIdle || nav_state_ == NavState::kArrived ||
+                       nav_state_ == NavState::kFailed;
+  if (task_id_.empty() && !finished_task_id_.empty() && at_rest && !stopped_) {
+    s.task_id = finished_task_id_;
+    s.navigation_state = finished_ok_ ? robot_status_t::NAV_ARRIVED : robot_status_t::NAV_STUCK;
+  }
   s.error_code = error_code_;
   s.error_detail = error_detail_;
   s.map_version = 0;

@@ -85,6 +85,7 @@ class FleetAgentNode {
   std::string error_detail_;
   std::string task_id_;
   std::string finished_task_id_;  // a directive repeating a finished task does not restart it
+  bool finished_ok_ = false;      // how it ended (status reports it until the next task)
   bool stopped_ = false;
   size_t patrol_index_ = 0;
   int goals_reached_ = 0;

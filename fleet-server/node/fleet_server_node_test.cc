@@ -1,0 +1,180 @@
+#include "fleet-server/node/fleet_server_node.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <sonarfleet/robot_directive_t.hpp>
+#include <sonarfleet/robot_status_t.hpp>
+#include <sonarfleet/task_status_t.hpp>
+#include <sonarfleet/task_t.hpp>
+
+#include "core/bridge/channels.h"
+#include "core/common/testing/scratch_dir.h"
+#include "core/io/map_io.h"
+
+namespace sonarfleet::server {
+namespace {
+
+namespace ch = bridge::channels;
+constexpr int64_t kS = 1'000'000;
+
+struct Listener {
+  std::map<std::string, robot_directive_t> directive;
+  std::map<std::string, task_status_t> task;
+  void OnDirective(const lcm::ReceiveBuffer*, const std::string& c, const robot_directive_t* d) { directive[c] = *d; }
+  void OnTask(const lcm::ReceiveBuffer*, const std::string&, const task_status_t* s) { task[s->task_id] = *s; }
+};
+
+class FleetServerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto map = io::LoadRosMap(std::string(SONARFLEET_SOURCE_DIR) + "/maps/classroom.yaml");
+    ASSERT_TRUE(map.ok()) << map.error();
+    map_ = map->grid;
+    ASSERT_TRUE(options_.keys.Add({1, security::KeyRole::kServer, security::RandomSecret()}));
+    ASSERT_TRUE(options_.keys.Add({2, security::KeyRole::kOperator, security::RandomSecret()}));
+    lcm_.subscribe(ch::RobotRegex(ch::kind::kDirective), &Listener::OnDirective, &heard_);
+    lcm_.subscribe(ch::kTaskStatus, &Listener::OnTask, &heard_);
+  }
+  void Drain() {
+    while (lcm_.handleTimeout(0) > 0) {
+    }
+  }
+  void Report(const std::string& id, double x, double y, int64_t utime, const std::string& task = "",
+              int8_t nav = robot_status_t::NAV_IDLE) {
+    robot_status_t s{};
+    s.utime = utime;
+    s.robot_id = id;
+    s.pose.x_m = x;
+    s.pose.y_m = y;
+    s.localization_state = robot_status_t::LOC_LOCALIZED;
+    s.navigation_state = nav;
+    s.task_id = task;
+    s.error_code = robot_status_t::ERROR_NONE;
+    s.num_counters = 0;
+    lcm_.publish(ch::Status(id), &s);
+  }
+  task_t Task(const std::string& id, double x, double y, int64_t utime) {
+    task_t t{};
+    t.utime = utime;
+    t.task_id = id;
+    t.target.x_m = x;
+    t.target.y_m = y;
+    t.tolerance_xy_m = 0.25;
+    t.tolerance_theta_rad = -1;
+    bridge::Sign(&t, *options_.keys.Find(2), ++seq_, utime);
+    return t;
+  }
+  // A free spot of the classroom map near (x, y).
+  bool Free(double x, double y) {
+    const auto c = map_.geometry().WorldToCell({x, y});
+    return map_.geometry().Contains(c) && map_.Probability(c.x(), c.y()) < 0.2;
+  }
+
+  lcm::LCM lcm_{"memq://"};
+  grid::OccupancyGrid map_;
+  FleetServerOptions options_;
+  Listener heard_;
+  int64_t seq_ = 0;
+};
+
+TEST_F(FleetServerTest, AssignsByPathCostFinishesAndRedispatchesWhenARobotGoesSilent) {
+  FleetServerNode server(lcm_, map_, nullptr, options_, 1000);
+  ASSERT_TRUE(Free(2.0, 2.0) && Free(9.0, 2.0));
+  int64_t t = 10 * kS;
+  Report("r0", 2.0, 2.0, t);
+  Report("r1", 9.0, 2.0, t);
+  auto near_r1 = Task("near-r1", 8.5, 2.0, t);
+  auto near_r0 = Task("near-r0", 2.5, 2.0, t);
+  lcm_.publish(ch::kTaskSubmit, &near_r1);
+  lcm_.publish(ch::kTaskSubmit, &near_r0);
+  Drain();
+  server.Tick(t);
+  Drain();
+  ASSERT_EQ(server.tasks().tasks().size(), 2u);
+  EXPECT_EQ(server.tasks().Find("near-r1")->robot_id, "r1");
+  EXPECT_EQ(server.tasks().Find("near-r0")->robot_id, "r0");
+  // Directives are signed by the server and verify.
+  ASSERT_TRUE(heard_.directive.count("DIRECTIVE_r1"));
+  const auto& d = heard_.directive["DIRECTIVE_r1"];
+  EXPECT_EQ(d.mode, robot_directive_t::MODE_RUN);
+  EXPECT_EQ(d.task.task_id, "near-r1");
+  EXPECT_EQ(bridge::CheckSignature(d, options_.keys, security::KeyRole::kServer), security::AuthVerdict::kOk);
+
+  // r0 arrives; r1 works on its task, then goes silent.
+  t += kS;
+  Report("r0", 2.5, 2.0, t, "near-r0", robot_status_t::NAV_ARRIVED);
+  Report("r1", 8.8, 2.0, t, "near-r1", robot_status_t::NAV_FOLLOWING);
+  Drain();
+  server.Tick(t);
+  Drain();
+  EXPECT_EQ(server.tasks().Find("near-r0")->state, fleet::TaskState::kDone);
+  EXPECT_EQ(heard_.task["near-r0"].state, task_status_t::TASK_SUCCEEDED);
+  EXPECT_EQ(server.tasks().Find("near-r1")->state, fleet::TaskState::kActive);
+  for (int k = 1; k <= 6; ++k) {  // only r0 keeps reporting
+    t += kS / 2;
+    Report("r0", 2.5, 2.0, t, "near-r0", robot_status_t::NAV_ARRIVED);
+    Drain();
+    server.Tick(t);
+    Drain();
+  }
+  const auto* moved = server.tasks().Find("near-r1");
+  EXPECT_EQ(moved->robot_id, "r0") << "re-dispatched to the robot still reporting";
+  EXPECT_EQ(moved->attempts, 2);
+  EXPECT_GE(server.events().Get("robot_silent"), 1);
+  EXPECT_EQ(heard_.directive["DIRECTIVE_r0"].task.task_id, "near-r1");
+}
+
+TEST_F(FleetServerTest, BadSubmissionsAreRejectedCountedAndAnswered) {
+  FleetServerNode server(lcm_, map_, nullptr, options_, 1000);
+  const int64_t t = 10 * kS;
+  server.Tick(t);
+  auto unsigned_task = Task("u", 2, 2, t);
+  unsigned_task.auth.key_id = 0;
+  lcm_.publish(ch::kTaskSubmit, &unsigned_task);
+  auto nan = Task("nan", std::nan(""), 2, t);
+  lcm_.publish(ch::kTaskSubmit, &nan);
+  auto outside = Task("far", 500, 500, t);
+  lcm_.publish(ch::kTaskSubmit, &outside);
+  auto good = Task("ok", 2, 2, t);
+  lcm_.publish(ch::kTaskSubmit, &good);
+  lcm_.publish(ch::kTaskSubmit, &good);  // replayed bytes
+  const uint8_t junk[5] = {1, 2, 3, 4, 5};
+  lcm_.publish(ch::kTaskSubmit, junk, sizeof(junk));
+  lcm_.publish(ch::Status("r0"), junk, sizeof(junk));
+  Drain();
+  EXPECT_EQ(server.rejected().Get("bad_signature"), 1);
+  EXPECT_EQ(server.rejected().Get("nan"), 1);
+  EXPECT_EQ(server.rejected().Get("outside_map"), 1);
+  EXPECT_EQ(server.rejected().Get("replayed"), 1);
+  EXPECT_EQ(server.rejected().Get("malformed"), 2);
+  EXPECT_EQ(server.tasks().tasks().size(), 1u);
+  EXPECT_EQ(heard_.task["far"].state, task_status_t::TASK_REJECTED);
+  EXPECT_EQ(heard_.task["far"].failure_reason, task_status_t::FAIL_OUTSIDE_MAP);
+  EXPECT_EQ(heard_.task["ok"].state, task_status_t::TASK_QUEUED);
+}
+
+TEST_F(FleetServerTest, ARestartedServerKeepsItsTasks) {
+  testing_support::ScratchDir dir("server");
+  const std::string db = dir.Path("fleet.db");
+  const int64_t t = 10 * kS;
+  {
+    auto store = io::TaskStore::Open(db);
+    ASSERT_TRUE(store) << store.error();
+    FleetServerNode server(lcm_, map_, store->get(), options_, 1000);
+    server.Tick(t);
+    auto a = Task("a", 2, 2, t);
+    lcm_.publish(ch::kTaskSubmit, &a);
+    Drain();
+    ASSERT_EQ(server.tasks().tasks().size(), 1u);
+  }
+  auto store = io::TaskStore::Open(db);
+  ASSERT_TRUE(store) << store.error();
+  lcm::LCM other("memq://");
+  FleetServerNode restarted(other, map_, store->get(), options_, 2000);
+  ASSERT_NE(restarted.tasks().Find("a"), nullptr);
+  EXPECT_EQ(restarted.tasks().Find("a")->state, fleet::TaskState::kQueued);
+}
+
+}  // namespace
+}  // namespace sonarfleet::server
