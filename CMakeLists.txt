@@ -31,6 +31,7 @@ enable_testing()
 
 # Dependency order: types, the pure library, its LCM bridge, then processes.
 add_subdirectory(lcmtypes)
+add_subdirectory(dashboard)
 add_subdirectory(core)
 add_subdirectory(sim)
 add_subdirectory(agents)

@@ -20,3 +20,9 @@ set_tests_properties(multiprocess.java_types_decode_log PROPERTIES LABELS multip
 add_test(NAME multiprocess.agents_localize_and_reach_goals
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/agent_lockstep_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
 set_tests_properties(multiprocess.agents_localize_and_reach_goals PROPERTIES LABELS multiprocess TIMEOUT 300 RUN_SERIAL TRUE)
+
+# Issue 6: fleet-log / fleet-replay end to end (two replays give the same offline localization),
+# and lcm-spy with the fleet view under Xvfb (scripts/fleet-spy), each in its own namespace.
+add_test(NAME multiprocess.log_replay_determinism
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/log_replay_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+set_tests_properties(multiprocess.log_replay_determinism PROPERTIES LABELS multiprocess TIMEOUT 180 RUN_SERIAL TRUE)

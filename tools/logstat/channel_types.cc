@@ -69,4 +69,23 @@ std::string DecodeProblem(const std::string& type_name, const void* data, int si
   return "unknown type " + type_name;
 }
 
+std::vector<std::string> TableChannels(const std::string& robot_id) {
+  std::vector<std::string> out(ch::kAllGlobal.begin(), ch::kAllGlobal.end());
+  for (const char* kind : ch::kAllRobotKinds) out.push_back(ch::RobotChannel(kind, robot_id));
+  return out;
+}
+
+std::vector<uint8_t> EncodeDefault(const std::string& type_name) {
+#define SF_ENCODE_CASE(T)                                          \
+  if (type_name == #T) {                                           \
+    const T msg{};                                                 \
+    std::vector<uint8_t> buf(msg.getEncodedSize());                \
+    msg.encode(buf.data(), 0, static_cast<int>(buf.size()));       \
+    return buf;                                                    \
+  }
+  SONARFLEET_FOR_EACH_LCM_TYPE(SF_ENCODE_CASE)
+#undef SF_ENCODE_CASE
+  return {};
+}
+
 }  // namespace sonarfleet::tools

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace sonarfleet::tools {
 
@@ -22,5 +23,11 @@ std::optional<int64_t> MessageUtime(const void* data, int size);
 // Why data[0, size) does not decode as type_name, or "" if it does. A buffer that decodes
 // but leaves bytes over counts as a failure ("N trailing bytes").
 std::string DecodeProblem(const std::string& type_name, const void* data, int size);
+
+// Every channel of the table: the global ones, then one per robot kind for robot_id.
+std::vector<std::string> TableChannels(const std::string& robot_id);
+
+// A default-constructed message of type_name, encoded (empty for an unknown type).
+std::vector<uint8_t> EncodeDefault(const std::string& type_name);
 
 }  // namespace sonarfleet::tools

@@ -37,6 +37,19 @@ TEST(ChannelTypes, EveryChannelOfTheTableHasATypeThatDecodes) {
   EXPECT_FALSE(ChannelType("SONAR_").has_value());
 }
 
+TEST(ChannelTypes, TableChannelsAndTheirDefaultMessagesDecode) {
+  const auto channels = TableChannels("r7");
+  EXPECT_EQ(channels.size(), ch::kAllGlobal.size() + ch::kAllRobotKinds.size());
+  for (const auto& c : channels) {
+    const auto type = ChannelType(c);
+    ASSERT_TRUE(type.has_value()) << c;
+    const auto buf = EncodeDefault(*type);
+    ASSERT_FALSE(buf.empty()) << c;
+    EXPECT_EQ(DecodeProblem(*type, buf.data(), static_cast<int>(buf.size())), "") << c;
+  }
+  EXPECT_TRUE(EncodeDefault("nope_t").empty());
+}
+
 TEST(ChannelTypes, EveryTypeDecodesItsOwnEncodingAndNoOther) {
 #define SF_CHECK(T)                                                                          \
   {                                                                                          \
