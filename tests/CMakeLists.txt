@@ -26,3 +26,7 @@ set_tests_properties(multiprocess.agents_localize_and_reach_goals PROPERTIES LAB
 add_test(NAME multiprocess.log_replay_determinism
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/log_replay_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
 set_tests_properties(multiprocess.log_replay_determinism PROPERTIES LABELS multiprocess TIMEOUT 180 RUN_SERIAL TRUE)
+add_test(NAME multiprocess.fleet_spy_xvfb
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fleet_spy_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR}
+          ${CMAKE_BINARY_DIR}/dashboard/fleet-spy-screen.png)
+set_tests_properties(multiprocess.fleet_spy_xvfb PROPERTIES LABELS multiprocess TIMEOUT 180 RUN_SERIAL TRUE)

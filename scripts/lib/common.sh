@@ -10,6 +10,7 @@ SONARFLEET_DEBS=(
   libeigen3-dev libopencv-dev liboctomap-dev libyaml-cpp-dev zlib1g-dev
   googletest libgtest-dev libgmock-dev libbenchmark-dev
   default-jdk-headless libjchart2d-java iproute2 util-linux procps
+  default-jre xvfb imagemagick x11-utils python3  # lcm-spy and the fleet view (GUI), their Xvfb test
 )
 
 log() { echo "[sonarfleet] $*" >&2; }

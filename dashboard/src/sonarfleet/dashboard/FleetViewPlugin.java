@@ -97,10 +97,10 @@ public class FleetViewPlugin implements SpyPlugin {
     JInternalFrame frame = new JInternalFrame("Sonarfleet fleet view", true, true, true, true);
     frame.setContentPane(view);
     frame.setSize(900, 620);
-    frame.setLocation(10, 10);
     desktop.add(frame);
     frame.setVisible(true);
     try {
+      frame.setMaximum(true);  // lcm-spy gives each plugin a frame of its own: fill it
       frame.setSelected(true);
     } catch (java.beans.PropertyVetoException ignored) {
       // only focus; the frame is open either way

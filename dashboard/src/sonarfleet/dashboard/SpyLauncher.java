@@ -39,12 +39,15 @@ public final class SpyLauncher {
     final String reportPath = report;
     SwingUtilities.invokeLater(() -> {
       if (openView) {
-        JDesktopPane desktop = find(JDesktopPane.class);
-        if (desktop == null) {
-          System.err.println("fleet-spy: lcm-spy has no desktop pane to open the fleet view in");
-        } else {
-          FleetViewPlugin.open(desktop);
-        }
+        // What lcm-spy does when a plugin is chosen from a channel's popup menu: a new frame
+        // with a desktop pane, handed to the plugin's action.
+        javax.swing.JFrame frame = new javax.swing.JFrame("Sonarfleet fleet view");
+        JDesktopPane desktop = new JDesktopPane();
+        frame.add(desktop);
+        frame.setSize(1000, 700);
+        frame.setLocation(260, 80);
+        frame.setVisible(true);
+        new FleetViewPlugin().getAction(desktop, new lcm.spy.ChannelData()).actionPerformed(null);
       }
       if (reportPath != null) new Timer(1000, e -> writeReport(reportPath)).start();
     });
