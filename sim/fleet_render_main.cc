@@ -1,6 +1,9 @@
-// fleet-render LOG --world FILE|NAME --out PNG
+// fleet-render LOG --world FILE|NAME --out PNG [--plots PNG] [--json]
 // Draws a recorded run: the world's map, every robot's true trajectory, where its sonar
-// echoes came from, and its collisions.
+// echoes came from, and its collisions. --plots also draws, over time, each robot's
+// localization error (STATUS vs GROUND_TRUTH), its sonar no-echo rate and a timeline of
+// navigation and task states with goals and collisions; --json ends with one JSON line
+// of the plotted figures per robot.
 #include <cstdio>
 #include <lcm/lcm-cpp.hpp>
 #include <map>
@@ -9,11 +12,13 @@
 #include <sonarfleet/robot_status_t.hpp>
 #include <sonarfleet/sim_event_t.hpp>
 #include <sonarfleet/sonar_scan_t.hpp>
+#include <sonarfleet/task_status_t.hpp>
 
 #include "core/bridge/channels.h"
 #include "core/bridge/sensor_conversions.h"
 #include "core/common/counters.h"
 #include "core/common/flags.h"
+#include "core/viz/run_plots.h"
 #include "core/viz/run_render.h"
 #include "sim/engine/world.h"
 
@@ -21,15 +26,17 @@ using namespace sonarfleet;
 namespace ch = bridge::channels;
 
 int main(int argc, char** argv) {
-  Flags flags(argc, argv, {"help"});
+  Flags flags(argc, argv, {"help", "json"});
   if (flags.Has("help") || flags.positional().size() != 1) {
-    std::fprintf(stderr, "usage: fleet-render LOG --world FILE|NAME --out PNG [--robots-dir DIR]\n");
+    std::fprintf(stderr, "usage: fleet-render LOG --world FILE|NAME --out PNG [--plots PNG] [--json] [--robots-dir DIR]\n");
     return flags.Has("help") ? 0 : 2;
   }
   const std::string log_path = flags.positional()[0];
   const std::string world_arg = flags.String("world", "classroom");
   const std::string out_path = flags.String("out", "run.png");
   const std::string robots_dir = flags.String("robots-dir", sim::DefaultRobotsDir());
+  const std::string plots_path = flags.String("plots", "");
+  const bool json = flags.Bool("json");
   if (const std::string e = flags.Errors(); !e.empty()) {
     std::fprintf(stderr, "fleet-render: %s\n", e.c_str());
     return 2;
@@ -60,6 +67,7 @@ int main(int argc, char** argv) {
   }
   Counters bad;
   int64_t events = 0;
+  viz::RunTimelineBuilder timeline({});
   while (const lcm::LogEvent* ev = log.readNextEvent()) {
     ++events;
     const std::string channel = ev->channel;
@@ -74,6 +82,7 @@ int main(int argc, char** argv) {
       const size_t i = it->second;
       last_pose[i] = bridge::FromLcm(msg.pose);
       have_pose[i] = true;
+      timeline.OnTruth(*id, msg.utime, last_pose[i]);
       auto& t = robots[i].trajectory;
       if (t.empty() || (t.back().translation() - last_pose[i].translation()).norm() > 0.02) t.push_back(last_pose[i]);
     } else if (auto sid = ch::RobotIdFromChannel(ch::kind::kSonar, channel)) {
@@ -85,6 +94,9 @@ int main(int argc, char** argv) {
         continue;
       }
       const size_t i = it->second;
+      int no_echo = 0;
+      for (const auto& r : msg.readings) no_echo += r.status == sonar_reading_t::SONAR_NO_ECHO;
+      timeline.OnSonar(*sid, msg.utime, static_cast<int>(msg.readings.size()), no_echo);
       const auto& mounts = world->robots[i].truth.sonar.mounts;
       for (const auto& r : msg.readings) {
         if (r.status != sonar_reading_t::SONAR_VALID) continue;
@@ -104,6 +116,7 @@ int main(int argc, char** argv) {
       auto& parts = robots[it->second].estimated;
       const bool localized = msg.localization_state == robot_status_t::LOC_LOCALIZED;
       const Eigen::Vector2d p(msg.pose.x_m, msg.pose.y_m);
+      timeline.OnStatus(*rid, msg.utime, p, localized, msg.navigation_state);
       if (!localized) {
         if (!parts.empty() && !parts.back().empty()) parts.emplace_back();
         continue;
@@ -119,8 +132,17 @@ int main(int argc, char** argv) {
       }
       auto it = index.find(msg.robot_id);
       if (it != index.end() && (msg.type == sim_event_t::EVENT_COLLISION_WALL ||
-                                msg.type == sim_event_t::EVENT_COLLISION_ROBOT))
+                                msg.type == sim_event_t::EVENT_COLLISION_ROBOT)) {
         robots[it->second].collisions.push_back(bridge::FromLcm(msg.pose).translation());
+        timeline.OnCollision(msg.robot_id, msg.utime);
+      }
+    } else if (channel == ch::kTaskStatus) {
+      task_status_t msg;
+      if (msg.decode(ev->data, 0, ev->datalen) < 0) {
+        bad.Increment("task_status");
+        continue;
+      }
+      timeline.OnTask(msg.task_id, msg.utime, msg.state);
     }
   }
   viz::RenderInput input;
@@ -137,6 +159,16 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "fleet-render: %s: cannot write image\n", out_path.c_str());
     return 1;
   }
+  const viz::RunTimeline tl = timeline.Build();
+  if (!plots_path.empty()) {
+    viz::PlotOptions po;
+    po.title = "sonarfleet: " + log_path.substr(log_path.find_last_of('/') + 1) + ", " +
+               std::to_string(tl.robots.size()) + " robots, " + std::to_string(static_cast<int>(tl.duration_s)) + " s";
+    if (!cv::imwrite(plots_path, viz::RenderPlots(tl, po))) {
+      std::fprintf(stderr, "fleet-render: %s: cannot write image\n", plots_path.c_str());
+      return 1;
+    }
+  }
   size_t echoes = 0, collisions = 0;
   for (const auto& r : input.robots) {
     echoes += r.echoes.size();
@@ -144,5 +176,20 @@ int main(int argc, char** argv) {
   }
   std::fprintf(stderr, "fleet-render: %lld events, %zu robots, %zu echoes, %zu collisions, undecodable: %s\n",
                static_cast<long long>(events), input.robots.size(), echoes, collisions, bad.ToString().c_str());
+  if (json) {
+    std::string j = "{\"duration_s\": " + std::to_string(tl.duration_s) + ", \"undecodable\": " +
+                    std::to_string(bad.Total()) + ", \"robots\": {";
+    for (size_t i = 0; i < tl.robots.size(); ++i) {
+      const auto& r = tl.robots[i];
+      char b[320];
+      std::snprintf(b, sizeof b,
+                    "%s\"%s\": {\"mean_error_localized_m\": %.4f, \"max_error_localized_m\": %.4f, "
+                    "\"localized_fraction\": %.4f, \"no_echo_rate\": %.4f, \"goals\": %d, \"collisions\": %d}",
+                    i ? ", " : "", r.id.c_str(), r.mean_error_localized_m, r.max_error_localized_m,
+                    r.localized_fraction, r.no_echo_rate, r.goals, r.collisions);
+      j += b;
+    }
+    std::printf("%s}}\n", j.c_str());
+  }
   return 0;
 }

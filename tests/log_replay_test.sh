@@ -78,4 +78,17 @@ n="$(wc -l <"$tmp/orig/run.lcmlog.r0.txt.body")"
 [ "$n" -gt 40 ] || fail "offline localization made only $n updates"
 cmp -s "$r1.r0.txt.body" "$r2.r0.txt.body" || fail "the two replays gave different trajectories"
 cmp -s "$tmp/orig/run.lcmlog.r0.txt.body" "$r1.r0.txt.body" || fail "a replay gave a different trajectory than the recording"
+# The pictures of the run: fleet-render --plots, and its figures as JSON.
+"$bin/fleet-render" "$tmp/orig/run.lcmlog" --world classroom --out "$tmp/run.png" --plots "$tmp/plots.png" --json \
+  >"$tmp/render.json" 2>/dev/null || fail "fleet-render failed"
+[ -s "$tmp/run.png" ] && [ -s "$tmp/plots.png" ] || fail "fleet-render wrote no PNG"
+python3 -c '
+import json, sys
+d = json.loads(open(sys.argv[1]).read().strip().splitlines()[-1])
+assert d["undecodable"] == 0, d
+for r in ("r0", "r1"):
+    s = d["robots"][r]
+    assert 0.0 < s["no_echo_rate"] < 0.6, s            # the sonar model: some, not most, readings lost
+    assert 0.0 <= s["localized_fraction"] <= 1.0, s
+print("fleet-render figures:", d)' "$tmp/render.json" || fail "fleet-render --json figures"
 echo "OK: $n updates, identical in the recording and both replays"
