@@ -3,8 +3,9 @@
 // interval, gaps and messages that do not decode. --clock log (default) times messages by
 // lcm-logger's receive clock; --clock msg by their own utime (simulated time in a
 // simulator run, so rates read as in the channel table even at --speed 10); HEARTBEAT keeps
-// the log clock there, because its publishers stamp it on different clocks (wall, sim). Exit 0 if every message on a known
-// channel decodes, 3 if some do not, 1 if the log cannot be read to its end, 2 on bad flags.
+// the log clock there, because its publishers stamp it on different clocks (wall, sim).
+// Exit 0 if every message on a known channel decodes, 3 if some do not, 1 if the log is
+// empty or cannot be read to its end, 2 on bad flags.
 #include <cstdio>
 #include <lcm/lcm-cpp.hpp>
 #include <sys/stat.h>
@@ -82,6 +83,9 @@ int main(int argc, char** argv) {
   if (no_utime > 0)
     std::fprintf(stderr, "fleet-logstat: %lld messages too short for a utime (timed by the log clock)\n",
                  static_cast<long long>(no_utime));
-  if (summary.events == 0) std::fprintf(stderr, "fleet-logstat: %s: no events\n", path.c_str());
+  if (summary.events == 0) {
+    std::fprintf(stderr, "fleet-logstat: %s: no events\n", path.c_str());
+    return 1;
+  }
   return summary.decode_failures > 0 ? 3 : 0;
 }
