@@ -1,6 +1,6 @@
 // fleet-render LOG --world FILE|NAME --out PNG [--plots PNG] [--json]
-// Draws a recorded run: the world's map, every robot's true trajectory, where its sonar
-// echoes came from, and its collisions. --plots also draws, over time, each robot's
+// Draws a recorded run: the world's map, every robot's true and estimated trajectory, where
+// its sonar echoes came from, where it reached goals, and its collisions. --plots also draws, over time, each robot's
 // localization error (STATUS vs GROUND_TRUTH), its sonar no-echo rate and a timeline of
 // navigation and task states with goals and collisions; --json ends with one JSON line
 // of the plotted figures per robot.
@@ -56,6 +56,7 @@ int main(int argc, char** argv) {
   std::vector<viz::RenderRobot> robots;
   std::vector<geometry::Pose2> last_pose;
   std::vector<bool> have_pose;
+  std::vector<int> last_nav;  // per robot, the previous STATUS navigation state
   for (const auto& r : world->robots) {
     index[r.id] = robots.size();
     viz::RenderRobot rr;
@@ -64,6 +65,7 @@ int main(int argc, char** argv) {
     robots.push_back(rr);
     last_pose.emplace_back();
     have_pose.push_back(false);
+    last_nav.push_back(0);
   }
   Counters bad;
   int64_t events = 0;
@@ -117,6 +119,10 @@ int main(int argc, char** argv) {
       const bool localized = msg.localization_state == robot_status_t::LOC_LOCALIZED;
       const Eigen::Vector2d p(msg.pose.x_m, msg.pose.y_m);
       timeline.OnStatus(*rid, msg.utime, p, localized, msg.navigation_state);
+      const size_t ri = it->second;
+      if (msg.navigation_state == robot_status_t::NAV_ARRIVED && last_nav[ri] != robot_status_t::NAV_ARRIVED)
+        robots[ri].goals.push_back(have_pose[ri] ? last_pose[ri].translation() : p);  // where it truly was
+      last_nav[ri] = msg.navigation_state;
       if (!localized) {
         if (!parts.empty() && !parts.back().empty()) parts.emplace_back();
         continue;

@@ -6,6 +6,8 @@
 
 namespace sonarfleet::viz {
 
+const cv::Scalar kGoalColor(0, 150, 0);
+
 cv::Scalar RobotColor(int i) {
   // Tableau-like palette, BGR.
   static const cv::Scalar kPalette[] = {
@@ -96,6 +98,7 @@ cv::Mat RenderRun(const RenderInput& in, const RenderOptions& options) {
       const cv::Point p = canvas.ToPixel(c);
       cv::drawMarker(img, p, cv::Scalar(0, 0, 255), cv::MARKER_TILTED_CROSS, 14, 2);
     }
+    for (const auto& g : r.goals) cv::drawMarker(img, canvas.ToPixel(g), kGoalColor, cv::MARKER_DIAMOND, 14, 3);
   }
 
   // Legend: title, then one swatch per robot.
@@ -108,8 +111,9 @@ cv::Mat RenderRun(const RenderInput& in, const RenderOptions& options) {
     x += 40 + 10 * static_cast<int>(in.robots[i].id.size());
   }
   const std::string key =
-      "thick: true path, thin: estimate (localized), dots: echoes, X: collision, cyan: glass, brown: tables";
-  if (options.key) cv::putText(img, key, {std::max(x + 10, img.cols - 720), 48}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+      "thick: true path, thin: estimate (localized), dots: echoes, X: collision, diamond: goal reached, cyan: glass, brown: tables";
+  const int key_width = cv::getTextSize(key, cv::FONT_HERSHEY_SIMPLEX, 0.45, 1, nullptr).width;
+  if (options.key) cv::putText(img, key, {std::max(x + 10, img.cols - key_width - 10), 48}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
               cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
   return img;
 }

@@ -17,6 +17,7 @@ struct RenderRobot {
   std::vector<geometry::Pose2> trajectory;  // map frame, in time order
   std::vector<Eigen::Vector2d> echoes;      // map frame points where a sonar echo came from
   std::vector<Eigen::Vector2d> collisions;  // map frame points of collision events
+  std::vector<Eigen::Vector2d> goals;       // map frame points where the robot reached a goal
   // The robot's own estimate while it said it was localized; a gap splits the line.
   std::vector<std::vector<Eigen::Vector2d>> estimated;
 };

@@ -151,6 +151,24 @@ TEST(RunRenderTest, CollisionsAreRedMarkers) {
   EXPECT_EQ(img.at<cv::Vec3b>(p), cv::Vec3b(0, 0, 255));
 }
 
+TEST(RunRenderTest, GoalsAreGreenDiamonds) {
+  const grid::OccupancyGrid map = Map();
+  RenderInput in;
+  in.map = &map;
+  RenderRobot r;
+  r.id = "r0";
+  r.goals.push_back({1.0, 3.0});
+  in.robots = {r};
+  RenderOptions opt;
+  opt.target_width_px = 400;
+  const cv::Mat img = RenderRun(in, opt);
+  const cv::Point p = Pixel(map, {1.0, 3.0}, 4, opt.legend_height_px);
+  // The diamond's outline passes 7 px left of its centre, on the centre row.
+  int green = 0;
+  for (int dx = -8; dx <= 8; ++dx) green += img.at<cv::Vec3b>(p + cv::Point(dx, 0)) == cv::Vec3b(0, 150, 0);
+  EXPECT_GE(green, 2);
+}
+
 TEST(RobotColorTest, TenDistinctColoursThenRepeat) {
   std::set<std::tuple<int, int, int>> seen;
   for (int i = 0; i < 10; ++i) {

@@ -114,9 +114,24 @@ public final class FleetView extends JPanel {
       it.scale(map.resolutionM, -map.resolutionM);
       g.drawImage(mapImage, it, null);
     }
+    drawTasks(g, m, t);
     int i = 0;
     for (FleetModel.Robot r : m.robots().values()) drawRobot(g, m, r, robotColor(i++), t, px);
     drawSidebar(g, m, w, h);
+  }
+
+  /** Unfinished tasks' targets: an open square with the task id (finished ones are left out). */
+  private static void drawTasks(Graphics2D g, FleetModel m, AffineTransform t) {
+    g.setFont(new Font(Font.SANS_SERIF, Font.PLAIN, 11));
+    for (task_status_t ts : m.tasks().values()) {
+      if (ts.task == null || ts.task.target == null || ts.state >= task_status_t.TASK_SUCCEEDED) continue;
+      double[] d = new double[2];
+      t.transform(new double[] {ts.task.target.x_m, ts.task.target.y_m}, 0, d, 0, 1);
+      g.setColor(new Color(150, 60, 200));
+      g.setStroke(new BasicStroke(2f));
+      g.drawRect((int) d[0] - 6, (int) d[1] - 6, 12, 12);
+      g.drawString(ts.task_id + " " + taskName(ts.state), (int) d[0] + 9, (int) d[1] + 4);
+    }
   }
 
   private static Path2D polyline(List<double[]> pts, AffineTransform t) {

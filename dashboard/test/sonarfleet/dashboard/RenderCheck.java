@@ -132,6 +132,16 @@ public final class RenderCheck {
     rd.status = sonar_reading_t.SONAR_VALID;
     scan.readings = new sonar_reading_t[] {rd};
     model.handle("SONAR_r0", encode(scan));
+    sonarfleet.task_status_t ts = filled(new sonarfleet.task_status_t());
+    ts.task_id = "t1";
+    ts.state = sonarfleet.task_status_t.TASK_ACTIVE;
+    ts.task.target = pose(at[1][0], at[1][1] - 2.0, 0);
+    model.handle("TASK_STATUS", encode(ts));
+    sonarfleet.task_status_t done = filled(new sonarfleet.task_status_t());
+    done.task_id = "t0";
+    done.state = sonarfleet.task_status_t.TASK_SUCCEEDED;
+    done.task.target = pose(at[1][0], at[1][1] + 2.0, 0);
+    model.handle("TASK_STATUS", encode(done));
     model.handle("STATUS_r1", new byte[] {1, 2, 3});  // garbage: counted, not thrown
     check(model.rejected() == 1, "a message that does not decode is counted (" + model.rejected() + ")");
     check(model.robots().size() == 2, "2 robots");
@@ -158,6 +168,13 @@ public final class RenderCheck {
     double[] truth = new double[2];
     t.transform(new double[] {at[0][0] + 0.5, at[0][1] - 0.5}, 0, truth, 0, 1);
     check(near(img, truth, 40, new java.awt.Color(90, 90, 90), 20) > 10, "r0's ground truth ring");
+    double[] task = new double[2], doneTask = new double[2];
+    t.transform(new double[] {at[1][0], at[1][1] - 2.0}, 0, task, 0, 1);
+    t.transform(new double[] {at[1][0], at[1][1] + 2.0}, 0, doneTask, 0, 1);
+    java.awt.Color taskColor = new java.awt.Color(150, 60, 200);
+    check(near(img, task, 7, taskColor, 30) > 10, "the active task's target square");
+    check(near(img, doneTask, 7, taskColor, 30) == 0, "no square for a finished task");
+    check(model.tasks().size() == 2, "2 tasks known");
     // Nothing drawn without messages: only map and sidebar.
     BufferedImage empty = new FleetView(new FleetModel(map, mounts)).render(w, h);
     check(near(empty, p0, 3, c0, 30) == 0, "an empty model draws no robot");
