@@ -136,37 +136,37 @@ TEST(RunRenderTest, TrajectoriesAreDrawnInTheRobotsColourWhereTheRobotWent) {
   EXPECT_EQ(img.at<cv::Vec3b>(empty), cv::Vec3b(255, 255, 255));
 }
 
-TEST(RunRenderTest, CollisionsAreRedMarkers) {
+// One robot "r0" on the test map with a collision or a goal at (1, 3); the image at 4 px per
+// cell (400 px wide) and the pixel of (1, 3).
+struct MarkerImage {
+  cv::Mat img;
+  cv::Point at;
+};
+MarkerImage RenderMarker(bool goal) {
   const grid::OccupancyGrid map = Map();
   RenderInput in;
   in.map = &map;
   RenderRobot r;
   r.id = "r0";
-  r.collisions.push_back({1.0, 3.0});
+  (goal ? r.goals : r.collisions).push_back({1.0, 3.0});
   in.robots = {r};
   RenderOptions opt;
   opt.target_width_px = 400;
-  const cv::Mat img = RenderRun(in, opt);
-  const cv::Point p = Pixel(map, {1.0, 3.0}, 4, opt.legend_height_px);
-  EXPECT_EQ(img.at<cv::Vec3b>(p), cv::Vec3b(0, 0, 255));
+  return {RenderRun(in, opt), Pixel(map, {1.0, 3.0}, 4, opt.legend_height_px)};
+}
+
+TEST(RunRenderTest, CollisionsAreRedMarkers) {
+  const MarkerImage m = RenderMarker(false);
+  EXPECT_EQ(m.img.at<cv::Vec3b>(m.at), cv::Vec3b(0, 0, 255));
 }
 
 TEST(RunRenderTest, GoalsAreGreenDiamonds) {
-  const grid::OccupancyGrid map = Map();
-  RenderInput in;
-  in.map = &map;
-  RenderRobot r;
-  r.id = "r0";
-  r.goals.push_back({1.0, 3.0});
-  in.robots = {r};
-  RenderOptions opt;
-  opt.target_width_px = 400;
-  const cv::Mat img = RenderRun(in, opt);
-  const cv::Point p = Pixel(map, {1.0, 3.0}, 4, opt.legend_height_px);
-  // The diamond's outline passes 7 px left of its centre, on the centre row.
+  const MarkerImage m = RenderMarker(true);
+  // The diamond's outline passes 7 px left and right of its centre, on the centre row.
   int green = 0;
-  for (int dx = -8; dx <= 8; ++dx) green += img.at<cv::Vec3b>(p + cv::Point(dx, 0)) == cv::Vec3b(0, 150, 0);
+  for (int dx = -8; dx <= 8; ++dx) green += m.img.at<cv::Vec3b>(m.at + cv::Point(dx, 0)) == cv::Vec3b(0, 150, 0);
   EXPECT_GE(green, 2);
+  EXPECT_NE(m.img.at<cv::Vec3b>(m.at), cv::Vec3b(0, 0, 255));  // not a collision marker
 }
 
 TEST(RobotColorTest, TenDistinctColoursThenRepeat) {
