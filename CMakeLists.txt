@@ -33,10 +33,12 @@ enable_testing()
 
 # Dependency order: types, the pure library, its LCM bridge, then processes.
 add_subdirectory(lcmtypes)
+add_subdirectory(dashboard)
 add_subdirectory(core)
 add_subdirectory(sim)
 add_subdirectory(agents)
 add_subdirectory(calibration-rig)
 add_subdirectory(fleet-server)
+add_subdirectory(tools)
 add_subdirectory(bench)
 add_subdirectory(tests)
