@@ -26,6 +26,12 @@ TEST(HmacSha256, MatchesRfc4231Vectors) {
             "5bdcc146bf60754e6a042426089575c75a003f089d2739839dec58b964ec3843");
 }
 
+TEST(Sha256, MatchesFips180Example) {
+  const std::string abc = "abc";
+  EXPECT_EQ(Hex(Sha256(reinterpret_cast<const uint8_t*>(abc.data()), abc.size())),
+            "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+}
+
 TEST(HmacSha256, CompareFindsAnyDifferingByte) {
   Digest a{}, b{};
   EXPECT_TRUE(DigestsEqual(a.data(), b.data()));
