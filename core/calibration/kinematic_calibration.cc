@@ -99,36 +99,26 @@ Result<KinematicCalibration> CalibrateKinematics(const std::vector<TimedPose>& r
     bool ok = prev.has_value();
     auto it = std::upper_bound(encoders.begin(), encoders.end(), t0,
                                [](int64_t u, const EncoderSample& e) { return u < e.utime; });
+    // Closes the step at the next reference sample (ticks interpolated there).
+    auto close_at_sample = [&]() {
+      const auto at = InterpolateTicks(encoders, reference[start + next_sample].utime, gap_us);
+      if (!at) return false;
+      s.dphi.push_back((*at - *prev) * rad_per_tick);
+      prev = *at;
+      s.steps_to_sample.push_back(s.dphi.size());
+      ++next_sample;
+      return true;
+    };
     for (; ok && it != encoders.end() && it->utime < t1; ++it) {
-      // A reference sample between the previous encoder sample and this one: split the
-      // step there (ticks interpolated).
-      while (next_sample < k1 - start && reference[start + next_sample].utime < it->utime) {
-        const auto at = InterpolateTicks(encoders, reference[start + next_sample].utime, gap_us);
-        if (!at) {
-          ok = false;
-          break;
-        }
-        s.dphi.push_back((*at - *prev) * rad_per_tick);
-        prev = *at;
-        s.steps_to_sample.push_back(s.dphi.size());
-        ++next_sample;
+      while (ok && next_sample < k1 - start && reference[start + next_sample].utime < it->utime) {
+        ok = close_at_sample();
       }
       if (!ok) break;
       const Eigen::Vector2d now(it->left_ticks, it->right_ticks);
       s.dphi.push_back((now - *prev) * rad_per_tick);
       prev = now;
     }
-    while (ok && next_sample < k1 - start) {
-      const auto at = InterpolateTicks(encoders, reference[start + next_sample].utime, gap_us);
-      if (!at) {
-        ok = false;
-        break;
-      }
-      s.dphi.push_back((*at - *prev) * rad_per_tick);
-      prev = *at;
-      s.steps_to_sample.push_back(s.dphi.size());
-      ++next_sample;
-    }
+    while (ok && next_sample < k1 - start) ok = close_at_sample();
     const std::optional<Eigen::Vector2d> last = ok ? InterpolateTicks(encoders, t1, gap_us) : std::nullopt;
     if (!last) {
       ++out.num_rejected_gap;
