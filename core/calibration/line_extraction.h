@@ -21,6 +21,7 @@ struct Line2 {
   Eigen::Vector2d b = Eigen::Vector2d::Zero();
   int num_inliers = 0;   // points within split_distance_m
   double rms_m = 0.0;    // RMS distance of its points to the line
+  double std_m = 0.0;    // uncertainty of the line's position where a sensor meets it (0: negligible)
   double length() const { return (b - a).norm(); }
 };
 
