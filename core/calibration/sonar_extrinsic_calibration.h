@@ -36,10 +36,10 @@ struct SonarCalibrationOptions {
   double grazing_margin_rad = 3.0 * M_PI / 180.0;   // readings this close to the critical angle are not used
   double range_noise_std_m = 0.003;                 // reading noise: this...
   double range_noise_std_per_m = 0.004;             // ...plus this per metre
-  double line_extension_m = 1.0;   // echo point may lie this far beyond the laser-seen extent
+  double line_extension_m = 0.2;   // echo point may lie this far beyond the laser-seen extent
   double cauchy_sigmas = 2.5;      // Cauchy kernel scale in reading standard deviations
   double initial_scale_m = 0.3;    // kernel scale of the first iteration, shrunk each iteration
-  double gate_scales = 6.0;        // residuals beyond this many kernel scales are left out
+  double gate_scales = 3.0;        // residuals beyond this many kernel scales are left out
   int max_iterations = 60;
   double max_step_m = 0.05;             // trust region of one Gauss-Newton step
   double max_step_rad = 3.0 * M_PI / 180.0;

@@ -45,6 +45,14 @@ SonarDataset BuildSonarObservations(const std::vector<sensors::LaserScan>& scans
   std::vector<std::vector<Line2>> base_lines(scans.size());
   std::vector<std::vector<Line2>> world_lines;
   std::vector<int64_t> times(scans.size());
+  // The wall map lives in the frame of the first reference pose: inside the room, so no
+  // wall passes near its origin (where a line's normal would flip with noise).
+  const geometry::Pose2 anchor_inv = reference.empty() ? geometry::Pose2() : reference.front().pose.Inverse();
+  auto reference_at = [&](int64_t t) -> std::optional<geometry::Pose2> {
+    const auto p = InterpolatePose(reference, t, gap_us);
+    if (!p) return std::nullopt;
+    return anchor_inv * *p;
+  };
   for (size_t k = 0; k < scans.size(); ++k) {
     times[k] = scans[k].utime;
     for (const Line2& l : ExtractLines(ScanPoints(scans[k]), o.lines)) {
@@ -52,7 +60,7 @@ SonarDataset BuildSonarObservations(const std::vector<sensors::LaserScan>& scans
     }
     out.num_scans_with_lines += base_lines[k].empty() ? 0 : 1;
     if (!o.use_wall_map) continue;
-    const auto pose = InterpolatePose(reference, scans[k].utime, gap_us);
+    const auto pose = reference_at(scans[k].utime);
     if (!pose) continue;
     world_lines.emplace_back();
     for (const Line2& l : base_lines[k]) world_lines.back().push_back(TransformLine(l, *pose));
@@ -83,7 +91,7 @@ SonarDataset BuildSonarObservations(const std::vector<sensors::LaserScan>& scans
       }
       const auto odo_scan = InterpolatePose(odometry, times[k], gap_us);
       const auto odo_now = InterpolatePose(odometry, t, gap_us);
-      const auto ref_now = o.use_wall_map ? InterpolatePose(reference, t, gap_us) : std::nullopt;
+      const auto ref_now = o.use_wall_map ? reference_at(t) : std::nullopt;
       if (!odo_scan || !odo_now || (o.use_wall_map && !ref_now)) {
         ++out.num_without_pose;
         continue;

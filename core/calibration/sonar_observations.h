@@ -29,7 +29,7 @@ struct SonarObservationOptions {
 
 struct SonarDataset {
   std::vector<SonarObservation> observations;
-  std::vector<Line2> walls;  // the wall map (reference frame)
+  std::vector<Line2> walls;  // the wall map, in the frame of the first reference pose
   int num_scans = 0;
   int num_scans_with_lines = 0;
   int num_readings = 0;          // valid sonar readings given
