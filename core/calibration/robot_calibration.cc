@@ -50,16 +50,33 @@ RobotCalibrationResult CalibrateRobot(const robot::RobotModel& nominal, const st
   return out;
 }
 
-robot::RobotModel ApplyCalibration(const robot::RobotModel& nominal, const RobotCalibrationResult& result) {
-  robot::RobotModel m = nominal;
-  if (result.kinematics) m.kinematics = result.kinematics->params;
+io::RobotCalibrationRecord ToRecord(const RobotCalibrationResult& result, const std::string& robot_id,
+                                    const std::string& model, int64_t calibrated_utime,
+                                    const std::string& description) {
+  io::RobotCalibrationRecord r;
+  r.robot_id = robot_id;
+  r.model = model;
+  r.calibrated_utime = calibrated_utime;
+  r.description = description;
+  if (result.kinematics) {
+    const KinematicCalibration& k = *result.kinematics;
+    io::KinematicsCalibrationRecord kr;
+    kr.wheel_radius_left_m = k.params.wheel_radius_left_m;
+    kr.wheel_radius_right_m = k.params.wheel_radius_right_m;
+    kr.baseline_m = k.params.baseline_m;
+    kr.std_wheel_radius_left_m = k.std_wheel_radius_left_m;
+    kr.std_wheel_radius_right_m = k.std_wheel_radius_right_m;
+    kr.std_baseline_m = k.std_baseline_m;
+    kr.covariance = k.covariance;
+    kr.residual_rms_m = k.residual_rms_m;
+    r.kinematics = kr;
+  }
   for (const SonarResult& s : result.sonars) {
     if (!s.calibration) continue;
-    for (robot::SonarMount& mount : m.sonar.mounts) {
-      if (mount.index == s.index) mount.pose = s.calibration->pose;
-    }
+    const SonarCalibration& c = *s.calibration;
+    r.sonars.push_back({s.index, c.pose, c.std_x_m, c.std_y_m, c.std_theta_rad, c.num_inliers, c.rms_error_m});
   }
-  return m;
+  return r;
 }
 
 }  // namespace sonarfleet::calibration

@@ -12,6 +12,7 @@
 #include "core/calibration/kinematic_calibration.h"
 #include "core/calibration/sonar_extrinsic_calibration.h"
 #include "core/calibration/sonar_observations.h"
+#include "core/io/calibration_io.h"
 #include "core/robot/robot_model.h"
 #include "core/sensors/measurements.h"
 
@@ -58,8 +59,10 @@ struct RobotCalibrationResult {
 RobotCalibrationResult CalibrateRobot(const robot::RobotModel& nominal, const std::vector<geometry::Pose2>& guesses,
                                       const CalibrationInput& input, const RobotCalibrationOptions& options);
 
-// The model with the calibrated parameters in place of the nominal ones (what failed
-// keeps its nominal value).
-robot::RobotModel ApplyCalibration(const robot::RobotModel& nominal, const RobotCalibrationResult& result);
+// What is persisted (core/io/calibration_io.h): the kinematics when they were
+// calibrated and every sonar that was.
+io::RobotCalibrationRecord ToRecord(const RobotCalibrationResult& result, const std::string& robot_id,
+                                    const std::string& model, int64_t calibrated_utime,
+                                    const std::string& description);
 
 }  // namespace sonarfleet::calibration
