@@ -1,23 +1,25 @@
-// calib-eval [--seed S] [--ref-noise-m M] [--ref-noise-deg D] [--guess-m M] [--guess-deg D]
+// calib-eval [--seed S] [--world NAME] [--ref-noise-m M] [--ref-noise-deg D] [--guess-m M]
+//   [--guess-deg D] [--write-log OUT.lcmlog] [--write-trajectory OUT.txt] [--out CALIB.yaml]
 //   (scripts/eval calib-sim)
-// In-process simulation of the laser reference robot in the calibration room with TRUE
-// wheel radii and baseline 5 % off nominal and every sonar mounted off its nominal pose;
-// it drives the scripted calibration manoeuvre, then calibrates the kinematics and the
-// 8 sonars from guesses 30 cm / 15 deg off. The reference trajectory is the simulator's
-// ground truth sampled at the laser scan times plus white scan-matching noise (1 cm /
-// 0.3 deg by default, seeded), standing in for `calibration-rig slam --trajectory`.
-// Prints progress on stderr and ONE JSON object on the last line of stdout.
+// In-process simulation of the laser reference robot in maps/calibration-eval.world.yaml:
+// TRUE wheel radii and baseline 5 % off nominal and all 8 sonars mounted off (up to 3 cm,
+// 5 deg). It drives the scripted calibration manoeuvre, then calibrates the kinematics and
+// the 8 sonars from guesses 30 cm / 15 deg off their true mounts (random directions,
+// seeded). The reference trajectory is the simulator's ground truth at the laser scan
+// times plus white scan-matching noise (1 cm / 0.3 deg by default, seeded), standing in
+// for `calibration-rig slam --trajectory`. --write-log / --write-trajectory keep the run
+// for `calibration-rig calibrate`. Progress on stderr, ONE JSON object on the last line.
 #include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <random>
 #include <string>
 
-#include "core/calibration/calibration_manoeuvre.h"
+#include "calibration-rig/node/calibration_sim.h"
 #include "core/calibration/robot_calibration.h"
 #include "core/common/flags.h"
-#include "sim/engine/fleet_simulator.h"
-#include "sim/engine/world.h"
+#include "core/io/calibration_io.h"
+#include "core/io/reference_trajectory_io.h"
 
 using namespace sonarfleet;
 
@@ -34,90 +36,50 @@ int main(int argc, char** argv) {
   const double ref_noise_rad = flags.Double("ref-noise-deg", 0.3) * kDeg;
   const double guess_m = flags.Double("guess-m", 0.30);
   const double guess_rad = flags.Double("guess-deg", 15.0) * kDeg;
-  const double offset_pct = flags.Double("kinematics-off-pct", 5.0);
-  const std::string world_name = flags.String("world", "calibration");
+  const std::string world_name = flags.String("world", "calibration-eval");
+  const std::string log_out = flags.String("write-log", "");
+  const std::string trajectory_out = flags.String("write-trajectory", "");
+  const std::string calibration_out = flags.String("out", "");
   if (const std::string e = flags.Errors(); !e.empty()) {
     std::fprintf(stderr, "calib-eval: %s\n", e.c_str());
     return 2;
   }
-  auto world = sim::LoadWorld(sim::ResolveWorldPath(world_name), {sim::DefaultRobotsDir()});
-  if (!world) {
-    std::fprintf(stderr, "calib-eval: %s\n", world.error().c_str());
-    return 1;
-  }
-  // Only the reference robot, with its truth off the nominal model.
-  sim::WorldRobot ref;
-  bool found = false;
-  for (const auto& r : world->robots) {
-    if (r.nominal.laser) {
-      ref = r;
-      found = true;
-      break;
-    }
-  }
-  if (!found) {
-    std::fprintf(stderr, "calib-eval: world '%s' has no robot with a laser\n", world_name.c_str());
-    return 1;
-  }
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  robot::TrueOffsets off;
-  off.wheel_radius_left_pct = offset_pct;
-  off.wheel_radius_right_pct = -offset_pct;
-  off.baseline_pct = offset_pct;
-  for (const auto& m : ref.nominal.sonar.mounts) {
-    off.sonars.push_back({m.index, geometry::Pose2(0.03 * u(rng), 0.03 * u(rng), 5.0 * kDeg * u(rng))});
-  }
-  auto truth = robot::ApplyOffsets(ref.nominal, off);
-  if (!truth) {
-    std::fprintf(stderr, "calib-eval: %s\n", truth.error().c_str());
-    return 1;
-  }
-  ref.truth = *truth;
-  world->robots = {ref};
-
-  // Drive the manoeuvre with feedback on the true pose (what the SLAM pose does on the rig).
-  sim::FleetSimulatorOptions so;
+  rig::CalibrationSimOptions so;
+  so.world = world_name;
   so.seed = seed;
-  sim::FleetSimulator sim(*world, so);
-  // The room: the bounding box of the map's free cells.
-  const grid::GridGeometry& g = world->map.geometry();
-  Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
-  for (int cy = 0; cy < g.height; ++cy) {
-    for (int cx = 0; cx < g.width; ++cx) {
-      if (!world->map.IsFree(cx, cy)) continue;
-      lo = lo.cwiseMin(g.CellCenter(cx, cy));
-      hi = hi.cwiseMax(g.CellCenter(cx, cy));
-    }
+  so.reference_noise_m = ref_noise_m;
+  so.reference_noise_rad = ref_noise_rad;
+  so.progress = true;
+  auto run = rig::RunCalibrationSim(so);
+  if (!run) {
+    std::fprintf(stderr, "calib-eval: %s\n", run.error().c_str());
+    return 1;
   }
-  calibration::CalibrationManoeuvre manoeuvre(calibration::RoomManoeuvre(lo, hi, 0.8), {});
-  calibration::CalibrationInput input;
-  std::normal_distribution<double> n01(0.0, 1.0);
-  sim::StepOutput out;
-  const double dt = sim.dt_us() * 1e-6;
-  const int64_t max_steps = static_cast<int64_t>(900.0 / dt);
-  size_t last_step = 0;
-  for (int64_t k = 0; k < max_steps && !manoeuvre.done(); ++k) {
-    sim.SetCommand(0, manoeuvre.Command(sim.state(0).pose, dt));
-    out.Clear();
-    sim.Step(&out);
-    for (const auto& [i, o] : out.odometry) input.encoders.push_back({o.utime, o.left_ticks, o.right_ticks});
-    for (const auto& [i, s] : out.sonar) input.sonar.push_back(s);
-    for (const auto& [i, s] : out.laser) {
-      input.scans.push_back(s);
-      const geometry::Pose2 p = sim.state(0).pose;
-      input.reference.push_back({s.utime, geometry::Pose2(p.x + ref_noise_m * n01(rng), p.y + ref_noise_m * n01(rng),
-                                                         p.theta + ref_noise_rad * n01(rng))});
+  const sim::WorldRobot& ref = run->robot;
+  const calibration::CalibrationInput& input = run->input;
+  std::fprintf(stderr, "manoeuvre: %s after %.0f s, %d collisions, %zu scans, %zu sonar scans\n",
+               run->manoeuvre_done ? "done" : "NOT finished", run->sim_s, run->collisions, input.scans.size(),
+               input.sonar.size());
+  if (!log_out.empty()) {
+    if (const Status st = rig::WriteCalibrationLog(log_out, *run); !st.ok()) {
+      std::fprintf(stderr, "calib-eval: %s\n", st.error().c_str());
+      return 1;
     }
-    if (manoeuvre.step() != last_step) {
-      last_step = manoeuvre.step();
-      std::fprintf(stderr, "\rmanoeuvre: step %zu/%zu, %.0f s simulated", last_step, manoeuvre.num_steps(), sim.utime() * 1e-6);
-    }
+    std::fprintf(stderr, "wrote: %s\n", log_out.c_str());
   }
-  std::fprintf(stderr, "\nmanoeuvre: %s after %.0f s, %d collisions, %zu scans, %zu sonar scans\n",
-               manoeuvre.done() ? "done" : "NOT finished", sim.utime() * 1e-6, sim.state(0).num_collisions,
-               input.scans.size(), input.sonar.size());
+  if (!trajectory_out.empty()) {
+    char comment[160];
+    std::snprintf(comment, sizeof(comment), "calib-eval seed %llu: ground truth + %.3f m / %.2f deg white noise",
+                  static_cast<unsigned long long>(seed), ref_noise_m, ref_noise_rad / kDeg);
+    if (const Status st = io::SaveReferenceTrajectory(trajectory_out, input.reference, comment); !st.ok()) {
+      std::fprintf(stderr, "calib-eval: %s\n", st.error().c_str());
+      return 1;
+    }
+    std::fprintf(stderr, "wrote: %s\n", trajectory_out.c_str());
+  }
 
+  std::mt19937_64 rng(seed * 977 + 3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
   // Guesses: every sonar 30 cm and 15 deg off its TRUE mount, in a random direction.
   std::vector<geometry::Pose2> guesses;
   std::uniform_real_distribution<double> dir(-M_PI, M_PI);
@@ -178,6 +140,15 @@ int main(int argc, char** argv) {
                  c.iterations);
   }
   if (failed > 0) pos_max = ang_max = NAN;
+  if (!calibration_out.empty()) {
+    const auto rec = calibration::ToRecord(r, ref.id, ref.nominal.name, input.reference.back().utime,
+                                           "calib-eval seed " + std::to_string(seed));
+    if (const Status st = io::SaveCalibration(calibration_out, rec); !st.ok()) {
+      std::fprintf(stderr, "calib-eval: %s\n", st.error().c_str());
+      return 1;
+    }
+    std::fprintf(stderr, "wrote: %s\n", calibration_out.c_str());
+  }
   auto num = [](double v) {
     char b[64];
     if (std::isfinite(v)) {
@@ -190,12 +161,12 @@ int main(int argc, char** argv) {
   std::printf(
       "{\"wheel_radius_err_pct_max\": %s, \"baseline_err_pct\": %s, \"sonar_pos_err_m_max\": %s, "
       "\"sonar_ang_err_deg_max\": %s, \"solve_cpu_s\": %s, \"sonars_failed\": %d, \"sonar_std_pos_m_max\": %s, "
-      "\"sonar_std_ang_deg_max\": %s, \"sim_s\": %s, \"seed\": %llu, \"kinematics_true_off_pct\": %s, "
+      "\"sonar_std_ang_deg_max\": %s, \"sim_s\": %s, \"seed\": %llu, \"world\": \"%s\", "
       "\"guess\": \"%.2f m / %.1f deg off the true mounts\", "
       "\"reference\": \"ground truth at the laser scan times + white noise %.3f m / %.2f deg (seeded), not SLAM\"}\n",
       num(wheel_err_pct).c_str(), num(baseline_err_pct).c_str(), num(pos_max).c_str(), num(ang_max).c_str(),
-      num(cpu_s).c_str(), failed, num(std_pos_max).c_str(), num(std_ang_max).c_str(), num(sim.utime() * 1e-6).c_str(),
-      static_cast<unsigned long long>(seed), num(offset_pct).c_str(), guess_m, guess_rad / kDeg, ref_noise_m,
+      num(cpu_s).c_str(), failed, num(std_pos_max).c_str(), num(std_ang_max).c_str(), num(run->sim_s).c_str(),
+      static_cast<unsigned long long>(seed), world_name.c_str(), guess_m, guess_rad / kDeg, ref_noise_m,
       ref_noise_rad / kDeg);
   return failed == 0 && r.kinematics ? 0 : 1;
 }

@@ -1,10 +1,13 @@
 #include "calibration-rig/node/commands.h"
 
+#include "calibration-rig/node/calibrate_command.h"
+
 namespace sonarfleet::rig {
 
 // Each subcommand lives in its own <name>_command.cc and adds one line here.
 const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
+      {"calibrate", "wheel kinematics + sonar extrinsics from an LCM log and a reference trajectory", RunCalibrate},
   };
   return commands;
 }

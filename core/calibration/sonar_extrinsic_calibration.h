@@ -33,11 +33,11 @@ struct SonarObservation {
 struct SonarCalibrationOptions {
   double half_angle_rad = 15.0 * M_PI / 180.0;      // cone (config/robots sonar.half_angle_deg)
   double critical_angle_rad = 30.0 * M_PI / 180.0;  // direct echoes up to this incidence
-  double grazing_margin_rad = 3.0 * M_PI / 180.0;   // readings this close to the critical angle are not used
+  double grazing_margin_rad = 8.0 * M_PI / 180.0;   // readings this close to the critical angle are not used
   double range_noise_std_m = 0.003;                 // reading noise: this...
   double range_noise_std_per_m = 0.004;             // ...plus this per metre
   double line_extension_m = 0.2;   // echo point may lie this far beyond the laser-seen extent
-  double cauchy_sigmas = 2.5;      // Cauchy kernel scale in reading standard deviations
+  double cauchy_sigmas = 1.5;      // Cauchy kernel scale in reading standard deviations
   double initial_scale_m = 0.3;    // kernel scale of the first iteration, shrunk each iteration
   double gate_scales = 3.0;        // residuals beyond this many kernel scales are left out
   int max_iterations = 60;
