@@ -7,31 +7,14 @@
 
 #include <Eigen/Geometry>
 
+#include "core/common/testing/room_scan.h"
+
 namespace sonarfleet::calibration {
 namespace {
 
-// A URG-04LX-like scan (240 deg, 0.36 deg, 4 m) from `laser` inside the rectangle
-// [0, w] x [0, h], analytically, with white range noise.
+// A scan inside the rectangle [0, w] x [0, h].
 sensors::LaserScan RoomScan(const geometry::Pose2& laser, double w, double h, double noise_m, uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> n(0.0, noise_m);
-  sensors::LaserScan s;
-  s.angle_min_rad = -120.0 * M_PI / 180.0;
-  s.angle_increment_rad = 0.36 * M_PI / 180.0;
-  s.range_min_m = 0.02;
-  s.range_max_m = 4.0;
-  for (int i = 0; i < 667; ++i) {
-    const double a = laser.theta + s.angle_min_rad + i * s.angle_increment_rad;
-    const double c = std::cos(a), sn = std::sin(a);
-    double r = 1e9;
-    if (c > 1e-9) r = std::min(r, (w - laser.x) / c);
-    if (c < -1e-9) r = std::min(r, -laser.x / c);
-    if (sn > 1e-9) r = std::min(r, (h - laser.y) / sn);
-    if (sn < -1e-9) r = std::min(r, -laser.y / sn);
-    r += n(rng);
-    s.ranges.push_back(r < s.range_max_m ? float(r) : float(s.range_max_m + 1.0));
-  }
-  return s;
+  return testing_support::RoomScan(laser, {0.0, 0.0}, {w, h}, noise_m, seed);
 }
 
 TEST(LineExtractionTest, FindsTheWallsOfARoomWithTheirOffsets) {

@@ -4,28 +4,15 @@
 
 #include <cmath>
 
+#include "core/common/testing/room_scan.h"
+
 namespace sonarfleet::calibration {
 namespace {
 
-// A laser scan (240 deg, 0.36 deg) of the walls x = +-2, y = +-2 from a robot at
-// `base` (laser on the centre).
+// A scan of the walls x = +-2, y = +-2 from a robot at `base` (laser on the centre).
 sensors::LaserScan Scan(const geometry::Pose2& base, int64_t utime) {
-  sensors::LaserScan s;
+  sensors::LaserScan s = testing_support::RoomScan(base, {-2.0, -2.0}, {2.0, 2.0}, 0.0, 1, 10.0);
   s.utime = utime;
-  s.angle_min_rad = -120.0 * M_PI / 180.0;
-  s.angle_increment_rad = 0.36 * M_PI / 180.0;
-  s.range_min_m = 0.02;
-  s.range_max_m = 10.0;
-  for (int i = 0; i < 667; ++i) {
-    const double a = base.theta + s.angle_min_rad + i * s.angle_increment_rad;
-    const double c = std::cos(a), sn = std::sin(a);
-    double r = 1e9;
-    if (c > 1e-9) r = std::min(r, (2.0 - base.x) / c);
-    if (c < -1e-9) r = std::min(r, (-2.0 - base.x) / c);
-    if (sn > 1e-9) r = std::min(r, (2.0 - base.y) / sn);
-    if (sn < -1e-9) r = std::min(r, (-2.0 - base.y) / sn);
-    s.ranges.push_back(static_cast<float>(r));
-  }
   return s;
 }
 
