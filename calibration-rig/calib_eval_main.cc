@@ -44,13 +44,13 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "calib-eval: %s\n", e.c_str());
     return 2;
   }
-  rig::CalibrationSimOptions so;
+  sim::CalibrationSimOptions so;
   so.world = world_name;
   so.seed = seed;
   so.reference_noise_m = ref_noise_m;
   so.reference_noise_rad = ref_noise_rad;
   so.progress = true;
-  auto run = rig::RunCalibrationSim(so);
+  auto run = sim::RunCalibrationSim(so);
   if (!run) {
     std::fprintf(stderr, "calib-eval: %s\n", run.error().c_str());
     return 1;

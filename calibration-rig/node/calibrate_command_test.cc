@@ -41,9 +41,9 @@ std::string ReadText(const std::string& path) {
 // within the floors, and a report with the truth.
 TEST(CalibrateCommandTest, CalibratesARecordedSimulatedRun) {
   testing_support::ScratchDir dir("calibrate_command");
-  CalibrationSimOptions so;
+  sim::CalibrationSimOptions so;
   so.seed = 2;
-  auto run = RunCalibrationSim(so);
+  auto run = sim::RunCalibrationSim(so);
   ASSERT_TRUE(run.ok()) << run.error();
   ASSERT_TRUE(run->manoeuvre_done);
   const std::string log = dir.Path("run.lcmlog"), trajectory = dir.Path("trajectory.txt");
