@@ -65,6 +65,8 @@ FleetServerNode::FleetServerNode(lcm::LCM& lcm, const grid::OccupancyGrid& map, 
       verifier_(options.keys, options.replay) {
   if (const security::FleetKey* key = options_.keys.FirstWithRole(security::KeyRole::kServer))
     signer_ = std::make_unique<bridge::Signer>(*key, signer_start_seq);
+  map_service_ = std::make_unique<MapService>(lcm_, signer_.get(), options_.map_service);
+  map_service_->SetMap(map, 1, options_.map_description);
   if (store_) {
     if (auto s = store_->Load(&book_); !s) {
       std::fprintf(stderr, "fleet-server: %s\n", s.error().c_str());
@@ -323,6 +325,7 @@ void FleetServerNode::PublishDirectives(int64_t utime) {
     d.utime = utime;
     d.robot_id = id;
     d.mode = robot_directive_t::MODE_IDLE;
+    d.map_version = map_service_->version();
     d.num_waypoints = 0;
     if (const fleet::TaskRecord* t = book_.TaskOf(id)) {
       d.mode = t->state == TaskState::kPaused ? robot_directive_t::MODE_PAUSE : robot_directive_t::MODE_RUN;
@@ -350,6 +353,7 @@ void FleetServerNode::Tick(int64_t utime) {
       if (!fleet::IsFinished(t.state)) PublishTaskStatus(t, utime);
     next_task_status_ = utime + static_cast<int64_t>(options_.task_status_period_s * 1e6);
   }
+  map_service_->Tick(utime);
   if (utime >= next_directives_) {
     PublishDirectives(utime);
     next_directives_ = utime + static_cast<int64_t>(options_.directive_period_s * 1e6);

@@ -21,6 +21,7 @@
 #include "core/planning/astar_planner.h"
 #include "core/planning/costmap.h"
 #include "core/planning/heuristic.h"
+#include "fleet-server/node/map_service.h"
 
 namespace sonarfleet::server {
 
@@ -34,6 +35,8 @@ struct FleetServerOptions {
   planning::CostmapOptions costmap;
   security::Keyring keys;  // needs a "server" key to sign directives
   security::ReplayGuardOptions replay;
+  MapServiceOptions map_service;
+  std::string map_description = "the server's --map";
 };
 
 class FleetServerNode {
@@ -49,6 +52,7 @@ class FleetServerNode {
   const Counters& rejected() const { return rejected_; }
   const Counters& events() const { return events_; }
   const fleet::TaskBook& tasks() const { return book_; }
+  const MapService& map_service() const { return *map_service_; }
 
  private:
   struct Robot {
@@ -82,6 +86,7 @@ class FleetServerNode {
   fleet::HealthTracker health_;
   bridge::Verifier verifier_;
   std::unique_ptr<bridge::Signer> signer_;
+  std::unique_ptr<MapService> map_service_;  // serves `map` as version 1
   std::map<std::string, Robot> robots_;
   std::map<std::string, std::string> published_state_;
   Counters rejected_, events_;
