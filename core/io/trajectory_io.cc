@@ -1,0 +1,66 @@
+#include "core/io/trajectory_io.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "core/common/split.h"
+
+namespace sonarfleet::io {
+
+namespace {
+
+bool ParseNumber(const std::string& s, double* out) {
+  errno = 0;
+  char* end = nullptr;
+  *out = std::strtod(s.c_str(), &end);
+  return end != s.c_str() && *end == '\0' && errno == 0;
+}
+
+}  // namespace
+
+Result<std::vector<mapping::StampedPose>> ParseTrajectory(const std::string& text, const std::string& source) {
+  using R = Result<std::vector<mapping::StampedPose>>;
+  std::vector<mapping::StampedPose> poses;
+  std::istringstream in(text);
+  int line_no = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++line_no;
+    const std::string where = source + ":" + std::to_string(line_no) + ": ";
+    if (const auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
+    const auto tokens = SplitWhitespace(line);
+    if (tokens.empty()) continue;
+    if (tokens.size() < 4 || tokens.size() > 5)
+      return R::Failure(where + "expected `timestamp_s x_m y_m theta_rad [localized]`, got " +
+                        std::to_string(tokens.size()) + " columns");
+    double v[5] = {0, 0, 0, 0, 0};
+    static const char* kNames[] = {"timestamp", "x", "y", "theta", "localized"};
+    for (size_t k = 0; k < tokens.size(); ++k) {
+      if (!ParseNumber(tokens[k], &v[k])) return R::Failure(where + kNames[k] + " '" + tokens[k] + "' is not a number");
+      if (!std::isfinite(v[k])) return R::Failure(where + kNames[k] + " is not finite");
+    }
+    if (v[0] < 0 || v[0] > 9.2e12) return R::Failure(where + "timestamp " + tokens[0] + " s is out of range");
+    mapping::StampedPose p;
+    p.utime = std::llround(v[0] * 1e6);
+    p.pose = {v[1], v[2], geometry::NormalizeAngle(v[3])};
+    if (!poses.empty() && p.utime <= poses.back().utime)
+      return R::Failure(where + "timestamp " + tokens[0] + " is not after the previous line's");
+    poses.push_back(p);
+  }
+  return poses;
+}
+
+Result<std::vector<mapping::StampedPose>> LoadTrajectory(const std::string& path) {
+  using R = Result<std::vector<mapping::StampedPose>>;
+  std::ifstream in(path);
+  if (!in) return R::Failure(path + ": cannot open trajectory file");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  auto poses = ParseTrajectory(buffer.str(), path);
+  if (poses && poses->empty()) return R::Failure(path + ": no poses in the trajectory file");
+  return poses;
+}
+
+}  // namespace sonarfleet::io

@@ -1,0 +1,64 @@
+#include "core/mapping/laser_mapper.h"
+
+#include <cmath>
+
+#include "core/grid/ray_trace.h"
+
+namespace sonarfleet::mapping {
+
+LaserMapper::LaserMapper(const grid::GridGeometry& geometry, const LaserMapperOptions& options)
+    : options_(options), map_(geometry, [&] {
+        grid::OccupancyGridOptions g;
+        g.log_odds_min = options.log_odds_min;
+        g.log_odds_max = options.log_odds_max;
+        return g;
+      }()) {}
+
+void LaserMapper::Integrate(const sensors::LaserScan& scan, const geometry::Pose2& robot_in_map) {
+  ++stats_.scans;
+  const geometry::Pose2 laser = robot_in_map * scan.mount;
+  if (!laser.IsFinite() || !std::isfinite(scan.angle_min_rad) || !std::isfinite(scan.angle_increment_rad) ||
+      !std::isfinite(scan.range_max_m)) {
+    ++stats_.invalid;
+    return;
+  }
+  const grid::GridGeometry& g = map_.geometry();
+  const Eigen::Vector2d origin = laser.translation();
+  const int step = std::max(1, options_.beam_step);
+  for (size_t i = 0; i < scan.ranges.size(); i += step) {
+    ++stats_.beams;
+    const double r = scan.ranges[i];
+    if (std::isnan(r) || r < 0.0) {
+      ++stats_.invalid;
+      continue;
+    }
+    if (r < scan.range_min_m) continue;
+    const bool hit = r <= scan.range_max_m;
+    hit ? ++stats_.returns : ++stats_.no_returns;
+    const double reach = hit ? r : std::min(options_.no_return_clearing_range_m, scan.range_max_m);
+    const double a = laser.theta + scan.angle_min_rad + static_cast<double>(i) * scan.angle_increment_rad;
+    const Eigen::Vector2d end = origin + reach * Eigen::Vector2d(std::cos(a), std::sin(a));
+    const Eigen::Vector2i end_cell = g.WorldToCell(end);
+    grid::TraceCells(g, origin, end, [&](int cx, int cy) {
+      if (!g.Contains(cx, cy)) return true;
+      const bool last = cx == end_cell.x() && cy == end_cell.y();
+      if (last && hit)
+        map_.AddLogOdds(cx, cy, static_cast<float>(options_.occupied_log_odds));
+      else
+        map_.AddLogOdds(cx, cy, static_cast<float>(options_.free_log_odds));
+      return true;
+    });
+  }
+}
+
+void LaserMapper::Integrate(const sensors::LaserScan& scan, const Trajectory& trajectory) {
+  const auto pose = trajectory.At(scan.utime);
+  if (!pose) {
+    ++stats_.scans;
+    ++stats_.no_pose;
+    return;
+  }
+  Integrate(scan, *pose);
+}
+
+}  // namespace sonarfleet::mapping

@@ -1,0 +1,215 @@
+#include "core/mapping/sonar_mapper.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+
+#include "core/grid/ray_trace.h"
+
+namespace sonarfleet::mapping {
+
+namespace {
+
+grid::OccupancyGridOptions GridOptions(const SonarMapperOptions& o) {
+  grid::OccupancyGridOptions g;
+  g.log_odds_min = o.log_odds_min;
+  g.log_odds_max = o.log_odds_max;
+  return g;
+}
+
+}  // namespace
+
+SonarMapper::SonarMapper(const grid::GridGeometry& geometry, const robot::RobotModel& model,
+                         const SonarMapperOptions& options)
+    : model_(model),
+      options_(options),
+      map_(geometry, GridOptions(options)),
+      stamp_(static_cast<size_t>(std::max(0, geometry.num_cells())), 0) {
+  cos_critical_ = std::cos(std::max(0.0, model_.sonar.model.critical_angle_rad - options_.critical_angle_margin_rad));
+}
+
+void SonarMapper::SetStructureMap(std::shared_ptr<const grid::OccupancyGrid> structure) {
+  assert(!structure || structure->geometry() == map_.geometry());
+  structure_ = std::move(structure);
+}
+
+bool SonarMapper::IsWall(int cx, int cy) const {
+  const grid::OccupancyGrid& s = structure_ ? *structure_ : map_;
+  return s.geometry().Contains(cx, cy) && s.LogOdds(cx, cy) > options_.structure_log_odds;
+}
+
+bool SonarMapper::IsGrazing(const Eigen::Vector2d& sensor, int cx, int cy) const {
+  // The wall's orientation: principal axes of the known wall cells around the cell.
+  const int k = options_.normal_window_cells;
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d sum_sq = Eigen::Matrix2d::Zero();
+  int n = 0;
+  for (int dy = -k; dy <= k; ++dy)
+    for (int dx = -k; dx <= k; ++dx) {
+      if (!IsWall(cx + dx, cy + dy)) continue;
+      const Eigen::Vector2d p(dx, dy);
+      sum += p;
+      sum_sq += p * p.transpose();
+      ++n;
+    }
+  if (n < 3) return false;  // an isolated blob: it echoes from any side
+  const Eigen::Vector2d mean = sum / n;
+  const Eigen::Matrix2d cov = sum_sq / n - mean * mean.transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
+  const Eigen::Vector2d lambda = eig.eigenvalues();  // ascending
+  // No dominant direction (a corner, a post): corners return echoes from most sides.
+  if (lambda(1) <= 0.0 || lambda(0) > 0.3 * lambda(1)) return false;
+  const Eigen::Vector2d normal = eig.eigenvectors().col(0);
+  const Eigen::Vector2d beam = Eigen::Vector2d(cx + 0.5, cy + 0.5) - sensor;
+  const double len = beam.norm();
+  if (len <= 0.0) return false;
+  return std::abs(beam.dot(normal)) / len < cos_critical_;
+}
+
+grid::GridGeometry SonarMapper::UnitGeometry() const {
+  // The map's cells in grid units (unit cells, no origin): rays are traced in those.
+  grid::GridGeometry unit;
+  unit.resolution_m = 1.0;
+  unit.width = map_.width();
+  unit.height = map_.height();
+  return unit;
+}
+
+void SonarMapper::IntegrateReading(const geometry::Pose2& sensor_in_map, double range_m,
+                                   sensors::SonarStatus status) {
+  ++stats_.readings;
+  const sensors::SonarModelOptions& so = model_.sonar.model;
+  if (!sensor_in_map.IsFinite()) {
+    ++stats_.invalid;
+    return;
+  }
+  bool echo = false;
+  switch (status) {
+    case sensors::SonarStatus::kValid:
+      if (!std::isfinite(range_m) || range_m < 0.0) {
+        ++stats_.invalid;
+        return;
+      }
+      if (range_m < so.min_range_m) {
+        ++stats_.too_close;
+        return;
+      }
+      // An "echo" beyond the sensor's range is no information about an obstacle.
+      echo = range_m <= so.max_range_m;
+      break;
+    case sensors::SonarStatus::kNoEcho:
+      break;
+    case sensors::SonarStatus::kTooClose:
+      ++stats_.too_close;
+      return;
+    default:
+      ++stats_.invalid;
+      return;
+  }
+  echo ? ++stats_.echoes : ++stats_.no_echo;
+
+  const grid::GridGeometry& g = map_.geometry();
+  const double res = g.resolution_m;
+  const Eigen::Vector2d s = g.WorldToGrid(sensor_in_map.translation());
+  const double th = sensor_in_map.theta - g.origin.theta;
+  const double beta = so.half_angle_rad;
+  const double thick_c = options_.arc_half_thickness_m / res;
+  const double range_c = range_m / res;
+  const double reach_c = echo ? range_c + thick_c : std::min(options_.no_echo_clearing_range_m, so.max_range_m) / res;
+  const double min_c = so.min_range_m / res;
+
+  // Rays fan across the cone, half a cell apart at its far end, and stop at a known wall:
+  // sound does not pass through one, so what lies behind it (in the shadow of a wall the
+  // pulse grazed, or a late multi-path echo's arc) learns nothing from this reading. Each
+  // cell is updated once per reading, with the weights of its own centre.
+  ++reading_id_;
+  const grid::GridGeometry unit = UnitGeometry();
+  const Eigen::Vector2d axis(std::cos(th), std::sin(th));
+  const double free_ref = echo ? range_c : reach_c;
+  const double free_scale = echo ? 1.0 : options_.no_echo_weight;
+  const double fall = 1.0 - options_.free_range_weight_at_echo;
+  const double free_below = grid::ProbabilityToLogOdds(map_.options().free_threshold);
+  const int num_rays = std::max(2, static_cast<int>(std::ceil(2.0 * beta * reach_c / 0.5)) + 1);
+  for (int k = 0; k < num_rays; ++k) {
+    const double a = th - beta + 2.0 * beta * k / (num_rays - 1);
+    const Eigen::Vector2d end = s + reach_c * Eigen::Vector2d(std::cos(a), std::sin(a));
+    grid::TraceCells(unit, s, end, [&](int cx, int cy) {
+      if (!g.Contains(cx, cy)) return false;
+      const int i = g.Index(cx, cy);
+      const bool wall = IsWall(cx, cy);
+      if (stamp_[i] == reading_id_) return !wall;
+      stamp_[i] = reading_id_;
+      const Eigen::Vector2d v(cx + 0.5 - s.x(), cy + 0.5 - s.y());
+      const double d = v.norm();
+      const double along = v.dot(axis);
+      if (d < min_c || d > reach_c || along < d * std::cos(beta)) return !wall;
+      const double phi = std::atan2(axis.x() * v.y() - axis.y() * v.x(), along);
+      const double w_angle = 1.0 - (phi / beta) * (phi / beta);  // Moravec & Elfes 1985
+      if (echo && d >= range_c - thick_c) {
+        // The echo came from somewhere on the arc; hardly from a cell known to be empty.
+        const grid::OccupancyGrid& known = structure_ ? *structure_ : map_;
+        const double w_known = known.LogOdds(cx, cy) < free_below ? options_.arc_weight_on_free : 1.0;
+        map_.AddLogOdds(cx, cy, static_cast<float>(options_.occupied_log_odds * w_angle * w_known));
+        return true;
+      }
+      if (wall && options_.protect_grazing_walls && IsGrazing(s, cx, cy)) {
+        ++stats_.cells_protected;
+        return false;
+      }
+      const double r = d / free_ref;
+      const double w_range = 1.0 - fall * r * r;
+      map_.AddLogOdds(cx, cy, static_cast<float>(options_.free_log_odds * w_angle * w_range * free_scale));
+      if (wall && options_.skip_occluded_arcs) {
+        ++stats_.rays_stopped;
+        return false;
+      }
+      return true;
+    });
+  }
+}
+
+void SonarMapper::IntegrateMounted(const sensors::SonarMeasurement& m, const geometry::Pose2& robot_in_map) {
+  const auto& mounts = model_.sonar.mounts;
+  const auto it = std::find_if(mounts.begin(), mounts.end(), [&](const robot::SonarMount& s) { return s.index == m.index; });
+  if (it == mounts.end()) {
+    ++stats_.readings;
+    ++stats_.unknown_sonar;
+    return;
+  }
+  IntegrateReading(robot_in_map * it->pose, m.range_m, m.status);
+}
+
+void SonarMapper::Integrate(const sensors::SonarScan& scan, const geometry::Pose2& robot_in_map) {
+  for (const auto& m : scan.readings) IntegrateMounted(m, robot_in_map);
+}
+
+void SonarMapper::Integrate(const sensors::SonarScan& scan, const Trajectory& trajectory) {
+  for (const auto& m : scan.readings) {
+    const int64_t t = m.fired_utime > 0 ? m.fired_utime : scan.utime;
+    const auto pose = trajectory.At(t);
+    if (!pose) {
+      ++stats_.readings;
+      ++stats_.no_pose;
+      continue;
+    }
+    IntegrateMounted(m, *pose);
+  }
+}
+
+std::unique_ptr<SonarMapper> BuildSonarMap(const grid::GridGeometry& geometry, const robot::RobotModel& model,
+                                           const SonarMapperOptions& options,
+                                           const std::vector<sensors::SonarScan>& scans,
+                                           const Trajectory& trajectory, int passes) {
+  auto mapper = std::make_unique<SonarMapper>(geometry, model, options);
+  for (const auto& scan : scans) mapper->Integrate(scan, trajectory);
+  for (int pass = 1; pass < passes; ++pass) {
+    auto structure = std::make_shared<const grid::OccupancyGrid>(mapper->map());
+    mapper = std::make_unique<SonarMapper>(geometry, model, options);
+    mapper->SetStructureMap(std::move(structure));
+    for (const auto& scan : scans) mapper->Integrate(scan, trajectory);
+  }
+  return mapper;
+}
+
+}  // namespace sonarfleet::mapping

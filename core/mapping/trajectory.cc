@@ -1,0 +1,41 @@
+#include "core/mapping/trajectory.h"
+
+#include <algorithm>
+#include <cassert>
+
+namespace sonarfleet::mapping {
+
+Trajectory::Trajectory(std::vector<StampedPose> poses, const TrajectoryOptions& options)
+    : poses_(std::move(poses)), options_(options) {
+  for (size_t i = 1; i < poses_.size(); ++i) assert(poses_[i].utime > poses_[i - 1].utime);
+}
+
+std::optional<geometry::Pose2> Trajectory::At(int64_t utime) const {
+  if (poses_.empty()) return std::nullopt;
+  const auto extrapolation_us = static_cast<int64_t>(options_.max_extrapolation_s * 1e6);
+  if (utime <= poses_.front().utime) {
+    if (poses_.front().utime - utime > extrapolation_us) return std::nullopt;
+    return poses_.front().pose;
+  }
+  if (utime >= poses_.back().utime) {
+    if (utime - poses_.back().utime > extrapolation_us) return std::nullopt;
+    return poses_.back().pose;
+  }
+  // First pose strictly after utime; its predecessor is at or before it.
+  const auto next = std::upper_bound(poses_.begin(), poses_.end(), utime,
+                                     [](int64_t t, const StampedPose& p) { return t < p.utime; });
+  const auto prev = next - 1;
+  const int64_t span = next->utime - prev->utime;
+  if (span > static_cast<int64_t>(options_.max_gap_s * 1e6)) return std::nullopt;
+  const double t = static_cast<double>(utime - prev->utime) / static_cast<double>(span);
+  return geometry::Interpolate(prev->pose, next->pose, t);
+}
+
+double Trajectory::LengthM() const {
+  double length = 0.0;
+  for (size_t i = 1; i < poses_.size(); ++i)
+    length += (poses_[i].pose.translation() - poses_[i - 1].pose.translation()).norm();
+  return length;
+}
+
+}  // namespace sonarfleet::mapping

@@ -1,0 +1,48 @@
+#pragma once
+// A time-stamped robot trajectory (map frame), e.g. what `calibration-rig slam
+// --trajectory` writes, and the robot's pose at any time in between by interpolation on
+// SE(2). Mapping with known poses looks up the pose at each sonar's firing time.
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "core/geometry/pose2.h"
+
+namespace sonarfleet::mapping {
+
+struct StampedPose {
+  int64_t utime = 0;     // microseconds
+  geometry::Pose2 pose;  // base frame in the map frame
+};
+
+struct TrajectoryOptions {
+  // A time between two poses further apart than this is a gap: no pose there
+  // (a SLAM front end that lost track, a log with a hole).
+  double max_gap_s = 0.5;
+  // How far before the first / after the last pose a time may be and still get the
+  // end pose (sensor stamps jitter around the trajectory's ends).
+  double max_extrapolation_s = 0.05;
+};
+
+class Trajectory {
+ public:
+  Trajectory() = default;
+  // `poses` must be in strictly increasing time (asserted).
+  explicit Trajectory(std::vector<StampedPose> poses, const TrajectoryOptions& options = {});
+
+  // The pose at `utime`, interpolated between its neighbours; nullopt outside the
+  // trajectory or inside a gap.
+  std::optional<geometry::Pose2> At(int64_t utime) const;
+
+  const std::vector<StampedPose>& poses() const { return poses_; }
+  bool empty() const { return poses_.empty(); }
+  size_t size() const { return poses_.size(); }
+  // Total path length (m) of the positions.
+  double LengthM() const;
+
+ private:
+  std::vector<StampedPose> poses_;
+  TrajectoryOptions options_;
+};
+
+}  // namespace sonarfleet::mapping
