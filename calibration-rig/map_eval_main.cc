@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
   const auto worlds = Split(flags.String("worlds", "office,classroom"));
   const uint64_t seed = static_cast<uint64_t>(flags.Int("seed", 1));
   const double spacing = flags.Double("spacing", 2.0);
-  const int passes = static_cast<int>(flags.Int("passes", 2));
+  const int passes = static_cast<int>(flags.Int("passes", 1));
   const std::string out_dir = flags.String("out-dir", "sonar-map");
   const std::string model_name = flags.String("model", "reference");
   const double max_sim_s = flags.Double("max-sim-s", sim::CoverageRunOptions().max_sim_time_s);
@@ -59,6 +59,7 @@ int main(int argc, char** argv) {
   so.free_range_weight_at_echo = flags.Double("free-at-echo", so.free_range_weight_at_echo);
   so.arc_half_thickness_m = flags.Double("arc-half-thickness", so.arc_half_thickness_m);
   so.arc_weight_on_free = flags.Double("arc-on-free", so.arc_weight_on_free);
+  so.max_occupied_range_m = flags.Double("max-occupied-range", so.max_occupied_range_m);
   so.no_echo_clearing_range_m = flags.Double("no-echo-clearing", so.no_echo_clearing_range_m);
   if (const std::string e = flags.Errors(); !e.empty()) {
     std::fprintf(stderr, "map-eval: %s\n", e.c_str());
@@ -116,23 +117,28 @@ int main(int argc, char** argv) {
     // sees it (walls only); recall counts what was in line of sight within 4 m.
     const grid::OccupancyGrid sonar_truth = sim::SonarGroundTruthMap(*world);
     const auto positions = Positions(run.truth, 0.25);
-    const auto sonar_mask = mapping::VisibleMask(sonar_truth, positions, model->sonar.model.max_range_m);
+    // What a sonar could echo from: in line of sight within its range and facing it within
+    // its critical angle. The line-of-sight mask alone is reported too.
+    const auto sonar_mask = mapping::VisibleMask(sonar_truth, positions, model->sonar.model.max_range_m,
+                                                 model->sonar.model.critical_angle_rad);
+    const auto sight_mask = mapping::VisibleMask(sonar_truth, positions, model->sonar.model.max_range_m);
     const auto laser_mask = mapping::VisibleMask(world->map, positions, model->laser->model.range_max_m);
     const auto s = mapping::CompareMaps(sonar->map(), sonar_truth, &sonar_mask);
     const auto l = mapping::CompareMaps(laser.map(), sonar_truth, &sonar_mask);
     const auto ll = mapping::CompareMaps(laser.map(), world->map, &laser_mask);
     const auto s1 = one_pass ? mapping::CompareMaps(one_pass->map(), sonar_truth, &sonar_mask) : s;
-    if (!s || !l || !ll || !s1) {
-      std::fprintf(stderr, "map-eval: %s\n", (!s ? s : !l ? l : !ll ? ll : s1).error().c_str());
+    const auto ss = mapping::CompareMaps(sonar->map(), sonar_truth, &sight_mask);
+    if (!s || !l || !ll || !s1 || !ss) {
+      std::fprintf(stderr, "map-eval: %s\n", (!s ? s : !l ? l : !ll ? ll : !s1 ? s1 : ss).error().c_str());
       return 1;
     }
     const auto& st = sonar->stats();
     std::fprintf(stderr,
-                 "%-10s sonar map: F1 %.3f (precision %.3f, recall %.3f; one pass %.3f), free agreement %.3f "
+                 "%-10s sonar map: F1 %.3f (precision %.3f, recall %.3f; one pass %.3f; line-of-sight mask %.3f), free agreement %.3f "
                  "(precision %.3f, recall %.3f); laser map: F1 %.3f against the sonar view, %.3f against the laser "
                  "view; %lld readings (%lld echoes, %lld no echo), %lld free updates withheld from grazing walls, "
                  "%lld cone rays stopped at known walls\n",
-                 name.c_str(), s->f1, s->precision, s->recall, s1->f1, s->free_agreement, s->free_precision,
+                 name.c_str(), s->f1, s->precision, s->recall, s1->f1, ss->f1, s->free_agreement, s->free_precision,
                  s->free_recall, l->f1, ll->f1, static_cast<long long>(st.readings), static_cast<long long>(st.echoes),
                  static_cast<long long>(st.no_echo), static_cast<long long>(st.cells_protected),
                  static_cast<long long>(st.rays_stopped));
@@ -160,12 +166,12 @@ int main(int argc, char** argv) {
     char buf[1024];
     std::snprintf(buf, sizeof(buf),
                   "%s\"%s\": {\"sonar_f1\": %.4f, \"laser_f1\": %.4f, \"free_agreement\": %.4f, "
-                  "\"sonar_precision\": %.4f, \"sonar_recall\": %.4f, \"sonar_f1_one_pass\": %.4f, "
+                  "\"sonar_precision\": %.4f, \"sonar_recall\": %.4f, \"sonar_f1_one_pass\": %.4f, \"sonar_f1_line_of_sight\": %.4f, "
                   "\"laser_f1_laser_truth\": %.4f, \"laser_free_agreement\": %.4f, \"poses\": \"simulator truth\", "
                   "\"route_m\": %.1f, \"sim_s\": %.1f, \"goals_reached\": %d, \"goals\": %d, \"sonar_scans\": %zu, "
                   "\"sonar_map_cpu_s\": %.2f, \"passes\": %d}",
                   json.size() > 1 ? ", " : "", name.c_str(), s->f1, l->f1, s->free_agreement, s->precision, s->recall,
-                  s1->f1, ll->f1, l->free_agreement, run.distance_m, run.sim_time_s, run.goals_reached, run.goals,
+                  s1->f1, ss->f1, ll->f1, l->free_agreement, run.distance_m, run.sim_time_s, run.goals_reached, run.goals,
                   run.sonar.size(), map_s, passes);
     json += buf;
   }

@@ -1,10 +1,13 @@
 #include "calibration-rig/node/commands.h"
 
+#include "calibration-rig/node/map_command.h"
+
 namespace sonarfleet::rig {
 
 // Each subcommand lives in its own <name>_command.cc and adds one line here.
 const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
+      {"map", "sonar map (and laser map) from an LCM log along a known trajectory", RunMap},
   };
   return commands;
 }

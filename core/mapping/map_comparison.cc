@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/grid/ray_trace.h"
+#include "core/grid/wall_normal.h"
 
 namespace sonarfleet::mapping {
 
@@ -35,17 +36,27 @@ double Ratio(int64_t a, int64_t b) { return b > 0 ? static_cast<double>(a) / sta
 }  // namespace
 
 std::vector<uint8_t> VisibleMask(const grid::OccupancyGrid& reference, const std::vector<Eigen::Vector2d>& positions,
-                                 double max_range_m, int num_rays) {
+                                 double max_range_m, double max_incidence_rad, int num_rays) {
   const grid::GridGeometry& g = reference.geometry();
   std::vector<uint8_t> mask(static_cast<size_t>(g.num_cells()), 0);
+  const double cos_max = std::cos(std::min(max_incidence_rad, M_PI / 2));
+  auto is_wall = [&](int x, int y) { return reference.IsOccupied(x, y); };
   for (const Eigen::Vector2d& p : positions) {
     for (int k = 0; k < num_rays; ++k) {
       const double a = 2.0 * M_PI * k / num_rays;
-      const Eigen::Vector2d end = p + max_range_m * Eigen::Vector2d(std::cos(a), std::sin(a));
-      grid::TraceCells(g, p, end, [&](int cx, int cy) {
+      const Eigen::Vector2d dir(std::cos(a), std::sin(a));
+      grid::TraceCells(g, p, p + max_range_m * dir, [&](int cx, int cy) {
         if (!g.Contains(cx, cy)) return false;
+        if (reference.IsFree(cx, cy)) {
+          mask[g.Index(cx, cy)] = 1;
+          return true;
+        }
+        if (cos_max > 0.0) {
+          const auto normal = grid::LocalWallNormal(is_wall, cx, cy, 2);
+          if (normal && std::abs(dir.dot(*normal)) < cos_max) return false;
+        }
         mask[g.Index(cx, cy)] = 1;
-        return reference.IsFree(cx, cy);
+        return false;
       });
     }
   }

@@ -33,9 +33,12 @@ struct MapComparison {
 
 // Cells of `reference` a range sensor sees from `positions` (map frame) within
 // max_range_m: rays in every direction cross free cells and stop at the first cell that
-// is not free (which is marked too). One byte per cell, row-major like the grid.
+// is not free, which is marked too if the ray meets its wall within max_incidence_rad of
+// the wall's normal (a sonar hears no direct echo beyond its critical angle; pi/2: any
+// ray; corners and blobs count as facing every way). One byte per cell, row-major like
+// the grid.
 std::vector<uint8_t> VisibleMask(const grid::OccupancyGrid& reference, const std::vector<Eigen::Vector2d>& positions,
-                                 double max_range_m, int num_rays = 720);
+                                 double max_range_m, double max_incidence_rad = M_PI / 2, int num_rays = 720);
 
 // Compares `map` with `reference` (same geometry, else an error saying so). `mask`
 // (optional, from VisibleMask) restricts the reference cells that recall counts.

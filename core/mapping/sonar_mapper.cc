@@ -1,11 +1,11 @@
 #include "core/mapping/sonar_mapper.h"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cassert>
 #include <cmath>
 
 #include "core/grid/ray_trace.h"
+#include "core/grid/wall_normal.h"
 
 namespace sonarfleet::mapping {
 
@@ -40,31 +40,13 @@ bool SonarMapper::IsWall(int cx, int cy) const {
 }
 
 bool SonarMapper::IsGrazing(const Eigen::Vector2d& sensor, int cx, int cy) const {
-  // The wall's orientation: principal axes of the known wall cells around the cell.
-  const int k = options_.normal_window_cells;
-  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
-  Eigen::Matrix2d sum_sq = Eigen::Matrix2d::Zero();
-  int n = 0;
-  for (int dy = -k; dy <= k; ++dy)
-    for (int dx = -k; dx <= k; ++dx) {
-      if (!IsWall(cx + dx, cy + dy)) continue;
-      const Eigen::Vector2d p(dx, dy);
-      sum += p;
-      sum_sq += p * p.transpose();
-      ++n;
-    }
-  if (n < 3) return false;  // an isolated blob: it echoes from any side
-  const Eigen::Vector2d mean = sum / n;
-  const Eigen::Matrix2d cov = sum_sq / n - mean * mean.transpose();
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
-  const Eigen::Vector2d lambda = eig.eigenvalues();  // ascending
-  // No dominant direction (a corner, a post): corners return echoes from most sides.
-  if (lambda(1) <= 0.0 || lambda(0) > 0.3 * lambda(1)) return false;
-  const Eigen::Vector2d normal = eig.eigenvectors().col(0);
+  const auto normal = grid::LocalWallNormal([&](int x, int y) { return IsWall(x, y); }, cx, cy,
+                                             options_.normal_window_cells);
+  if (!normal) return false;  // a blob or a corner: it echoes from most sides
   const Eigen::Vector2d beam = Eigen::Vector2d(cx + 0.5, cy + 0.5) - sensor;
   const double len = beam.norm();
   if (len <= 0.0) return false;
-  return std::abs(beam.dot(normal)) / len < cos_critical_;
+  return std::abs(beam.dot(*normal)) / len < cos_critical_;
 }
 
 grid::GridGeometry SonarMapper::UnitGeometry() const {
@@ -130,6 +112,7 @@ void SonarMapper::IntegrateReading(const geometry::Pose2& sensor_in_map, double 
   const double free_scale = echo ? 1.0 : options_.no_echo_weight;
   const double fall = 1.0 - options_.free_range_weight_at_echo;
   const double free_below = grid::ProbabilityToLogOdds(map_.options().free_threshold);
+  const bool paint_arc = range_m <= options_.max_occupied_range_m;
   const int num_rays = std::max(2, static_cast<int>(std::ceil(2.0 * beta * reach_c / 0.5)) + 1);
   for (int k = 0; k < num_rays; ++k) {
     const double a = th - beta + 2.0 * beta * k / (num_rays - 1);
@@ -147,6 +130,7 @@ void SonarMapper::IntegrateReading(const geometry::Pose2& sensor_in_map, double 
       const double phi = std::atan2(axis.x() * v.y() - axis.y() * v.x(), along);
       const double w_angle = 1.0 - (phi / beta) * (phi / beta);  // Moravec & Elfes 1985
       if (echo && d >= range_c - thick_c) {
+        if (!paint_arc) return true;
         // The echo came from somewhere on the arc; hardly from a cell known to be empty.
         const grid::OccupancyGrid& known = structure_ ? *structure_ : map_;
         const double w_known = known.LogOdds(cx, cy) < free_below ? options_.arc_weight_on_free : 1.0;

@@ -27,12 +27,16 @@ namespace sonarfleet::mapping {
 struct SonarMapperOptions {
   // Log-odds added on the cone's axis (Moravec & Elfes 1985); off the axis they fall as
   // 1 - (phi / half_angle)^2 across the cone.
-  double occupied_log_odds = 0.85;  // on the echo arc
+  double occupied_log_odds = 0.5;   // on the echo arc
   double free_log_odds = -0.4;      // inside the cone, near the sensor
   // Free evidence falls with distance from 1 at the sensor to this at the echo (Elfes:
   // the nearer part of the cone is the surer one).
-  double free_range_weight_at_echo = 0.3;
-  double arc_half_thickness_m = 0.05;  // the echo arc covers range +- this
+  double free_range_weight_at_echo = 0.8;
+  double arc_half_thickness_m = 0.03;  // the echo arc covers range +- this
+  // Echoes farther than this clear the cone up to the echo but paint no arc: the arc is
+  // 2 r tan(half-angle) wide, so a far echo says little about where the obstacle is, and
+  // walls far away are seen again from nearer as the robot moves.
+  double max_occupied_range_m = 3.0;
   // A reading without an echo: free space up to this range, weaker evidence (a dropout
   // looks the same), never an obstacle.
   double no_echo_clearing_range_m = 2.0;
@@ -111,6 +115,6 @@ class SonarMapper {
 std::unique_ptr<SonarMapper> BuildSonarMap(const grid::GridGeometry& geometry, const robot::RobotModel& model,
                                            const SonarMapperOptions& options,
                                            const std::vector<sensors::SonarScan>& scans,
-                                           const Trajectory& trajectory, int passes = 2);
+                                           const Trajectory& trajectory, int passes = 1);
 
 }  // namespace sonarfleet::mapping

@@ -106,7 +106,7 @@ TEST(SonarMapperTest, AnObstacleThatLeavesIsClearedInTheNumberOfReadingsTheModel
 
 // A wall along y = 6 m mapped by a sonar looking straight at it, then a sonar in front of
 // it looking along it at 20 deg (incidence 55-85 deg, beyond the 30 deg critical angle):
-// no echo, or a late multi-path echo at 3.5 m beyond the wall.
+// no echo, or a late multi-path echo at 2.8 m beyond the wall.
 struct GrazingResult {
   int wall_cells_occupied = 0;
   int wall_cells = 0;
@@ -119,7 +119,7 @@ GrazingResult Grazing(const SonarMapperOptions& o) {
     for (double x = 1.0; x <= 9.0; x += 0.05) mapper.IntegrateReading({x, 4.5, M_PI / 2}, 1.5, sensors::SonarStatus::kValid);
   for (int k = 0; k < 100; ++k) {
     mapper.IntegrateReading({2.0, 5.2, 20 * M_PI / 180}, 4.0, sensors::SonarStatus::kNoEcho);
-    mapper.IntegrateReading({2.0, 5.2, 20 * M_PI / 180}, 3.5, sensors::SonarStatus::kValid);
+    mapper.IntegrateReading({2.0, 5.2, 20 * M_PI / 180}, 2.8, sensors::SonarStatus::kValid);
   }
   GrazingResult r;
   const grid::GridGeometry g = Geometry();
@@ -159,7 +159,7 @@ TEST(SonarMapperTest, ReadingsUseTheTrajectoryPoseAtTheirFiringTime) {
                    {0, 1.0, sensors::SonarStatus::kValid, 5000000},  // after the trajectory: no pose
                    {7, 1.0, sensors::SonarStatus::kValid, 500000}};  // no sonar 7 on this robot
   mapper.Integrate(scan, trajectory);
-  EXPECT_TRUE(mapper.map().StateAt({4.125, 5.025}) == grid::CellState::kOccupied);
+  EXPECT_NEAR(At(mapper, {4.125, 5.025}), SonarMapperOptions().occupied_log_odds, 1e-5);
   EXPECT_EQ(At(mapper, {5.125, 5.025}), 0.f);  // where the scan's own stamp would put it
   EXPECT_EQ(mapper.stats().readings, 3);
   EXPECT_EQ(mapper.stats().echoes, 1);
@@ -197,11 +197,12 @@ TEST(SonarMapperTest, SecondPassUsesTheFirstPassWalls) {
     scans.push_back(s);
     t += 100000;  // 0.1 s
   };
-  for (int k = 0; k < 20; ++k) add({2.0, 5.2, 20 * M_PI / 180}, 3.5, sensors::SonarStatus::kValid);
-  for (double x = 1.0; x <= 9.0; x += 0.05) add({x, 4.5, M_PI / 2}, 1.5, sensors::SonarStatus::kValid);
+  for (int k = 0; k < 20; ++k) add({2.0, 5.2, 20 * M_PI / 180}, 2.8, sensors::SonarStatus::kValid);
+  for (int sweep = 0; sweep < 3; ++sweep)
+    for (double x = 1.0; x <= 9.0; x += 0.05) add({x, 4.5, M_PI / 2}, 1.49, sensors::SonarStatus::kValid);
   const Trajectory trajectory(poses);
   const grid::GridGeometry g = Geometry();
-  const int row = g.WorldToCell({0, 6.0}).y();
+  const int row = g.WorldToCell({0, 5.99}).y();  // the echoes' row
   auto behind = [&](const SonarMapper& m) {
     int n = 0;
     for (int cy = row + 2; cy < g.height; ++cy)
