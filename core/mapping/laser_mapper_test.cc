@@ -1,0 +1,93 @@
+// Laser mapping by ray casting: returns become occupied, the cells before them free,
+// beams without a return clear only; and a simulated laser in a walled room gives the
+// room's walls (checked with CompareMaps).
+#include "core/mapping/laser_mapper.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/common/testing/test_grids.h"
+#include "core/mapping/map_comparison.h"
+#include "core/sensors/laser_model.h"
+
+namespace sonarfleet::mapping {
+namespace {
+
+grid::GridGeometry Geometry() { return testing_support::FreeGrid(100, 100, 0.05).geometry(); }
+
+sensors::LaserScan FourBeams(double range) {
+  sensors::LaserScan scan;
+  scan.angle_min_rad = 0.0;
+  scan.angle_increment_rad = M_PI / 2;
+  scan.range_min_m = 0.02;
+  scan.range_max_m = 4.0;
+  scan.ranges = {static_cast<float>(range), static_cast<float>(range), 5.0f, static_cast<float>(range)};  // 180 deg: no return
+  return scan;
+}
+
+TEST(LaserMapperTest, ReturnsOccupiedBeforeThemFreeNoReturnClearsOnly) {
+  LaserMapperOptions o;
+  o.no_return_clearing_range_m = 1.5;
+  LaserMapper mapper(Geometry(), o);
+  const geometry::Pose2 robot(2.525, 2.525, 0.0);  // on a cell centre
+  for (int k = 0; k < 3; ++k) mapper.Integrate(FourBeams(1.0), robot);
+  const auto& m = mapper.map();
+  EXPECT_NEAR(m.LogOdds(70, 50), 3 * o.occupied_log_odds, 1e-5);  // +x at 1 m
+  EXPECT_NEAR(m.LogOdds(50, 70), 3 * o.occupied_log_odds, 1e-5);  // +y
+  EXPECT_NEAR(m.LogOdds(50, 30), 3 * o.occupied_log_odds, 1e-5);  // -y
+  EXPECT_NEAR(m.LogOdds(60, 50), 3 * o.free_log_odds, 1e-5);
+  EXPECT_NEAR(m.LogOdds(22, 50), 3 * o.free_log_odds, 1e-5);  // -x: cleared up to 1.5 m (cell 20)...
+  EXPECT_EQ(m.LogOdds(18, 50), 0.f);                           // ...not beyond
+  EXPECT_LE(m.LogOdds(20, 50), 0.f);                           // no obstacle where it ended
+  EXPECT_EQ(mapper.stats().returns, 9);
+  EXPECT_EQ(mapper.stats().no_returns, 3);
+}
+
+TEST(LaserMapperTest, MountAndTrajectoryPlaceTheScan) {
+  LaserMapper mapper(Geometry(), {});
+  sensors::LaserScan scan = FourBeams(1.0);
+  scan.mount = {0.1, 0.0, 0.0};
+  scan.utime = 500000;
+  TrajectoryOptions to;
+  to.max_gap_s = 2.0;
+  const Trajectory t({{0, {2.025, 2.525, 0.0}}, {1000000, {3.025, 2.525, 0.0}}}, to);
+  mapper.Integrate(scan, t);  // robot at x = 2.525, laser at 2.625: +x return at 3.625
+  EXPECT_GT(mapper.map().StateAt({3.625, 2.525}) == grid::CellState::kOccupied, 0);
+  scan.utime = 9000000;
+  mapper.Integrate(scan, t);
+  EXPECT_EQ(mapper.stats().no_pose, 1);
+  scan.ranges[0] = std::nanf("");
+  mapper.Integrate(scan, geometry::Pose2(2.525, 2.525, 0.0));
+  EXPECT_EQ(mapper.stats().invalid, 1);
+}
+
+TEST(LaserMapperTest, SimulatedLaserInAWalledRoomFindsTheWalls) {
+  const grid::OccupancyGrid room = testing_support::WalledRoom(80, 60, 2, 0.05);  // 4 x 3 m
+  const sensors::RangeScene scene(grid::DistanceField(room), {});
+  const auto laser = *sensors::LaserPreset("urg-04lx");
+  std::mt19937_64 rng(3);
+  LaserMapper mapper(room.geometry(), {});
+  std::vector<Eigen::Vector2d> positions;
+  for (int k = 0; k < 40; ++k) {
+    const geometry::Pose2 pose(1.0 + 0.05 * k, 1.5, 0.3 * k);
+    sensors::LaserScan scan;
+    scan.angle_min_rad = laser.angle_min_rad;
+    scan.angle_increment_rad = laser.angle_increment_rad;
+    scan.range_min_m = laser.range_min_m;
+    scan.range_max_m = laser.range_max_m;
+    scan.ranges = sensors::SimulateLaserScan(scene, pose, laser, rng);
+    mapper.Integrate(scan, pose);
+    positions.push_back(pose.translation());
+  }
+  const auto mask = VisibleMask(room, positions, laser.range_max_m);
+  const auto c = CompareMaps(mapper.map(), room, &mask);
+  ASSERT_TRUE(c.ok()) << c.error();
+  // 1 cm range noise on 5 cm cells: every return lands within a cell of its wall.
+  EXPECT_GT(c->precision, 0.99);
+  EXPECT_GT(c->recall, 0.95);
+  EXPECT_GT(c->free_agreement, 0.9);
+}
+
+}  // namespace
+}  // namespace sonarfleet::mapping
