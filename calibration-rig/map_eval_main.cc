@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
   Flags flags(argc, argv);
   const auto worlds = Split(flags.String("worlds", "office,classroom"));
   const uint64_t seed = static_cast<uint64_t>(flags.Int("seed", 1));
-  const double spacing_flag = flags.Double("spacing", 0.0);  // 0: 2 m, 1.5 m in worlds under 20 m
+  const double spacing = flags.Double("spacing", 1.5);
   const int passes = static_cast<int>(flags.Int("passes", 1));
   const std::string out_dir = flags.String("out-dir", "sonar-map");
   const std::string model_name = flags.String("model", "reference");
@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "map-eval: %s\n", e.c_str());
     return 2;
   }
-  if (passes < 1 || passes > 2 || !(spacing_flag == 0.0 || spacing_flag > 0.5)) {
+  if (passes < 1 || passes > 2 || !(spacing > 0.5)) {
     std::fprintf(stderr, "map-eval: --passes must be 1 or 2 and --spacing above 0.5 m\n");
     return 2;
   }
@@ -96,8 +96,7 @@ int main(int argc, char** argv) {
     ref.start = world->robots.empty() ? geometry::Pose2() : world->robots[0].start;
     sim::CoverageRunOptions co;
     co.seed = seed;
-    const double size_m = std::min(world->map.geometry().width_m(), world->map.geometry().height_m());
-    co.goal_spacing_m = spacing_flag > 0 ? spacing_flag : size_m < 20.0 ? 1.5 : 2.0;
+    co.goal_spacing_m = spacing;
     co.max_sim_time_s = max_sim_s;
     const auto t_drive = std::chrono::steady_clock::now();
     const sim::CoverageRunResult run = sim::RunCoverage(*world, ref, co);

@@ -15,7 +15,7 @@ namespace sonarfleet::sim {
 
 struct CoverageRunOptions {
   uint64_t seed = 1;
-  double goal_spacing_m = 2.0;    // lattice of goals
+  double goal_spacing_m = 1.5;    // lattice of goals
   double goal_clearance_m = 0.35; // only lattice points this far from any wall (sonar view)
   double goal_timeout_s = 90.0;   // give up a goal after this long
   double max_sim_time_s = 6000.0;
