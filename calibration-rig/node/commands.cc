@@ -1,6 +1,7 @@
 #include "calibration-rig/node/commands.h"
 
 #include "calibration-rig/node/calibrate_command.h"
+#include "calibration-rig/node/map_command.h"
 
 namespace sonarfleet::rig {
 
@@ -8,6 +9,7 @@ namespace sonarfleet::rig {
 const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
       {"calibrate", "wheel kinematics + sonar extrinsics from an LCM log and a reference trajectory", RunCalibrate},
+      {"map", "sonar map (and laser map) from an LCM log along a known trajectory", RunMap},
   };
   return commands;
 }
