@@ -1,0 +1,155 @@
+#include "calibration-rig/node/slam_command.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "core/common/flags.h"
+
+namespace sonarfleet::rig {
+
+Result<SlamRun> RunSlam(const std::vector<SlamInputScan>& scans, const slam::SlamFrontEndOptions& options,
+                        bool use_odometry, std::FILE* progress) {
+  slam::SlamFrontEnd front_end(options);
+  SlamRun run;
+  const size_t n = scans.size();
+  for (size_t i = 0; i < n; ++i) {
+    const auto& in = scans[i];
+    const auto t0 = std::chrono::steady_clock::now();
+    auto up = front_end.AddScan(in.scan, use_odometry ? in.odometry : std::nullopt);
+    const auto t1 = std::chrono::steady_clock::now();
+    if (!up) return Result<SlamRun>::Failure("scan " + std::to_string(i) + ": " + up.error());
+    run.ms_per_scan.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    run.timestamps_s.push_back(in.timestamp_s);
+    run.poses.push_back(up->pose);
+    run.num_fallback += up->used_fallback ? 1 : 0;
+    run.updates.push_back(*up);
+    if (progress != nullptr && (i + 1 == n || (i + 1) % std::max<size_t>(1, n / 10) == 0))
+      std::fprintf(progress, "slam: %zu/%zu scans (%.0f%%)\n", i + 1, n, 100.0 * (i + 1) / n);
+  }
+  run.num_degenerate = front_end.num_degenerate();
+  run.num_poor = front_end.num_poor();
+  run.num_map_updates = front_end.num_map_updates();
+  return run;
+}
+
+double Median(std::vector<double> values) {
+  if (values.empty()) return NAN;
+  const size_t mid = values.size() / 2;
+  std::nth_element(values.begin(), values.begin() + mid, values.end());
+  return values[mid];
+}
+
+Result<SlamScores> ScoreSlam(const SlamRun& run, const std::vector<SlamInputScan>& scans) {
+  std::vector<geometry::Pose2> reference;
+  for (size_t i = 0; i < scans.size(); ++i) {
+    if (!scans[i].reference) return Result<SlamScores>::Failure("scan " + std::to_string(i) + " has no reference pose");
+    reference.push_back(*scans[i].reference);
+  }
+  SlamScores s;
+  for (auto [delta, out] : {std::pair{1, &s.rpe1}, std::pair{5, &s.rpe5}, std::pair{20, &s.rpe20}}) {
+    auto r = slam::ComputeRelativePoseError(run.poses, reference, delta);
+    if (!r) return Result<SlamScores>::Failure(r.error());
+    *out = *r;
+  }
+  auto ate = slam::ComputeAbsoluteTrajectoryError(run.poses, reference);
+  if (!ate) return Result<SlamScores>::Failure(ate.error());
+  s.ate = *ate;
+  s.ms_per_scan_median = Median(run.ms_per_scan);
+  return s;
+}
+
+namespace {
+
+std::string Num(double v, int digits = 4) {
+  if (!std::isfinite(v)) return "null";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+std::string RunJson(const SlamRun& run) {
+  return "\"scans\": " + std::to_string(run.poses.size()) + ", \"degenerate\": " + std::to_string(run.num_degenerate) +
+         ", \"poor\": " + std::to_string(run.num_poor) + ", \"fallback\": " + std::to_string(run.num_fallback) +
+         ", \"map_updates\": " + std::to_string(run.num_map_updates);
+}
+
+}  // namespace
+
+std::string SlamScoresJson(const SlamScores& s, const SlamRun& run) {
+  return "{\"rpe1_trans_m\": " + Num(s.rpe1.mean_translation_m) + ", \"rpe1_rot_deg\": " +
+         Num(s.rpe1.mean_rotation_deg, 3) + ", \"rpe5_trans_m\": " + Num(s.rpe5.mean_translation_m) +
+         ", \"rpe20_trans_m\": " + Num(s.rpe20.mean_translation_m) + ", \"ate_rmse_m\": " + Num(s.ate.rmse_m) +
+         ", \"ms_per_scan_median\": " + Num(s.ms_per_scan_median, 3) + ", " + RunJson(run) + "}";
+}
+
+int RunSlamCommand(int argc, char** argv) {
+  Flags flags(argc, argv, {"no-odometry", "help"});
+  if (flags.Bool("help")) {
+    std::printf(
+        "usage: calibration-rig slam --carmen IN | --log IN.lcmlog [--robot ID] --trajectory OUT\n"
+        "                            [--report FILE.json] [--no-odometry]\n"
+        "Laser SLAM front end over a recorded log. OUT: one line per scan, `timestamp x y theta`.\n"
+        "With --carmen the report scores the run against the log's corrected poses.\n");
+    return 0;
+  }
+  const std::string carmen = flags.String("carmen", ""), lcm_log = flags.String("log", "");
+  const std::string robot = flags.String("robot", "r0");
+  const std::string trajectory = flags.String("trajectory", ""), report = flags.String("report", "");
+  const bool no_odometry = flags.Bool("no-odometry");
+  std::string errors = flags.Errors();
+  if (errors.empty() && carmen.empty() == lcm_log.empty()) errors = "give exactly one of --carmen IN or --log IN";
+  if (errors.empty() && trajectory.empty()) errors = "--trajectory OUT is required";
+  if (!errors.empty()) {
+    std::fprintf(stderr, "calibration-rig slam: %s (--help for usage)\n", errors.c_str());
+    return 2;
+  }
+  int rejected = 0;
+  auto scans = carmen.empty() ? LoadLcmScans(lcm_log, robot, &rejected) : LoadCarmenScans(carmen);
+  if (!scans) {
+    std::fprintf(stderr, "calibration-rig slam: %s\n", scans.error().c_str());
+    return 1;
+  }
+  if (rejected > 0) std::fprintf(stderr, "slam: %d undecodable or malformed messages skipped\n", rejected);
+  auto run = RunSlam(*scans, slam::SlamFrontEndOptions(), !no_odometry, stderr);
+  if (!run) {
+    std::fprintf(stderr, "calibration-rig slam: %s\n", run.error().c_str());
+    return 1;
+  }
+  std::ofstream out(trajectory);
+  for (size_t i = 0; i < run->poses.size(); ++i) {
+    const auto& p = run->poses[i];
+    char line[160];
+    std::snprintf(line, sizeof line, "%.6f %.6f %.6f %.6f\n", run->timestamps_s[i], p.x, p.y, p.theta);
+    out << line;
+  }
+  out.close();
+  if (!out) {
+    std::fprintf(stderr, "calibration-rig slam: cannot write %s\n", trajectory.c_str());
+    return 1;
+  }
+  std::string json;
+  if (!carmen.empty()) {
+    auto scores = ScoreSlam(*run, *scans);
+    if (scores) json = SlamScoresJson(*scores, *run);
+    else std::fprintf(stderr, "slam: not scored: %s\n", scores.error().c_str());
+  }
+  if (json.empty())
+    json = "{\"ms_per_scan_median\": " + Num(Median(run->ms_per_scan), 3) + ", " + RunJson(*run) + "}";
+  if (!report.empty()) {
+    std::ofstream r(report);
+    r << json << "\n";
+    if (!r) {
+      std::fprintf(stderr, "calibration-rig slam: cannot write %s\n", report.c_str());
+      return 1;
+    }
+  }
+  std::fprintf(stderr, "slam: %zu scans, %d degenerate, %d poor, %d map updates -> %s\n", run->poses.size(),
+               run->num_degenerate, run->num_poor, run->num_map_updates, trajectory.c_str());
+  std::printf("%s\n", json.c_str());
+  return 0;
+}
+
+}  // namespace sonarfleet::rig

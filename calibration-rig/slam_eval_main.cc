@@ -1,0 +1,61 @@
+// slam-eval [--data DIR] [--logs a,b,...] [--no-odometry]
+// Runs the laser SLAM front end on the real corrected CARMEN logs (DIR/<name>-corrected.log.gz)
+// and prints ONE JSON object keyed by log name (scripts/eval slam-real).
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "calibration-rig/node/slam_command.h"
+#include "core/common/flags.h"
+#include "core/common/split.h"
+
+int main(int argc, char** argv) {
+  using namespace sonarfleet;
+  Flags flags(argc, argv, {"no-odometry"});
+  const std::string dir = flags.String("data", "../shared/data/carmen-corrected");
+  const std::string logs = flags.String("logs", "intel,aces,freiburg-079,csail,freiburg-101");
+  const bool no_odometry = flags.Bool("no-odometry");
+  const std::string per_scan = flags.String("per-scan", "");  // prefix: writes <prefix><name>.txt
+  if (const std::string e = flags.Errors(); !e.empty()) {
+    std::fprintf(stderr, "slam-eval: %s\n", e.c_str());
+    return 2;
+  }
+  std::string json = "{";
+  for (const std::string& name : Split(logs, ',')) {
+    const std::string path = dir + "/" + name + "-corrected.log.gz";
+    auto scans = rig::LoadCarmenScans(path);
+    if (!scans) {
+      std::fprintf(stderr, "slam-eval: %s\n", scans.error().c_str());
+      return 1;
+    }
+    auto run = rig::RunSlam(*scans, slam::SlamFrontEndOptions(), !no_odometry, nullptr);
+    if (!run) {
+      std::fprintf(stderr, "slam-eval: %s: %s\n", name.c_str(), run.error().c_str());
+      return 1;
+    }
+    auto scores = rig::ScoreSlam(*run, *scans);
+    if (!scores) {
+      std::fprintf(stderr, "slam-eval: %s: %s\n", name.c_str(), scores.error().c_str());
+      return 1;
+    }
+    if (!per_scan.empty()) {
+      // index, reference step error of the prior and of the result (m, deg), score, flags
+      std::FILE* f = std::fopen((per_scan + name + ".txt").c_str(), "w");
+      for (size_t i = 1; f != nullptr && i < run->poses.size(); ++i) {
+        const auto& u = run->updates[i];
+        const auto ref = geometry::Between(*(*scans)[i - 1].reference, *(*scans)[i].reference);
+        const auto e_prior = ref.Inverse() * geometry::Between(run->poses[i - 1], u.prior);
+        const auto e_pose = ref.Inverse() * geometry::Between(run->poses[i - 1], u.pose);
+        std::fprintf(f, "%zu %.4f %.3f %.4f %.3f %.3f %d %d %d %d %d\n", i, std::hypot(e_prior.x, e_prior.y),
+                     e_prior.theta * 180 / M_PI, std::hypot(e_pose.x, e_pose.y), e_pose.theta * 180 / M_PI, u.score,
+                     u.iterations, u.num_points, u.degenerate, u.poor, u.map_updated);
+      }
+      if (f != nullptr) std::fclose(f);
+    }
+    const std::string one = rig::SlamScoresJson(*scores, *run);
+    std::fprintf(stderr, "%-13s %s\n", name.c_str(), one.c_str());
+    json += (json.size() > 1 ? ", \"" : "\"") + name + "\": " + one;
+  }
+  std::printf("%s}\n", json.c_str());
+  return 0;
+}
