@@ -11,11 +11,25 @@
 
 int main(int argc, char** argv) {
   using namespace sonarfleet;
-  Flags flags(argc, argv, {"no-odometry"});
+  Flags flags(argc, argv, {"no-odometry", "no-search"});
   const std::string dir = flags.String("data", "../shared/data/carmen-corrected");
   const std::string logs = flags.String("logs", "intel,aces,freiburg-079,csail,freiburg-101");
   const bool no_odometry = flags.Bool("no-odometry");
   const std::string per_scan = flags.String("per-scan", "");  // prefix: writes <prefix><name>.txt
+  // Tuning knobs (defaults: SlamFrontEndOptions).
+  slam::SlamFrontEndOptions options;
+  options.map_update_distance_m = flags.Double("map-update-m", options.map_update_distance_m);
+  options.map_update_angle_rad = flags.Double("map-update-deg", options.map_update_angle_rad * 180 / M_PI) * M_PI / 180;
+  options.matcher.prior_score_weight = flags.Double("prior-score-weight", options.matcher.prior_score_weight);
+  options.matcher.prior_sigma_m = flags.Double("prior-sigma-m", options.matcher.prior_sigma_m);
+  options.matcher.prior_sigma_rad = flags.Double("prior-sigma-deg", options.matcher.prior_sigma_rad * 180 / M_PI) * M_PI / 180;
+  options.matcher.prior_translation_weight = flags.Double("prior-weight", options.matcher.prior_translation_weight);
+  options.matcher.prior_rotation_weight = options.matcher.prior_translation_weight;
+  options.matcher.num_candidates = static_cast<int>(flags.Int("candidates", options.matcher.num_candidates));
+  options.map.finest_resolution_m = flags.Double("resolution-m", options.map.finest_resolution_m);
+  options.map.num_levels = static_cast<int>(flags.Int("levels", options.map.num_levels));
+  options.max_range_m = flags.Double("max-range-m", options.max_range_m);
+  if (flags.Bool("no-search")) options.matcher.search_linear_window_m = options.matcher.search_angular_window_rad = 0;
   if (const std::string e = flags.Errors(); !e.empty()) {
     std::fprintf(stderr, "slam-eval: %s\n", e.c_str());
     return 2;
@@ -28,7 +42,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "slam-eval: %s\n", scans.error().c_str());
       return 1;
     }
-    auto run = rig::RunSlam(*scans, slam::SlamFrontEndOptions(), !no_odometry, nullptr);
+    auto run = rig::RunSlam(*scans, options, !no_odometry, nullptr);
     if (!run) {
       std::fprintf(stderr, "slam-eval: %s: %s\n", name.c_str(), run.error().c_str());
       return 1;

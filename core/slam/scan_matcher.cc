@@ -63,6 +63,30 @@ double ScanMatcher::MeanOccupancy(const GridLevel& level, const std::vector<Eige
   return sum / points.size();
 }
 
+Eigen::Matrix2d ScanMatcher::NormalInformation(const std::vector<Eigen::Vector2d>& points, double neighbour_max_m,
+                                               int* num_normals) {
+  Eigen::Matrix2d info = Eigen::Matrix2d::Zero();
+  int count = 0;
+  const int n = static_cast<int>(points.size());
+  for (int i = 2; i + 2 < n; ++i) {
+    bool same_surface = true;
+    for (int j = i - 2; j < i + 2 && same_surface; ++j)
+      same_surface = (points[j + 1] - points[j]).norm() <= neighbour_max_m;
+    if (!same_surface) continue;
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (int j = i - 2; j <= i + 2; ++j) mean += points[j];
+    mean /= 5.0;
+    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+    for (int j = i - 2; j <= i + 2; ++j) cov += (points[j] - mean) * (points[j] - mean).transpose();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
+    const Eigen::Vector2d normal = eig.eigenvectors().col(0);  // smallest spread: across the surface
+    info += normal * normal.transpose();
+    ++count;
+  }
+  if (num_normals != nullptr) *num_normals = count;
+  return info;
+}
+
 double ScanMatcher::PriorPenalty(const Pose2& pose, const Pose2& prior) const {
   const Eigen::Vector3d e = PriorError(pose, prior);
   const double st = std::max(options_.prior_sigma_m, 1e-6), sr = std::max(options_.prior_sigma_rad, 1e-6);
@@ -213,15 +237,25 @@ ScanMatch ScanMatcher::Match(const MultiResolutionGrid& map, const std::vector<E
       Eigen::Vector3d(options_.prior_translation_weight, options_.prior_translation_weight,
                       options_.prior_rotation_weight)
           .asDiagonal();
-  const double dof = std::max(1, result.num_points - 3);
-  const Eigen::Matrix3d info = ne.h + w;
-  if (info.determinant() > 1e-12) result.covariance = (ne.cost / dof) * info.inverse();
-  else result.covariance = Eigen::Matrix3d::Identity() * 1e6;
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(ne.h.topLeftCorner<2, 2>());
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(
+      NormalInformation(points, options_.normal_neighbour_max_m));
   const double lmax = eig.eigenvalues()(1), lmin = eig.eigenvalues()(0);
   result.eigenvalue_ratio = lmax > 0 ? std::max(0.0, lmin) / lmax : 0.0;
   result.degenerate = result.num_points < options_.min_points ||
                       result.eigenvalue_ratio < options_.degenerate_eigenvalue_ratio;
+  Eigen::Matrix3d info = ne.h;
+  if (result.degenerate && lmax > 0) {
+    // The scan's geometry does not constrain the direction v: whatever the map Hessian says
+    // along it is grid texture, so only the prior informs it.
+    Eigen::Matrix3d project = Eigen::Matrix3d::Identity();
+    const Eigen::Vector2d v = eig.eigenvectors().col(0);
+    project.topLeftCorner<2, 2>() -= v * v.transpose();
+    info = project * info * project;
+  }
+  info += w;
+  const double dof = std::max(1, result.num_points - 3);
+  if (info.determinant() > 1e-12) result.covariance = (ne.cost / dof) * info.inverse();
+  else result.covariance = Eigen::Matrix3d::Identity() * 1e6;
   result.poor = result.score < options_.poor_match_score;
   return result;
 }

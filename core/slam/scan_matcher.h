@@ -10,9 +10,13 @@
 //     with step halving when the cost rises. The candidate with the best final fine-level
 //     score wins.
 // The covariance is sigma^2 H^-1 (H = J^T J at the solution, sigma^2 the residual variance).
-// A scan is degenerate when it has too few endpoints or H's translational block is
-// nearly singular (a featureless corridor: the smallest eigenvalue is a tiny fraction of the
-// largest); the match is poor when the mean map value at the endpoints is low.
+// A scan is degenerate when it has too few endpoints or its geometry leaves a direction
+// unconstrained: the translational information of a point-to-line fit, sum n_i n_i^T over
+// the scan's surface normals, has a smallest eigenvalue that is a tiny fraction of the
+// largest (a featureless corridor; Zhang, Kaess, Singh 2016 on degeneracy). The map
+// Hessian is not used for this because a grid's discretisation texture along a wall makes
+// it look constrained when it is not. The match is poor when the mean map value at the
+// endpoints is low.
 #include <Eigen/Core>
 #include <vector>
 
@@ -45,7 +49,8 @@ struct ScanMatcherOptions {
   double prior_rotation_weight = 20.0;
   // Quality flags.
   int min_points = 20;
-  double degenerate_eigenvalue_ratio = 0.04;  // lambda_min / lambda_max of H's xy block
+  double degenerate_eigenvalue_ratio = 0.04;  // lambda_min / lambda_max of sum n n^T
+  double normal_neighbour_max_m = 0.3;        // neighbours farther apart do not share a surface
   double poor_match_score = 0.35;             // mean map probability at the endpoints
 };
 
@@ -55,7 +60,7 @@ struct ScanMatch {
   Eigen::Matrix3d hessian = Eigen::Matrix3d::Zero();     // J^T J of the map term at the solution
   double score = 0.0;          // mean finest-level map value at the endpoints, 0..1
   double search_score = 0.0;   // mean coarse occupancy of the best search candidate
-  double eigenvalue_ratio = 0.0;
+  double eigenvalue_ratio = 0.0;  // of the scan's normal information (1 = isotropic, 0 = corridor)
   int iterations = 0;          // Gauss-Newton iterations, all levels, winning candidate
   int num_points = 0;
   bool converged = false;      // every level met the tolerance within its iteration limit
@@ -73,6 +78,11 @@ class ScanMatcher {
                   const geometry::Pose2& prior) const;
 
   // Mean occupancy (nearest cell) of the endpoints at `pose` on one level.
+  // Sum of n n^T over the unit normals of the scan (points in beam order), from the
+  // principal axis of each point and its two neighbours on either side; *num_normals counts them.
+  static Eigen::Matrix2d NormalInformation(const std::vector<Eigen::Vector2d>& points, double neighbour_max_m,
+                                           int* num_normals = nullptr);
+
   // The prior penalty above for a pose.
   double PriorPenalty(const geometry::Pose2& pose, const geometry::Pose2& prior) const;
 

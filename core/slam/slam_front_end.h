@@ -25,7 +25,7 @@ struct SlamFrontEndOptions {
   double no_odometry_prior_sigma_m = 0.4;
   double no_odometry_prior_sigma_rad = 0.25;
   double min_range_m = 0.1;                  // beams outside [min, max] (and the scan's own) are dropped
-  double max_range_m = 30.0;
+  double max_range_m = 49.0;                 // keeps every real return of the logs (ACES writes 50.0 for none)
   // Hector's map update thresholds: integrate a scan only after this much motion.
   double map_update_distance_m = 0.4;
   double map_update_angle_rad = 0.9;
