@@ -26,6 +26,10 @@ int main(int argc, char** argv) {
   options.matcher.prior_translation_weight = flags.Double("prior-weight", options.matcher.prior_translation_weight);
   options.matcher.prior_rotation_weight = options.matcher.prior_translation_weight;
   options.matcher.num_candidates = static_cast<int>(flags.Int("candidates", options.matcher.num_candidates));
+  options.matcher.search_level = static_cast<int>(flags.Int("search-level", options.matcher.search_level));
+  options.matcher.search_angular_step_rad =
+      flags.Double("search-step-deg", options.matcher.search_angular_step_rad * 180 / M_PI) * M_PI / 180;
+  options.matcher.max_search_points = static_cast<int>(flags.Int("search-points", options.matcher.max_search_points));
   options.map.finest_resolution_m = flags.Double("resolution-m", options.map.finest_resolution_m);
   options.map.num_levels = static_cast<int>(flags.Int("levels", options.map.num_levels));
   options.max_range_m = flags.Double("max-range-m", options.max_range_m);

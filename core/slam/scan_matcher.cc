@@ -207,27 +207,43 @@ ScanMatch ScanMatcher::Match(const MultiResolutionGrid& map, const std::vector<E
   }
   candidates.push_back({prior, 0.0});
 
-  double best_score = -1e300;
+  // Gauss-Newton on the coarsest level from every candidate; candidates that end at the
+  // same pose (1 cm, 0.1 deg) are refined further only once.
+  const int coarsest = map.num_levels() - 1;
+  struct Refined {
+    Pose2 pose;
+    double search_score;
+    int iterations;
+    bool converged;
+  };
+  std::vector<Refined> refined;
   for (const auto& cand : candidates) {
-    Pose2 pose = cand.pose;
-    int iterations = 0;
-    bool all_converged = true;
-    for (int k = map.num_levels() - 1; k >= 0; --k) {
+    Refined r{cand.pose, cand.score, 0, false};
+    r.iterations = Refine(map.level(coarsest), points, prior, &r.pose, &r.converged);
+    bool duplicate = false;
+    for (const auto& o : refined)
+      duplicate = duplicate || (std::hypot(o.pose.x - r.pose.x, o.pose.y - r.pose.y) < 0.01 &&
+                                std::abs(geometry::NormalizeAngle(o.pose.theta - r.pose.theta)) < 0.002);
+    if (!duplicate) refined.push_back(r);
+  }
+  double best_score = -1e300;
+  for (auto& r : refined) {
+    for (int k = coarsest - 1; k >= 0; --k) {
       bool converged = false;
-      iterations += Refine(map.level(k), points, prior, &pose, &converged);
-      all_converged = all_converged && converged;
+      r.iterations += Refine(map.level(k), points, prior, &r.pose, &converged);
+      r.converged = r.converged && converged;
     }
     double sum = 0;
-    for (const auto& p : points) sum += map.level(0).Value(pose * p);
+    for (const auto& p : points) sum += map.level(0).Value(r.pose * p);
     const double score = sum / points.size();
-    const double ranked = score - PriorPenalty(pose, prior);
+    const double ranked = score - PriorPenalty(r.pose, prior);
     if (ranked > best_score) {
       best_score = ranked;
-      result.pose = pose;
+      result.pose = r.pose;
       result.score = score;
-      result.search_score = cand.score;
-      result.iterations = iterations;
-      result.converged = all_converged;
+      result.search_score = r.search_score;
+      result.iterations = r.iterations;
+      result.converged = r.converged;
     }
   }
 

@@ -29,8 +29,8 @@ struct ScanMatcherOptions {
   // Correlative search (0 = skip it: Gauss-Newton from the prior only).
   double search_linear_window_m = 0.4;        // half-width in x and y around the prior
   double search_angular_window_rad = 0.52;    // half-width (about 30 deg: CSAIL odometry is 27 deg off)
-  double search_angular_step_rad = 0.01;      // about the angle a 0.1 m cell subtends at 10 m
-  int search_level = 1;                       // level scored by the search (clamped to the map's)
+  double search_angular_step_rad = 0.02;      // about the angle a 0.2 m cell subtends at 10 m
+  int search_level = 2;                       // level scored by the search (clamped to the map's)
   int max_search_points = 120;                // endpoints kept (evenly spaced) for the search
   int num_candidates = 3;                     // distinct search maxima refined by Gauss-Newton
   // The search and the final choice between candidates rank by mean occupancy minus
