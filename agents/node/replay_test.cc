@@ -8,6 +8,7 @@
 
 #include "core/bridge/channels.h"
 #include "core/bridge/sensor_conversions.h"
+#include "core/bridge/testing/log_writer.h"
 #include "core/common/testing/scratch_dir.h"
 #include "core/control/wander.h"
 #include "sim/engine/fleet_simulator.h"
@@ -17,18 +18,7 @@ namespace {
 
 namespace ch = bridge::channels;
 
-template <typename Msg>
-void Write(lcm::LogFile& log, const std::string& channel, int64_t utime, const Msg& msg) {
-  std::vector<uint8_t> buf(msg.getEncodedSize());
-  msg.encode(buf.data(), 0, static_cast<int>(buf.size()));
-  lcm::LogEvent ev;
-  ev.eventnum = 0;
-  ev.timestamp = utime;
-  ev.channel = channel;
-  ev.datalen = static_cast<int32_t>(buf.size());
-  ev.data = buf.data();
-  log.writeEvent(&ev);
-}
+using testing_support::WriteLogEvent;
 
 // Records 60 s of one wandering robot in the classroom (as lcm-logger would), then
 // replays localization on it: the same result twice, and the truth found.
@@ -53,11 +43,11 @@ TEST(Replay, DeterministicGlobalLocalizationOnARecordedLog) {
       sim.Step(&out);
       for (const auto& [i, s] : out.sonar) {
         wander.OnSonar(s);
-        Write(log, ch::Sonar(id), s.utime, bridge::ToLcm(s, id));
+        WriteLogEvent(log, ch::Sonar(id), s.utime, bridge::ToLcm(s, id));
       }
       for (const auto& [i, o] : out.odometry) {
         wander.OnOdometry(o);
-        Write(log, ch::Odometry(id), o.utime, bridge::ToLcm(o, id));
+        WriteLogEvent(log, ch::Odometry(id), o.utime, bridge::ToLcm(o, id));
       }
     }
     final_truth = sim.state(0).pose;
