@@ -30,6 +30,9 @@ int main(int argc, char** argv) {
   options.matcher.search_angular_step_rad =
       flags.Double("search-step-deg", options.matcher.search_angular_step_rad * 180 / M_PI) * M_PI / 180;
   options.matcher.max_search_points = static_cast<int>(flags.Int("search-points", options.matcher.max_search_points));
+  options.no_odometry_linear_window_m = flags.Double("no-odometry-window-m", options.no_odometry_linear_window_m);
+  options.no_odometry_angular_window_rad =
+      flags.Double("no-odometry-window-deg", options.no_odometry_angular_window_rad * 180 / M_PI) * M_PI / 180;
   options.map.finest_resolution_m = flags.Double("resolution-m", options.map.finest_resolution_m);
   options.map.num_levels = static_cast<int>(flags.Int("levels", options.map.num_levels));
   options.max_range_m = flags.Double("max-range-m", options.max_range_m);

@@ -38,12 +38,12 @@ double GridLevel::Value(const Eigen::Vector2d& p, Eigen::Vector2d* gradient) con
   return ay * (ax * m11 + (1 - ax) * m01) + (1 - ay) * (ax * m10 + (1 - ax) * m00);
 }
 
-void GridLevel::EnsureContains(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
+bool GridLevel::EnsureContains(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
   const double r = resolution_m_;
   const Eigen::Vector2d top = origin_m_ + Eigen::Vector2d(width_, height_) * r;
   if (width_ > 0 && lo.x() >= origin_m_.x() + r && lo.y() >= origin_m_.y() + r && hi.x() < top.x() - r &&
       hi.y() < top.y() - r)
-    return;
+    return true;
   const double margin = std::max(options_.growth_margin_m, 4 * r);
   Eigen::Vector2d new_lo = lo.array() - margin, new_hi = hi.array() + margin;
   if (width_ > 0) {
@@ -56,6 +56,8 @@ void GridLevel::EnsureContains(const Eigen::Vector2d& lo, const Eigen::Vector2d&
   const int shift_x = static_cast<int>(std::ceil((anchor.x() - new_lo.x()) / r));
   const int shift_y = static_cast<int>(std::ceil((anchor.y() - new_lo.y()) / r));
   const Eigen::Vector2d origin = anchor - Eigen::Vector2d(shift_x, shift_y) * r;
+  if (new_hi.x() - origin.x() > options_.max_extent_m || new_hi.y() - origin.y() > options_.max_extent_m)
+    return false;
   const int w = static_cast<int>(std::ceil((new_hi.x() - origin.x()) / r)) + 1;
   const int h = static_cast<int>(std::ceil((new_hi.y() - origin.y()) / r)) + 1;
   std::vector<float> lo_odds(static_cast<size_t>(w) * h, 0.f), prob(lo_odds.size(), 0.5f);
@@ -73,6 +75,7 @@ void GridLevel::EnsureContains(const Eigen::Vector2d& lo, const Eigen::Vector2d&
   log_odds_.swap(lo_odds);
   probability_.swap(prob);
   marks_.swap(marks);
+  return true;
 }
 
 void GridLevel::Apply(int cx, int cy, float delta, uint32_t mark) {
@@ -88,14 +91,15 @@ void GridLevel::Apply(int cx, int cy, float delta, uint32_t mark) {
   ++cells_updated_;
 }
 
-void GridLevel::Integrate(const Eigen::Vector2d& origin, const std::vector<Eigen::Vector2d>& endpoints) {
-  if (endpoints.empty()) return;
+bool GridLevel::Integrate(const Eigen::Vector2d& origin, const std::vector<Eigen::Vector2d>& endpoints) {
+  if (endpoints.empty()) return true;
   Eigen::Vector2d lo = origin, hi = origin;
   for (const auto& p : endpoints) {
+    if (!p.allFinite()) return false;
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
-  EnsureContains(lo, hi);
+  if (!origin.allFinite() || !EnsureContains(lo, hi)) return false;
   ++stamp_;
   const uint32_t free_mark = 2 * stamp_, occupied_mark = 2 * stamp_ + 1;
   const Eigen::Vector2d g0 = (origin - origin_m_) / resolution_m_;
@@ -120,6 +124,7 @@ void GridLevel::Integrate(const Eigen::Vector2d& origin, const std::vector<Eigen
     Apply(static_cast<int>(std::floor(g1.x())), static_cast<int>(std::floor(g1.y())), options_.log_odds_occupied,
           occupied_mark);
   }
+  return true;
 }
 
 MultiResolutionGrid::MultiResolutionGrid(const MultiResolutionGridOptions& options) : options_(options) {
@@ -128,13 +133,20 @@ MultiResolutionGrid::MultiResolutionGrid(const MultiResolutionGridOptions& optio
     levels_.emplace_back(options.finest_resolution_m * std::pow(2.0, k), options);
 }
 
-void MultiResolutionGrid::Integrate(const geometry::Pose2& pose, const Eigen::Vector2d& ray_origin,
+bool MultiResolutionGrid::Integrate(const geometry::Pose2& pose, const Eigen::Vector2d& ray_origin,
                                     const std::vector<Eigen::Vector2d>& points) {
   std::vector<Eigen::Vector2d> world(points.size());
   for (size_t i = 0; i < points.size(); ++i) world[i] = pose * points[i];
   const Eigen::Vector2d origin = pose * ray_origin;
-  for (auto& level : levels_) level.Integrate(origin, world);
+  // The coarsest level holds the same extent in the fewest cells; the limit is in metres, so
+  // when one level refuses, all do (checked on the finest, integrated first).
+  if (!levels_[0].Integrate(origin, world)) {
+    ++num_refused_;
+    return false;
+  }
+  for (size_t k = 1; k < levels_.size(); ++k) levels_[k].Integrate(origin, world);
   ++num_integrated_;
+  return true;
 }
 
 }  // namespace sonarfleet::slam

@@ -22,6 +22,8 @@ struct MultiResolutionGridOptions {
   float log_odds_min = -4.0f;
   float log_odds_max = 4.0f;
   double growth_margin_m = 10.0;     // extra extent added around a scan that leaves the map
+  double max_extent_m = 400.0;       // a level never grows beyond this per side (a diverged pose
+                                     // must not exhaust memory): such a scan is not integrated
 };
 
 // One level: a growable log-odds grid that also caches the probability of every cell.
@@ -56,13 +58,15 @@ class GridLevel {
   // Integrates one scan: cells on each ray from `origin` to an endpoint get the free
   // update, endpoint cells the occupied update; each cell changes at most once per scan
   // and occupied wins. Endpoints in map coordinates.
-  void Integrate(const Eigen::Vector2d& origin, const std::vector<Eigen::Vector2d>& endpoints);
+  // Returns false (and changes nothing) when the map would exceed max_extent_m or a point
+  // is not finite.
+  bool Integrate(const Eigen::Vector2d& origin, const std::vector<Eigen::Vector2d>& endpoints);
 
   // Cells changed by the free / occupied update since construction (for tests and stats).
   int64_t cells_updated() const { return cells_updated_; }
 
  private:
-  void EnsureContains(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi);
+  bool EnsureContains(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi);
   void Apply(int cx, int cy, float delta, uint32_t mark);
 
   double resolution_m_ = 0.05;
@@ -87,14 +91,17 @@ class MultiResolutionGrid {
 
   // Integrates a scan taken with the robot at `pose` (map frame): `points` are the
   // endpoints and `ray_origin` the laser's position, both in the robot frame.
-  void Integrate(const geometry::Pose2& pose, const Eigen::Vector2d& ray_origin,
+  // Returns false when the scan would grow the map beyond max_extent_m (not integrated).
+  bool Integrate(const geometry::Pose2& pose, const Eigen::Vector2d& ray_origin,
                  const std::vector<Eigen::Vector2d>& points);
   int num_integrated() const { return num_integrated_; }
+  int num_refused() const { return num_refused_; }
 
  private:
   MultiResolutionGridOptions options_;
   std::vector<GridLevel> levels_;
   int num_integrated_ = 0;
+  int num_refused_ = 0;
 };
 
 }  // namespace sonarfleet::slam

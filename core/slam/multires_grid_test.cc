@@ -90,5 +90,19 @@ TEST(MultiResolutionGrid, GrowingKeepsMappedCells) {
   EXPECT_GT(grid.level(0).ProbabilityAt(Pose2(-40, 25, 0.3) * Eigen::Vector2d(1.0, 0.0)), 0.8);
 }
 
+// A diverged pose far away must not make the map allocate without bound.
+TEST(MultiResolutionGrid, RefusesToGrowBeyondTheMaximumExtent) {
+  MultiResolutionGridOptions o;
+  o.max_extent_m = 100.0;
+  MultiResolutionGrid grid(o);
+  ASSERT_TRUE(grid.Integrate(Pose2(), Eigen::Vector2d::Zero(), {{1.0, 0.0}}));
+  const int w = grid.level(0).width();
+  EXPECT_FALSE(grid.Integrate(Pose2(5000, 0, 0), Eigen::Vector2d::Zero(), {{1.0, 0.0}}));
+  EXPECT_FALSE(grid.Integrate(Pose2(), Eigen::Vector2d::Zero(), {{NAN, 0.0}}));
+  EXPECT_EQ(grid.level(0).width(), w);
+  EXPECT_EQ(grid.num_integrated(), 1);
+  EXPECT_EQ(grid.num_refused(), 2);
+}
+
 }  // namespace
 }  // namespace sonarfleet::slam

@@ -59,11 +59,8 @@ Result<SlamUpdate> SlamFrontEnd::AddScan(const sensors::LaserScan& scan,
     up.pose = up.prior = pose_;
     up.first = true;
     up.degenerate = up.num_points < options_.matcher.min_points;
-    if (!points.empty()) {
-      map_.Integrate(pose_, ray_origin, points);
-      last_map_pose_ = pose_;
-      up.map_updated = true;
-    }
+    last_map_pose_ = pose_;
+    if (!points.empty()) up.map_updated = map_.Integrate(pose_, ray_origin, points);
   } else {
     // Prediction: odometry step, else constant velocity.
     const geometry::Pose2 prior =
@@ -85,9 +82,8 @@ Result<SlamUpdate> SlamFrontEnd::AddScan(const sensors::LaserScan& scan,
     const geometry::Pose2 moved = geometry::Between(last_map_pose_, pose_);
     if (!points.empty() && (std::hypot(moved.x, moved.y) > options_.map_update_distance_m ||
                             std::abs(moved.theta) > options_.map_update_angle_rad)) {
-      map_.Integrate(pose_, ray_origin, points);
-      last_map_pose_ = pose_;
-      up.map_updated = true;
+      up.map_updated = map_.Integrate(pose_, ray_origin, points);  // false: beyond the map's maximum extent
+      if (up.map_updated) last_map_pose_ = pose_;
     }
   }
   if (up.degenerate) ++num_degenerate_;

@@ -63,6 +63,7 @@ class SlamFrontEnd {
   int num_degenerate() const { return num_degenerate_; }
   int num_poor() const { return num_poor_; }
   int num_map_updates() const { return map_.num_integrated(); }
+  int num_map_refused() const { return map_.num_refused(); }  // scans beyond the map's maximum extent
 
   // Valid endpoints of a scan in the robot frame (laser mount applied); counts the others.
   std::vector<Eigen::Vector2d> ScanPoints(const sensors::LaserScan& scan, int* rejected) const;
