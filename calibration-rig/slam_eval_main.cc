@@ -73,7 +73,20 @@ int main(int argc, char** argv) {
       }
       if (f != nullptr) std::fclose(f);
     }
-    const std::string one = rig::SlamScoresJson(*scores, *run);
+    // Raw odometry against the same reference, for scale.
+    std::vector<geometry::Pose2> odometry, reference;
+    for (const auto& in : *scans) {
+      odometry.push_back(in.odometry.value_or(geometry::Pose2()));
+      reference.push_back(*in.reference);
+    }
+    auto odo = slam::ComputeRelativePoseError(odometry, reference, 1);
+    std::string one = rig::SlamScoresJson(*scores, *run);
+    if (odo) {
+      char extra[160];
+      std::snprintf(extra, sizeof extra, ", \"odometry_rpe1_trans_m\": %.4f, \"odometry_rpe1_rot_deg\": %.3f}",
+                    odo->mean_translation_m, odo->mean_rotation_deg);
+      one = one.substr(0, one.size() - 1) + extra;
+    }
     std::fprintf(stderr, "%-13s %s\n", name.c_str(), one.c_str());
     json += (json.size() > 1 ? ", \"" : "\"") + name + "\": " + one;
   }

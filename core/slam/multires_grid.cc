@@ -44,7 +44,8 @@ bool GridLevel::EnsureContains(const Eigen::Vector2d& lo, const Eigen::Vector2d&
   if (width_ > 0 && lo.x() >= origin_m_.x() + r && lo.y() >= origin_m_.y() + r && hi.x() < top.x() - r &&
       hi.y() < top.y() - r)
     return true;
-  const double margin = std::max(options_.growth_margin_m, 4 * r);
+  // Geometric growth (a quarter of the current extent at least) keeps the copies amortised.
+  const double margin = std::max({options_.growth_margin_m, 4 * r, 0.25 * std::max(width_, height_) * r});
   Eigen::Vector2d new_lo = lo.array() - margin, new_hi = hi.array() + margin;
   if (width_ > 0) {
     new_lo = new_lo.cwiseMin(origin_m_);

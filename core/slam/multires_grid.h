@@ -22,7 +22,7 @@ struct MultiResolutionGridOptions {
   float log_odds_min = -4.0f;
   float log_odds_max = 4.0f;
   double growth_margin_m = 10.0;     // extra extent added around a scan that leaves the map
-  double max_extent_m = 400.0;       // a level never grows beyond this per side (a diverged pose
+  double max_extent_m = 200.0;       // a level never grows beyond this per side (a diverged pose
                                      // must not exhaust memory): such a scan is not integrated
 };
 

@@ -20,8 +20,8 @@ struct SlamFrontEndOptions {
   MultiResolutionGridOptions map;
   ScanMatcherOptions matcher;                // search window used with an odometry prior
   // Without odometry the constant-velocity prediction is worse: a wider search.
-  double no_odometry_linear_window_m = 0.8;
-  double no_odometry_angular_window_rad = 0.45;
+  double no_odometry_linear_window_m = 1.0;
+  double no_odometry_angular_window_rad = 0.87;  // 50 deg: keyframed logs turn 15-20 deg per scan, unevenly
   double no_odometry_prior_sigma_m = 0.4;
   double no_odometry_prior_sigma_rad = 0.25;
   double min_range_m = 0.1;                  // beams outside [min, max] (and the scan's own) are dropped
