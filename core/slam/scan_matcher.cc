@@ -233,10 +233,12 @@ ScanMatch ScanMatcher::Match(const MultiResolutionGrid& map, const std::vector<E
       r.iterations += Refine(map.level(k), points, prior, &r.pose, &converged);
       r.converged = r.converged && converged;
     }
-    double sum = 0;
+    double sum = 0, all_levels = 0;
     for (const auto& p : points) sum += map.level(0).Value(r.pose * p);
+    for (int k = 1; k < map.num_levels(); ++k)
+      for (const auto& p : points) all_levels += map.level(k).Value(r.pose * p);
     const double score = sum / points.size();
-    const double ranked = score - PriorPenalty(r.pose, prior);
+    const double ranked = (sum + all_levels) / (points.size() * map.num_levels()) - PriorPenalty(r.pose, prior);
     if (ranked > best_score) {
       best_score = ranked;
       result.pose = r.pose;

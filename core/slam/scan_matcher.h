@@ -7,8 +7,9 @@
 //     logs, whose odometry is several degrees and centimetres off between scans.
 //  2. Gauss-Newton (seed 001 eq. (2)-(5), Hector SLAM) from each candidate, coarse level to
 //     fine, iterated at every level until the step is below a tolerance (not a fixed count),
-//     with step halving when the cost rises. The candidate with the best final fine-level
-//     score wins.
+//     with step halving when the cost rises. The candidate with the best final score wins:
+//     the mean map value at the endpoints over all levels (the coarse levels smooth out
+//     a fine level's noise) minus the prior penalty.
 // The covariance is sigma^2 H^-1 (H = J^T J at the solution, sigma^2 the residual variance).
 // A scan is degenerate when it has too few endpoints or its geometry leaves a direction
 // unconstrained: the translational information of a point-to-line fit, sum n_i n_i^T over
