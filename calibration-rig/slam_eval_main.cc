@@ -33,6 +33,8 @@ int main(int argc, char** argv) {
   options.no_odometry_linear_window_m = flags.Double("no-odometry-window-m", options.no_odometry_linear_window_m);
   options.no_odometry_angular_window_rad =
       flags.Double("no-odometry-window-deg", options.no_odometry_angular_window_rad * 180 / M_PI) * M_PI / 180;
+  options.map.log_odds_free = static_cast<float>(flags.Double("log-odds-free", options.map.log_odds_free));
+  options.map.log_odds_occupied = static_cast<float>(flags.Double("log-odds-occupied", options.map.log_odds_occupied));
   options.map.finest_resolution_m = flags.Double("resolution-m", options.map.finest_resolution_m);
   options.map.num_levels = static_cast<int>(flags.Int("levels", options.map.num_levels));
   options.max_range_m = flags.Double("max-range-m", options.max_range_m);

@@ -17,7 +17,8 @@ namespace sonarfleet::slam {
 struct MultiResolutionGridOptions {
   double finest_resolution_m = 0.05;
   int num_levels = 3;                // >= 1; level k has resolution finest * 2^k
-  float log_odds_free = -0.405f;     // p = 0.4 per pass through a cell (Hector's update_factor_free)
+  float log_odds_free = -0.1f;       // p = 0.475 per pass (Hector: 0.4); weak, so that grazing rays do not
+                                     // erode corridor walls (better on all five real logs: docs/slam.md)
   float log_odds_occupied = 2.197f;  // p = 0.9 per endpoint (Hector's update_factor_occupied)
   float log_odds_min = -4.0f;
   float log_odds_max = 4.0f;

@@ -52,7 +52,9 @@ struct ScanMatcherOptions {
   int min_points = 20;
   double degenerate_eigenvalue_ratio = 0.04;  // lambda_min / lambda_max of sum n n^T
   double normal_neighbour_max_m = 0.3;        // neighbours farther apart do not share a surface
-  double poor_match_score = 0.35;             // mean map probability at the endpoints
+  double poor_match_score = 0.45;             // mean map probability at the endpoints: free space
+                                              // sits at 0.3-0.45 with the weak free update, every
+                                              // real-log scan scores >= 0.54 (docs/slam.md)
 };
 
 struct ScanMatch {

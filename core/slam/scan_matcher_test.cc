@@ -22,10 +22,13 @@ double RotationErrorDeg(const Pose2& a, const Pose2& b) {
   return std::abs(geometry::NormalizeAngle(a.theta - b.theta)) / kDeg;
 }
 
-// Map from three scans taken around the origin of the feature room.
+// Map from nine scans taken around the feature room (a map seen a few times, as after the
+// first metres of a run: free cells are passed by several rays).
 MultiResolutionGrid RoomMap(const sensors::RangeScene& scene, std::mt19937_64& rng) {
   MultiResolutionGrid map;
-  for (const Pose2& p : {Pose2(0, 0, 0), Pose2(-2.5, 0.5, 1.0), Pose2(2.5, -1.5, -2.0)})
+  for (const Pose2& p : {Pose2(0, 0, 0), Pose2(-2.5, 0.5, 1.0), Pose2(2.5, -1.5, -2.0), Pose2(3.5, 2.5, 0.5),
+                         Pose2(-3.5, -2.5, 2.5), Pose2(0.5, -3.0, -1.0), Pose2(-1.0, 2.0, 3.0), Pose2(3.0, 0.0, 1.5),
+                         Pose2(-4.0, 0.5, -0.5)})
     map.Integrate(p, Eigen::Vector2d::Zero(), Endpoints(ScanAt(scene, p, TestLaser(), rng)));
   return map;
 }

@@ -151,7 +151,7 @@ TEST(SlamFrontEnd, BadInputIsRejectedOrCounted) {
 
 // Regression test on real data: the first 150 scans of the Intel Research Lab log (keyframed,
 // about 0.6 m and 15 deg apart), odometry as the prior, scored against the corrected poses.
-// Measured: 1-scan RPE 0.034 m / 0.39 deg, 20-scan 0.117 m (raw odometry: 0.054 m / 2.9 deg;
+// Measured: 1-scan RPE 0.029 m / 0.35 deg, 20-scan 0.107 m (raw odometry: 0.054 m / 2.9 deg;
 // the first scans are matched against a young map, so this is worse than the whole log).
 // Bounds: the measured values plus 25-50 % margin, and below odometry (8x in rotation).
 TEST(SlamFrontEnd, IntelFirst150ScansBeatOdometry) {
