@@ -2,6 +2,7 @@
 
 #include "calibration-rig/node/calibrate_command.h"
 #include "calibration-rig/node/map_command.h"
+#include "calibration-rig/node/slam_command.h"
 
 namespace sonarfleet::rig {
 
@@ -10,6 +11,7 @@ const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
       {"calibrate", "wheel kinematics + sonar extrinsics from an LCM log and a reference trajectory", RunCalibrate},
       {"map", "sonar map (and laser map) from an LCM log along a known trajectory", RunMap},
+      {"slam", "laser SLAM front end over a CARMEN or LCM log: trajectory + report", RunSlamCommand},
   };
   return commands;
 }
