@@ -139,6 +139,7 @@ class Parser {
 
   void AddScan(CarmenScan scan, const Pose2& line_odometry) {
     scan.odometry = have_raw_ ? anchor_ * last_raw_ : line_odometry;
+    scan.odometry_before = log_.odometry.size();
     log_.scans.push_back(std::move(scan));
     last_was_laser_ = true;
   }

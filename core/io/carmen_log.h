@@ -14,6 +14,7 @@
 // equals that line's pose (a reset) only re-anchors the frame, so the raw step between
 // scans k-1 and k is inverse(reset after k-1) * (ODOM just before k), as the data README
 // prescribes. In a log without resets this changes nothing.
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,9 @@ struct CarmenScan {
   geometry::Pose2 laser_offset;      // laser in the robot frame (ROBOTLASER1; else identity)
   geometry::Pose2 logged_pose;       // the pose written on the laser line (corrected logs: the reference)
   geometry::Pose2 odometry;          // raw odometry at the scan, in the continuous frame
+  // How many CarmenLog::odometry entries precede this scan in the file. Timestamps cannot
+  // restore that order: Intel's go backwards at places and CSAIL's carry 6 digits.
+  size_t odometry_before = 0;
 };
 
 struct CarmenOdometry {

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "core/common/testing/carmen_lines.h"
 #include "core/common/testing/scratch_dir.h"
 
 namespace sonarfleet::io {
@@ -11,17 +12,8 @@ namespace {
 
 using geometry::Pose2;
 
-std::string Flaser(const Pose2& p, double t) {
-  std::string s = "FLASER 3 1.0 2.0 3.0";
-  for (double v : {p.x, p.y, p.theta, p.x, p.y, p.theta, t}) s += " " + std::to_string(v);
-  return s + " host " + std::to_string(t) + "\n";
-}
-
-std::string Odom(const Pose2& p, double t) {
-  std::string s = "ODOM";
-  for (double v : {p.x, p.y, p.theta, 0.0, 0.0, 0.0, t}) s += " " + std::to_string(v);
-  return s + " host " + std::to_string(t) + "\n";
-}
+std::string Flaser(const Pose2& p, double t) { return testing_support::CarmenFlaser({1.0, 2.0, 3.0}, p, t); }
+std::string Odom(const Pose2& p, double t) { return testing_support::CarmenOdom(p, t); }
 
 TEST(CarmenLog, FlaserGeometryCoversHalfCircleRightToLeft) {
   double min = 0, inc = 0;
@@ -57,6 +49,9 @@ TEST(CarmenLog, ResetsAfterScansDoNotLeakTheReference) {
   // The intermediate ODOM line lies on the same continuous frame.
   const Pose2 mid = Between(log->scans[0].odometry, log->odometry[1].pose);
   EXPECT_NEAR(mid.x, 0.2, 1e-5);
+  // File order survives: ODOM(1.0) | scan 0 | ODOM(1.5) ODOM(2.0) | scan 1.
+  EXPECT_EQ(log->scans[0].odometry_before, 1u);
+  EXPECT_EQ(log->scans[1].odometry_before, 3u);
 }
 
 TEST(CarmenLog, LogWithoutResetsKeepsOdometryAsIs) {
