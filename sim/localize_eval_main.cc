@@ -5,12 +5,15 @@
 // last stdout line, one JSON object keyed by world (scripts/eval localize-sim).
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/common/flags.h"
 #include "core/common/split.h"
+#include "core/io/robot_model_io.h"
 #include "core/viz/localization_render.h"
 #include "sim/engine/localization_run.h"
 
@@ -24,16 +27,58 @@ double Median(std::vector<double> v) {
   return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
 
+// One filter's results over the runs of a world.
+struct Tally {
+  std::vector<double> travel, rmse_m, rmse_deg, update_ms;
+  int runs = 0, converged = 0, kidnapped = 0, recovered = 0, updates = 0, false_loc = 0;
+  int updates_before = 0, false_before = 0;
+  void Add(const sim::LocalizationScore& r) {
+    ++runs;
+    converged += r.converged;
+    if (r.converged) {
+      travel.push_back(r.travel_to_converge_m);
+      rmse_m.push_back(r.rmse_m);
+      rmse_deg.push_back(r.rmse_deg);
+    }
+    kidnapped += r.kidnapped;
+    recovered += r.kidnap_recovered;
+    updates += r.updates;
+    false_loc += r.false_localized_updates;
+    updates_before += r.updates_before_kidnap;
+    false_before += r.false_localized_before_kidnap;
+    update_ms.push_back(r.update_ms_mean);
+  }
+  // RMSE over runs: root of the mean of the per-run mean squares.
+  double Rmse(const std::vector<double>& per_run) const {
+    double ms = 0;
+    for (double v : per_run) ms += v * v;
+    return std::sqrt(ms / std::max<size_t>(1, per_run.size()));
+  }
+  double ConvergedRate() const { return static_cast<double>(converged) / runs; }
+  double FalseRate() const { return updates ? static_cast<double>(false_loc) / updates : 0.0; }
+  double FalseRateBeforeKidnap() const {
+    return updates_before ? static_cast<double>(false_before) / updates_before : 0.0;
+  }
+  double RecoveredRate() const { return kidnapped ? static_cast<double>(recovered) / kidnapped : 0.0; }
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  Flags flags(argc, argv, {"no-kidnap", "wander"});
+  Flags flags(argc, argv, {"no-kidnap", "wander", "compare-laser"});
   const auto worlds = Split(flags.String("worlds", "classroom,office,willow"));
   const int runs = static_cast<int>(flags.Int("runs", 20));
   const uint64_t seed = static_cast<uint64_t>(flags.Int("seed", 1));
   const bool kidnap = !flags.Bool("no-kidnap");
   const std::string png_dir = flags.String("png-dir", "");
   const bool wander = flags.Bool("wander");
+  // The laser comparison: the reference robot's laser (config/robots/reference.yaml) on
+  // the same runs, through the same filter with a likelihood field (extra laser_* keys).
+  const bool compare_laser = flags.Bool("compare-laser");
+  localization::LaserLikelihoodFieldOptions field_options;
+  field_options.sigma_hit_m = flags.Double("laser-sigma", field_options.sigma_hit_m);
+  field_options.max_beams = static_cast<int>(flags.Int("laser-beams", field_options.max_beams));
+  field_options.likelihood_exponent = flags.Double("laser-exponent", field_options.likelihood_exponent);
   localization::SonarLocalizerOptions localizer;
   localization::MclOptions& mcl = localizer.mcl;
   mcl.max_particles = static_cast<int>(flags.Int("max-particles", mcl.max_particles));
@@ -44,6 +89,16 @@ int main(int argc, char** argv) {
   if (const std::string e = flags.Errors(); !e.empty()) {
     std::fprintf(stderr, "localize-eval: %s\n", e.c_str());
     return 2;
+  }
+  std::optional<robot::LaserMount> laser;
+  if (compare_laser) {
+    const std::string path = sim::DefaultRobotsDir() + "/reference.yaml";
+    auto reference = io::LoadRobotModel(path);
+    if (!reference || !reference->laser) {
+      std::fprintf(stderr, "localize-eval: %s\n", reference ? (path + ": no laser").c_str() : reference.error().c_str());
+      return 1;
+    }
+    laser = reference->laser;
   }
   std::string json = "{";
   for (const std::string& name : worlds) {
@@ -59,15 +114,19 @@ int main(int argc, char** argv) {
     const grid::OccupancyGrid sonar_map = sim::SonarGroundTruthMap(*world);
     auto table = std::make_shared<const localization::SonarRangeTable>(sonar_map, model.sonar.model);
     const double table_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::vector<double> travel, rmse_m, rmse_deg, update_ms;
-    int converged = 0, kidnapped = 0, recovered = 0, updates = 0, false_loc = 0;
-    int updates_before = 0, false_before = 0;
+    std::shared_ptr<const localization::LaserLikelihoodField> field;
+    if (laser)
+      field = std::make_shared<const localization::LaserLikelihoodField>(world->map, laser->model.range_max_m,
+                                                                         field_options);
+    Tally sonar_tally, laser_tally;
     for (int k = 0; k < runs; ++k) {
       sim::LocalizationRunOptions o;
       o.seed = seed + k;
       o.kidnap = kidnap;
       o.localizer = localizer;
       o.goal_directed = !wander;
+      o.laser_field = field;
+      if (laser) o.laser = *laser;
       const auto r = sim::RunLocalization(*world, table, o);
       if (!png_dir.empty()) {
         viz::LocalizationRenderInput in;
@@ -85,45 +144,46 @@ int main(int argc, char** argv) {
         const std::string path = png_dir + "/localize-" + name + "-" + std::to_string(o.seed) + ".png";
         if (!cv::imwrite(path, viz::RenderLocalization(in))) std::fprintf(stderr, "localize-eval: cannot write %s\n", path.c_str());
       }
-      converged += r.converged;
-      if (r.converged) {
-        travel.push_back(r.travel_to_converge_m);
-        rmse_m.push_back(r.rmse_m);
-        rmse_deg.push_back(r.rmse_deg);
+      sonar_tally.Add(r);
+      if (r.laser) {
+        laser_tally.Add(*r.laser);
+        std::fprintf(stderr, "%-10s run %2d: laser %s after %5.1f m, rmse %.3f m %.2f deg, false %d/%d (before kidnap %d/%d), kidnap %s (%.1f m), %.3f ms/update\n",
+                     name.c_str(), k, r.laser->converged ? "converged" : "NOT converged", r.laser->travel_to_converge_m,
+                     r.laser->rmse_m, r.laser->rmse_deg, r.laser->false_localized_updates, r.laser->updates,
+                     r.laser->false_localized_before_kidnap, r.laser->updates_before_kidnap,
+                     !r.laser->kidnapped ? "-" : r.laser->kidnap_recovered ? "recovered" : "NOT recovered",
+                     r.laser->travel_to_recover_m, r.laser->update_ms_mean);
       }
-      kidnapped += r.kidnapped;
-      recovered += r.kidnap_recovered;
-      updates += r.updates;
-      false_loc += r.false_localized_updates;
-      updates_before += r.updates_before_kidnap;
-      false_before += r.false_localized_before_kidnap;
-      update_ms.push_back(r.update_ms_mean);
       std::fprintf(stderr, "%-10s run %2d: %2d goals, %d collisions, %s after %5.1f m, rmse %.3f m %.2f deg, false %d/%d (before kidnap %d/%d), kidnap %s (%.1f m), %.3f ms/update\n",
                    name.c_str(), k, r.goals_reached, r.collisions, r.converged ? "converged" : "NOT converged", r.travel_to_converge_m, r.rmse_m,
                    r.rmse_deg, r.false_localized_updates, r.updates, r.false_localized_before_kidnap, r.updates_before_kidnap,
                    !r.kidnapped ? "-" : r.kidnap_recovered ? "recovered" : "NOT recovered", r.travel_to_recover_m,
                    r.update_ms_mean);
     }
-    // RMSE over runs: root of the mean of the per-run mean squares.
-    double ms_m = 0, ms_deg = 0;
-    for (size_t i = 0; i < rmse_m.size(); ++i) {
-      ms_m += rmse_m[i] * rmse_m[i];
-      ms_deg += rmse_deg[i] * rmse_deg[i];
-    }
-    const double n = std::max<size_t>(1, rmse_m.size());
     char buf[512];
     std::snprintf(buf, sizeof(buf),
                   "%s\"%s\": {\"runs\": %d, \"converged_rate\": %.3f, \"travel_to_converge_m_median\": %.2f, "
                   "\"rmse_m\": %.4f, \"rmse_deg\": %.3f, \"false_localized_rate\": %.4f, "
                   "\"false_localized_rate_before_kidnap\": %.4f, \"kidnap_recovered_rate\": %.3f, "
-                  "\"update_ms_mean\": %.3f, \"table_build_s\": %.2f, \"table_mb\": %.2f}",
-                  json.size() > 1 ? ", " : "", name.c_str(), runs, static_cast<double>(converged) / runs,
-                  Median(travel), std::sqrt(ms_m / n), std::sqrt(ms_deg / n),
-                  updates ? static_cast<double>(false_loc) / updates : 0.0,
-                  updates_before ? static_cast<double>(false_before) / updates_before : 0.0,
-                  kidnapped ? static_cast<double>(recovered) / kidnapped : 0.0, Median(update_ms), table_s,
-                  table->memory_bytes() / 1e6);
+                  "\"update_ms_mean\": %.3f, \"table_build_s\": %.2f, \"table_mb\": %.2f",
+                  json.size() > 1 ? ", " : "", name.c_str(), runs, sonar_tally.ConvergedRate(),
+                  Median(sonar_tally.travel), sonar_tally.Rmse(sonar_tally.rmse_m), sonar_tally.Rmse(sonar_tally.rmse_deg),
+                  sonar_tally.FalseRate(), sonar_tally.FalseRateBeforeKidnap(), sonar_tally.RecoveredRate(),
+                  Median(sonar_tally.update_ms), table_s, table->memory_bytes() / 1e6);
     json += buf;
+    if (laser) {
+      std::snprintf(buf, sizeof(buf),
+                    ", \"laser_converged_rate\": %.3f, \"laser_travel_to_converge_m_median\": %.2f, "
+                    "\"laser_rmse_m\": %.4f, \"laser_rmse_deg\": %.3f, \"laser_false_localized_rate\": %.4f, "
+                    "\"laser_false_localized_rate_before_kidnap\": %.4f, \"laser_kidnap_recovered_rate\": %.3f, "
+                    "\"laser_update_ms_mean\": %.3f",
+                    laser_tally.ConvergedRate(), Median(laser_tally.travel), laser_tally.Rmse(laser_tally.rmse_m),
+                    laser_tally.Rmse(laser_tally.rmse_deg), laser_tally.FalseRate(), laser_tally.FalseRateBeforeKidnap(),
+                    laser_tally.RecoveredRate(),
+                    Median(laser_tally.update_ms));
+      json += buf;
+    }
+    json += "}";
   }
   std::printf("%s}\n", json.c_str());
   return 0;

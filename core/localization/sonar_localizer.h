@@ -18,6 +18,11 @@ struct SonarLocalizerOptions {
   MclOptions mcl;
 };
 
+// AMCL's update policy: due when the odometry moved update_min_travel_m or turned
+// update_min_rotation_rad since the last update (`delta`), or update_max_interval_s after it.
+bool UpdateDue(const SonarLocalizerOptions& policy, const geometry::Pose2& delta, int64_t utime,
+               int64_t last_update_utime);
+
 class SonarLocalizer {
  public:
   // Starts global: particles uniform over the map (no initial guess).

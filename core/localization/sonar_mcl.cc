@@ -185,10 +185,8 @@ void SonarMcl::Correct(const std::vector<SonarObservation>& observations) {
 
   const int bins = table_->heading_bins();
   const SonarRangeTable& table = *table_;
-  float max_lw = -std::numeric_limits<float>::infinity();
-  double sum_reading_likelihood = 0.0;
   const float inv_n = 1.0f / static_cast<float>(cols.size());
-  for (auto& p : particles_) {
+  CorrectWith([&](const Particle& p, double* fit_likelihood) {
     const int hb = HeadingBin(p.theta);
     const float c = cos_[hb], s = sin_[hb];
     float ll = 0.f, fit = 0.f;
@@ -202,14 +200,15 @@ void SonarMcl::Correct(const std::vector<SonarObservation>& observations) {
       fit += col.log_p_fit[code];
     }
     // Scaled to a fixed number of readings, so updates with fewer readings compare.
-    sum_reading_likelihood += std::exp(fit * inv_n * static_cast<float>(kReferenceReadings));
-    p.log_weight += ll;
-    max_lw = std::max(max_lw, p.log_weight);
-  }
+    *fit_likelihood = std::exp(fit * inv_n * static_cast<float>(kReferenceReadings));
+    return ll;
+  });
+}
+
+void SonarMcl::FinishCorrection(float max_lw, double w_avg) {
   ++updates_;
 
   // Augmented MCL: long- and short-term averages of the measurement likelihood.
-  const double w_avg = sum_reading_likelihood / particles_.size();
   if (w_slow_ == 0.0) {
     w_slow_ = w_fast_ = w_avg;
   } else {

@@ -6,6 +6,8 @@
 // (alpha_slow / alpha_fast) so a kidnapped robot recovers. Pure: time and data come in
 // as arguments; every random draw comes from the seed.
 #include <Eigen/Core>
+#include <algorithm>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -85,6 +87,24 @@ class SonarMcl {
   void Predict(const geometry::Pose2& odometry_delta);
   // Weighs the particles by the readings, resamples when needed, updates the estimate.
   void Correct(const std::vector<SonarObservation>& observations);
+  // The same update with another measurement model (e.g. LaserLikelihoodField): for each
+  // particle, weigh(particle, &fit) returns log p(z | particle), added to its log weight,
+  // and sets `fit` to the likelihood that augmented MCL averages into w_slow / w_fast
+  // (comparable from one update to the next). Then normalization, estimate and
+  // resampling exactly as in Correct().
+  template <typename Weigh>
+  void CorrectWith(Weigh&& weigh) {
+    if (particles_.empty()) return;
+    float max_lw = -std::numeric_limits<float>::infinity();
+    double sum_fit = 0.0;
+    for (auto& p : particles_) {
+      double fit = 0.0;
+      p.log_weight += weigh(static_cast<const Particle&>(p), &fit);
+      max_lw = std::max(max_lw, p.log_weight);
+      sum_fit += fit;
+    }
+    FinishCorrection(max_lw, sum_fit / particles_.size());
+  }
   // A new map (e.g. a new version from the fleet server): the particles are kept, so a
   // converged filter stays converged where the maps agree.
   void SetTable(std::shared_ptr<const SonarRangeTable> table);
@@ -101,6 +121,8 @@ class SonarMcl {
     int heading_bin;
   };
   Particle RandomParticle();
+  // Augmented MCL, normalization, estimate and resampling after the weights changed.
+  void FinishCorrection(float max_lw, double w_avg);
   void Resample(double injection_fraction);
   // Normalized weights into weights_ (from log weights relative to their max).
   void ComputeWeights();

@@ -4,38 +4,17 @@
 
 #include <cmath>
 
+#include "core/common/testing/test_grids.h"
+#include "core/common/testing/test_robots.h"
 #include "core/sensors/range_scene.h"
 #include "core/sensors/sonar_model.h"
 
 namespace sonarfleet::localization {
 namespace {
 
-// An L-shaped 8 x 6 m room (no symmetry), 5 cm cells.
-grid::OccupancyGrid LRoom() {
-  grid::GridGeometry g;
-  g.resolution_m = 0.05;
-  g.width = 160;
-  g.height = 120;
-  grid::OccupancyGrid map(g);
-  for (int cy = 0; cy < g.height; ++cy)
-    for (int cx = 0; cx < g.width; ++cx) {
-      const bool outer = cx < 2 || cy < 2 || cx >= g.width - 2 || cy >= g.height - 2;
-      const bool notch = cx >= 100 && cy >= 70;  // the L's missing corner
-      const bool pillar = cx >= 40 && cx < 46 && cy >= 40 && cy < 46;
-      map.SetProbability(cx, cy, outer || notch || pillar ? 0.99 : 0.01);
-    }
-  return map;
-}
+using testing_support::LRoom;
 
-robot::RobotModel Model() {
-  robot::RobotModel m;
-  m.name = "test";
-  for (int i = 0; i < 8; ++i) {
-    const double a = i * M_PI / 4;
-    m.sonar.mounts.push_back({i, {0.15 * std::cos(a), 0.15 * std::sin(a), a}, i % 2});
-  }
-  return m;
-}
+robot::RobotModel Model() { return testing_support::EightSonarRing(); }
 
 // Readings the robot at `pose` gets, from the simulator's noisy cone model.
 std::vector<SonarObservation> Observe(const sensors::RangeScene& scene, const robot::RobotModel& m,

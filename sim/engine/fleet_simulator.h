@@ -74,6 +74,8 @@ class FleetSimulator {
   int num_robots() const { return static_cast<int>(world_.robots.size()); }
   const World& world() const { return world_; }
   const SimRobotState& state(int robot) const { return states_[robot]; }
+  // What the sensors see (walls, glass, table tops, the robots as discs of index id).
+  const sensors::RangeScene& scene() const { return scene_; }
   // Index of a robot id, -1 if there is none.
   int RobotIndex(const std::string& id) const;
   // Teleports a robot (tests, kidnapping experiments).

@@ -31,6 +31,77 @@ geometry::Pose2 RandomFreePose(const localization::SonarRangeTable& table, std::
   }
 }
 
+// Scores one filter's updates against the truth (sonar and laser alike).
+class Scorer {
+ public:
+  enum class Event { kNone, kConverged, kRecovered };
+  Scorer(const LocalizationRunOptions& o, LocalizationScore* score) : o_(o), s_(*score) {}
+
+  // The kidnapping happened: it counts for this filter only if it had converged.
+  void Kidnapped(double travel) {
+    if (!s_.converged) return;
+    s_.kidnapped = true;
+    kidnap_travel_ = travel;
+  }
+  // Done: recovered or given up after a kidnapping, or enough travel after convergence
+  // without one (`kidnap_pending`: one is still to come).
+  bool Done(double travel, bool kidnap_pending) const {
+    if (s_.kidnapped) return s_.kidnap_recovered || travel - kidnap_travel_ > o_.kidnap_recover_within_m;
+    return !kidnap_pending && s_.converged && travel > s_.travel_to_converge_m + o_.kidnap_after_m;
+  }
+  Event Add(const geometry::Pose2& truth, const localization::MclEstimate& est, double travel, double update_ms) {
+    update_ms_ += update_ms;
+    ++s_.updates;
+    const double err_xy = (est.pose.translation() - truth.translation()).norm();
+    const double err_th = std::abs(geometry::NormalizeAngle(est.pose.theta - truth.theta));
+    const bool localized = est.state == localization::MclState::kLocalized;
+    const bool within = localized && err_xy <= o_.converged_xy_m && err_th <= o_.converged_theta_rad;
+    if (localized && err_xy > o_.false_localized_xy_m) ++s_.false_localized_updates;
+    if (!s_.kidnapped) {
+      ++s_.updates_before_kidnap;
+      if (localized && err_xy > o_.false_localized_xy_m) ++s_.false_localized_before_kidnap;
+    }
+    if (!s_.converged) {
+      if (within) {
+        if (streak_++ == 0) candidate_travel_ = travel;
+        if (streak_ >= kConfirmUpdates) {
+          s_.converged = true;
+          s_.travel_to_converge_m = candidate_travel_;
+          return Event::kConverged;
+        }
+      } else {
+        streak_ = 0;
+      }
+    } else if (!s_.kidnapped) {
+      sum_sq_xy_ += err_xy * err_xy;
+      sum_sq_th_ += err_th * err_th;
+      ++n_err_;
+    } else if (!s_.kidnap_recovered) {
+      kidnap_streak_ = within ? kidnap_streak_ + 1 : 0;
+      if (kidnap_streak_ >= kConfirmUpdates) {
+        s_.kidnap_recovered = true;
+        s_.travel_to_recover_m = travel - kidnap_travel_;
+        return Event::kRecovered;
+      }
+    }
+    return Event::kNone;
+  }
+  void Finish() {
+    if (n_err_ > 0) {
+      s_.rmse_m = std::sqrt(sum_sq_xy_ / n_err_);
+      s_.rmse_deg = std::sqrt(sum_sq_th_ / n_err_) * 180.0 / M_PI;
+    }
+    s_.update_ms_mean = s_.updates > 0 ? update_ms_ / s_.updates : 0.0;
+  }
+
+ private:
+  const LocalizationRunOptions& o_;
+  LocalizationScore& s_;
+  double sum_sq_xy_ = 0, sum_sq_th_ = 0, update_ms_ = 0;
+  int n_err_ = 0, streak_ = 0, kidnap_streak_ = 0;
+  double candidate_travel_ = -1, kidnap_travel_ = -1;
+};
+
 }  // namespace
 
 LocalizationRunResult RunLocalization(const World& world, std::shared_ptr<const localization::SonarRangeTable> table,
@@ -63,21 +134,36 @@ LocalizationRunResult RunLocalization(const World& world, std::shared_ptr<const 
 
   LocalizationRunResult r;
   r.snapshots.emplace_back(0.0, mcl.particles());
-  double sum_sq_xy = 0, sum_sq_th = 0, update_ms = 0;
-  int n_err = 0, streak = 0, kidnap_streak = 0;
-  double candidate_travel = -1, kidnap_travel = -1;
+  Scorer sonar(o, &r);
+  // The laser comparison: its own filter, scans and noise; none of it touches the sonar run.
+  std::unique_ptr<localization::LaserLocalizer> laser;
+  std::unique_ptr<Scorer> laser_score;
+  std::mt19937_64 laser_rng(o.seed * 104729 + 7);
+  int64_t next_laser_utime = sim.utime();
+  if (o.laser_field) {
+    laser = std::make_unique<localization::LaserLocalizer>(table, o.laser_field, robot.nominal, o.localizer,
+                                                           o.seed + 202);
+    r.laser.emplace();
+    laser_score = std::make_unique<Scorer>(o, &*r.laser);
+  }
+  bool sonar_done = false;
+  auto finish_sonar = [&] {
+    sonar_done = true;
+    r.snapshots.emplace_back(sim.state(0).distance_travelled_m, mcl.particles());
+  };
   StepOutput out;
   for (int64_t step = 0;; ++step) {
     const double travel = sim.state(0).distance_travelled_m;
     if (travel > o.max_travel_m) break;
     if ((sim.utime() - so.start_utime) * 1e-6 > o.max_sim_time_s) break;
-    if (r.kidnapped && (r.kidnap_recovered || travel - kidnap_travel > o.kidnap_recover_within_m)) break;
-    if (!o.kidnap && r.converged && travel > r.travel_to_converge_m + o.kidnap_after_m) break;
+    const bool kidnap_pending = o.kidnap && !r.kidnapped;
+    if (!sonar_done && sonar.Done(travel, kidnap_pending)) finish_sonar();
+    if (sonar_done && (!laser || laser_score->Done(travel, kidnap_pending))) break;
     if (r.converged && o.kidnap && !r.kidnapped && travel > r.travel_to_converge_m + o.kidnap_after_m) {
       const geometry::Pose2 here = sim.state(0).pose;
       sim.SetPose(0, RandomFreePose(*table, rng, &here));
-      r.kidnapped = true;
-      kidnap_travel = travel;
+      sonar.Kidnapped(travel);
+      if (laser_score) laser_score->Kidnapped(travel);
     }
     if (step % 5 == 0) {
       if (driver) {
@@ -86,7 +172,7 @@ LocalizationRunResult RunLocalization(const World& world, std::shared_ptr<const 
         truth_estimate.state = localization::MclState::kLocalized;
         if (!driver->goal()) next_goal(sim.state(0).pose);
         const auto nav = driver->Step(sim.utime(), truth_estimate, sim.state(0).twist, 0.05);
-        if (nav.state == navigation::NavState::kArrived) ++r.goals_reached;
+        if (nav.state == navigation::NavState::kArrived && !sonar_done) ++r.goals_reached;
         sim.SetCommand(0, nav.twist);
       } else {
         sim.SetCommand(0, wander.Command(sim.utime()));
@@ -95,7 +181,7 @@ LocalizationRunResult RunLocalization(const World& world, std::shared_ptr<const 
     out.Clear();
     sim.Step(&out);
     for (const auto& e : out.events)
-      r.collisions += e.type == SimEvent::Type::kCollisionWall || e.type == SimEvent::Type::kCollisionRobot;
+      r.collisions += !sonar_done && (e.type == SimEvent::Type::kCollisionWall || e.type == SimEvent::Type::kCollisionRobot);
     for (const auto& [i, scan] : out.sonar) {
       if (driver) driver->OnSonar(scan);
       wander.OnSonar(scan);
@@ -105,55 +191,39 @@ LocalizationRunResult RunLocalization(const World& world, std::shared_ptr<const 
       if (driver) driver->OnOdometry(odom);
       wander.OnOdometry(odom);
       localizer.OnOdometry(odom);
+      if (laser) laser->OnOdometry(odom);
     }
+    const geometry::Pose2 truth = sim.state(0).pose;
+    if (laser && !laser_score->Done(travel, kidnap_pending)) {
+      if (sim.utime() >= next_laser_utime) {
+        sensors::LaserScan scan;
+        scan.utime = sim.utime();
+        scan.angle_min_rad = o.laser.model.angle_min_rad;
+        scan.angle_increment_rad = o.laser.model.angle_increment_rad;
+        scan.range_min_m = o.laser.model.range_min_m;
+        scan.range_max_m = o.laser.model.range_max_m;
+        scan.mount = o.laser.pose;
+        scan.ranges = sensors::SimulateLaserScan(sim.scene(), truth * o.laser.pose, o.laser.model, laser_rng, 0);
+        laser->OnLaser(scan);
+        next_laser_utime += static_cast<int64_t>(std::llround(1e6 / o.laser.model.rate_hz));
+      }
+      const auto t0 = std::chrono::steady_clock::now();
+      if (laser->Update(sim.utime())) {
+        const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        laser_score->Add(truth, laser->estimate(), travel, ms);
+      }
+    }
+    if (sonar_done) continue;
     const auto t0 = std::chrono::steady_clock::now();
     if (!localizer.Update(sim.utime())) continue;
-    update_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    ++r.updates;
-
-    const geometry::Pose2 truth = sim.state(0).pose;
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     const auto& est = mcl.estimate();
-    const double err_xy = (est.pose.translation() - truth.translation()).norm();
-    const double err_th = std::abs(geometry::NormalizeAngle(est.pose.theta - truth.theta));
-    const bool localized = est.state == localization::MclState::kLocalized;
-    const bool within = localized && err_xy <= o.converged_xy_m && err_th <= o.converged_theta_rad;
-    if (localized && err_xy > o.false_localized_xy_m) ++r.false_localized_updates;
-    if (!r.kidnapped) {
-      ++r.updates_before_kidnap;
-      if (localized && err_xy > o.false_localized_xy_m) ++r.false_localized_before_kidnap;
-    }
     r.samples.push_back({sim.utime() * 1e-6, travel, truth, est.pose, est.state, est.num_particles});
-
-    if (!r.converged) {
-      if (within) {
-        if (streak++ == 0) candidate_travel = travel;
-        if (streak >= kConfirmUpdates) {
-          r.converged = true;
-          r.travel_to_converge_m = candidate_travel;
-          r.snapshots.emplace_back(travel, mcl.particles());
-        }
-      } else {
-        streak = 0;
-      }
-    } else if (!r.kidnapped) {
-      sum_sq_xy += err_xy * err_xy;
-      sum_sq_th += err_th * err_th;
-      ++n_err;
-    } else if (!r.kidnap_recovered) {
-      kidnap_streak = within ? kidnap_streak + 1 : 0;
-      if (kidnap_streak >= kConfirmUpdates) {
-        r.kidnap_recovered = true;
-        r.travel_to_recover_m = travel - kidnap_travel;
-        r.snapshots.emplace_back(travel, mcl.particles());
-      }
-    }
+    if (sonar.Add(truth, est, travel, ms) != Scorer::Event::kNone) r.snapshots.emplace_back(travel, mcl.particles());
   }
-  if (n_err > 0) {
-    r.rmse_m = std::sqrt(sum_sq_xy / n_err);
-    r.rmse_deg = std::sqrt(sum_sq_th / n_err) * 180.0 / M_PI;
-  }
-  r.update_ms_mean = r.updates > 0 ? update_ms / r.updates : 0.0;
-  r.snapshots.emplace_back(sim.state(0).distance_travelled_m, mcl.particles());
+  sonar.Finish();
+  if (laser_score) laser_score->Finish();
+  if (!sonar_done) r.snapshots.emplace_back(sim.state(0).distance_travelled_m, mcl.particles());
   return r;
 }
 

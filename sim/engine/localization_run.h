@@ -5,7 +5,10 @@
 #include <memory>
 #include <vector>
 
+#include <optional>
+
 #include "core/control/wander.h"
+#include "core/localization/laser_localizer.h"
 #include "core/localization/sonar_localizer.h"
 #include "core/navigation/navigator.h"
 #include "sim/engine/fleet_simulator.h"
@@ -30,6 +33,13 @@ struct LocalizationRunOptions {
   double kidnap_after_m = 5.0;        // travel after convergence before the kidnapping
   double kidnap_recover_within_m = 20.0;
   localization::SonarLocalizerOptions localizer;
+  // Laser comparison (off when laser_field is null): a LaserLocalizer with the same
+  // filter options runs on the same run (trajectory, odometry, kidnapping), on scans of
+  // `laser` simulated from the true pose with their own seeded noise, so the sonar
+  // results stay exactly what they are without it. The run goes on (sonar results
+  // frozen) until the laser filter is done too.
+  std::shared_ptr<const localization::LaserLikelihoodField> laser_field;
+  robot::LaserMount laser;
   control::WanderOptions wander;
   navigation::NavigatorOptions navigator;
 };
@@ -41,7 +51,8 @@ struct LocalizationSample {
   int particles;
 };
 
-struct LocalizationRunResult {
+// How one filter did on a run.
+struct LocalizationScore {
   bool converged = false;
   double travel_to_converge_m = -1.0;
   // After convergence (and before any kidnapping): errors of every update.
@@ -51,6 +62,11 @@ struct LocalizationRunResult {
   bool kidnapped = false, kidnap_recovered = false;
   double travel_to_recover_m = -1.0;
   double update_ms_mean = 0.0;
+};
+
+// The sonar filter's score, and the laser filter's with the comparison on.
+struct LocalizationRunResult : LocalizationScore {
+  std::optional<LocalizationScore> laser;
   int goals_reached = 0, collisions = 0;
   std::vector<LocalizationSample> samples;
   std::vector<std::pair<double, std::vector<localization::Particle>>> snapshots;  // travel_m, cloud

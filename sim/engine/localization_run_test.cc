@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/io/robot_model_io.h"
+
 namespace sonarfleet::sim {
 namespace {
 
@@ -40,6 +42,47 @@ TEST(LocalizationRun, ClassroomGlobalLocalizationAndKidnapping) {
   // these 5 the sampling spread of a run's RMSE (about +-40 % here) gets a 20 % margin.
   EXPECT_LT(std::sqrt(sum_sq_m / std::max(1, converged)), 0.12);
   EXPECT_LT(std::sqrt(sum_sq_deg / std::max(1, converged)), 3.6);
+}
+
+// The laser comparison runs on the same run without changing the sonar's results (its
+// noise has its own seed), and the laser likelihood field localizes the classroom.
+TEST(LocalizationRun, LaserComparisonLeavesTheSonarRunUnchanged) {
+  auto world = LoadWorld(ResolveWorldPath("classroom"), {DefaultRobotsDir()});
+  ASSERT_TRUE(world.ok()) << world.error();
+  auto reference = io::LoadRobotModel(DefaultRobotsDir() + "/reference.yaml");
+  ASSERT_TRUE(reference.ok()) << reference.error();
+  ASSERT_TRUE(reference->laser.has_value());
+  auto table = std::make_shared<const localization::SonarRangeTable>(SonarGroundTruthMap(*world),
+                                                                     world->robots[0].nominal.sonar.model);
+  for (uint64_t seed : {1, 2}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    LocalizationRunOptions o;
+    o.seed = seed;
+    const LocalizationRunResult sonar_only = RunLocalization(*world, table, o);
+    o.laser = *reference->laser;
+    o.laser_field = std::make_shared<const localization::LaserLikelihoodField>(world->map,
+                                                                               o.laser.model.range_max_m);
+    const LocalizationRunResult both = RunLocalization(*world, table, o);
+    EXPECT_FALSE(sonar_only.laser.has_value());
+    ASSERT_TRUE(both.laser.has_value());
+    EXPECT_EQ(both.converged, sonar_only.converged);
+    EXPECT_EQ(both.travel_to_converge_m, sonar_only.travel_to_converge_m);
+    EXPECT_EQ(both.rmse_m, sonar_only.rmse_m);
+    EXPECT_EQ(both.rmse_deg, sonar_only.rmse_deg);
+    EXPECT_EQ(both.updates, sonar_only.updates);
+    EXPECT_EQ(both.false_localized_updates, sonar_only.false_localized_updates);
+    EXPECT_EQ(both.kidnap_recovered, sonar_only.kidnap_recovered);
+    EXPECT_EQ(both.goals_reached, sonar_only.goals_reached);
+    ASSERT_EQ(both.samples.size(), sonar_only.samples.size());
+    EXPECT_EQ(both.samples.back().estimate.x, sonar_only.samples.back().estimate.x);
+    // A 240 deg, 4 m laser in a 12 x 8 m room: converged, and a few cm accurate (its noise
+    // is 1 cm; the field's 5 cm cells and sigma_hit 0.2 m dominate).
+    const LocalizationScore& l = *both.laser;
+    EXPECT_TRUE(l.converged);
+    EXPECT_GT(l.updates, 50);
+    EXPECT_LT(l.rmse_m, 0.08);
+    EXPECT_LT(l.rmse_deg, 2.0);
+  }
 }
 
 }  // namespace

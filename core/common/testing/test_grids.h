@@ -26,4 +26,21 @@ inline grid::OccupancyGrid WalledRoom(int w, int h, int wall_cells = 2, double r
   return grid;
 }
 
+// An L-shaped 8 x 6 m room with a pillar (no symmetry), 5 cm cells: for localization tests.
+inline grid::OccupancyGrid LRoom() {
+  grid::GridGeometry g;
+  g.resolution_m = 0.05;
+  g.width = 160;
+  g.height = 120;
+  grid::OccupancyGrid map(g);
+  for (int cy = 0; cy < g.height; ++cy)
+    for (int cx = 0; cx < g.width; ++cx) {
+      const bool outer = cx < 2 || cy < 2 || cx >= g.width - 2 || cy >= g.height - 2;
+      const bool notch = cx >= 100 && cy >= 70;  // the L's missing corner
+      const bool pillar = cx >= 40 && cx < 46 && cy >= 40 && cy < 46;
+      map.SetProbability(cx, cy, outer || notch || pillar ? 0.99 : 0.01);
+    }
+  return map;
+}
+
 }  // namespace sonarfleet::testing_support
