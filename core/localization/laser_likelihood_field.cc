@@ -30,15 +30,26 @@ LaserLikelihoodField::LaserLikelihoodField(const grid::OccupancyGrid& map, doubl
   inv_resolution_ = static_cast<float>(1.0 / g.resolution_m);
   width_ = g.width;
   height_ = g.height;
+  // d: from a free cell, the distance to the nearest solid one (occupied or unknown: what the
+  // laser stops at, as in the simulator's scene); from a solid cell, the distance to the
+  // nearest free one. Were solid cells all d = 0, the unknown regions of a SLAM map (outside
+  // the building, unexplored rooms) would score every end point falling deep into them as a
+  // perfect hit, and wrong poses would fit as well as the right one.
   grid::DistanceFieldOptions df;
   df.unknown_is_occupied = true;
   df.max_distance_m = options.max_distance_m;
-  const grid::DistanceField field(map, df);
+  const grid::DistanceField to_solid(map, df);
+  grid::OccupancyGrid inverse(g);
+  for (int cy = 0; cy < height_; ++cy)
+    for (int cx = 0; cx < width_; ++cx) inverse.SetProbability(cx, cy, map.IsFree(cx, cy) ? 0.99 : 0.01);
+  const grid::DistanceField to_free(inverse, df);
+  far_log_p_ = static_cast<float>(LogP(options.max_distance_m, z_max_m, options));
   log_p_.resize(static_cast<size_t>(width_) * height_);
   for (int cy = 0; cy < height_; ++cy)
-    for (int cx = 0; cx < width_; ++cx)
-      log_p_[static_cast<size_t>(cy) * width_ + cx] = static_cast<float>(LogP(field.AtCell(cx, cy), z_max_m, options));
-  far_log_p_ = static_cast<float>(LogP(options.max_distance_m, z_max_m, options));
+    for (int cx = 0; cx < width_; ++cx) {
+      const double d = map.IsFree(cx, cy) ? to_solid.AtCell(cx, cy) : to_free.AtCell(cx, cy);
+      log_p_[static_cast<size_t>(cy) * width_ + cx] = static_cast<float>(LogP(d, z_max_m, options));
+    }
 }
 
 std::vector<Eigen::Vector2f> LaserLikelihoodField::EndPoints(const sensors::LaserScan& scan) const {

@@ -1,6 +1,7 @@
 #pragma once
 // Laser likelihood field (Thrun, Burgard, Fox, Probabilistic Robotics, table 6.3): a beam's
-// end point is scored by its distance d to the nearest occupied cell,
+// end point is scored by its distance d to the nearest surface (in free space: to the nearest
+// occupied or unknown cell; inside those: to the nearest free cell),
 //   p = z_hit * N(d; 0, sigma_hit) + z_rand / z_max,
 // beams without a return are skipped (as AMCL's likelihood_field model does). The per-cell
 // log p is precomputed on core/grid/distance_field.h, so a beam costs one lookup. Used as the
@@ -15,19 +16,22 @@
 namespace sonarfleet::localization {
 
 struct LaserLikelihoodFieldOptions {
-  double sigma_hit_m = 0.2;     // AMCL's laser_sigma_hit: map and pose quantization, range noise, unmapped things
+  double sigma_hit_m = 0.3;     // map and pose quantization, range noise, unmapped things (AMCL: 0.2)
   double z_hit = 0.95;          // AMCL's laser_z_hit and laser_z_rand
   double z_rand = 0.05;         // uniform over [0, z_max]: unmapped obstacles, outliers
   double max_distance_m = 2.0;  // distances are clamped here (AMCL's laser_likelihood_max_dist)
   int max_beams = 30;           // beams per scan, evenly spaced (AMCL's laser_max_beams)
   // Beams of one scan are not independent (same walls, same map errors): their summed
-  // log-likelihood is scaled by this (< 1 flattens the posterior), as SonarMcl does.
-  double likelihood_exponent = 0.5;
+  // log-likelihood is scaled by this (< 1 flattens the posterior), as SonarMcl does. 30 beams
+  // x 0.05 = weight of 1.5 independent beams per update: with 0.5 (the sonar's), the cloud
+  // collapsed onto wrong places in global localization on Willow and the office
+  // (docs/localization-laser-comparison.md).
+  double likelihood_exponent = 0.05;
 };
 
 class LaserLikelihoodField {
  public:
-  // `map`'s occupied cells are the surfaces the laser sees; unknown counts as occupied.
+  // `map`'s occupied and unknown cells are what the laser stops at.
   // z_max is the laser's range_max_m.
   LaserLikelihoodField(const grid::OccupancyGrid& map, double z_max_m, const LaserLikelihoodFieldOptions& options = {});
 

@@ -47,18 +47,18 @@ class LaserLocalizerTest : public ::testing::Test {
 TEST_F(LaserLocalizerTest, FieldIsThrunsLikelihoodOfTheDistanceToTheNearestWall) {
   const LaserLikelihoodFieldOptions o;
   const double s = o.sigma_hit_m;
-  // On a wall (cell (0, 0)): d = 0.
-  EXPECT_NEAR(field_->LogLikelihoodAt(0.025f, 0.025f), std::log(o.z_hit / (s * std::sqrt(2 * M_PI)) + o.z_rand / 4.0),
-              1e-5);
-  // (1.1, 1.1): nearest occupied cell centres are the outer walls' inner ones at 0.075 m
-  // (the pillar starts at 2.0 m), so d = 1.1 - 0.075 (the 0.05 tolerance: the cell's extent).
-  const double d = 1.1 - 0.075;
-  EXPECT_NEAR(field_->LogLikelihoodAt(1.1f, 1.1f),
-              std::log(o.z_hit * std::exp(-0.5 * d * d / (s * s)) / (s * std::sqrt(2 * M_PI)) + o.z_rand / 4.0), 0.05);
+  auto log_p = [&](double d) {
+    return std::log(o.z_hit * std::exp(-0.5 * d * d / (s * s)) / (s * std::sqrt(2 * M_PI)) + o.z_rand / 4.0);
+  };
+  // Inside a wall, the distance to free space: the inner wall cell (1, 50) is one cell from
+  // the free cell (2, 50); the outer one (0, 50) two.
+  EXPECT_NEAR(field_->LogLikelihoodAt(0.075f, 2.525f), log_p(0.05), 1e-5);
+  EXPECT_NEAR(field_->LogLikelihoodAt(0.025f, 2.525f), log_p(0.10), 1e-5);
+  // Cell (22, 22), centre (1.125, 1.125): the nearest wall cell centres are the outer walls'
+  // inner ones at 0.075 m (the pillar starts at 2.0 m), so d = 1.05.
+  EXPECT_NEAR(field_->LogLikelihoodAt(1.125f, 1.125f), log_p(1.05), 0.01);
   // Outside the map: as far as the clamp.
-  EXPECT_FLOAT_EQ(field_->LogLikelihoodAt(-5.f, -5.f),
-                  static_cast<float>(std::log(o.z_hit * std::exp(-0.5 * 4.0 / (s * s)) / (s * std::sqrt(2 * M_PI)) +
-                                              o.z_rand / 4.0)));
+  EXPECT_FLOAT_EQ(field_->LogLikelihoodAt(-5.f, -5.f), static_cast<float>(log_p(o.max_distance_m)));
 }
 
 TEST_F(LaserLocalizerTest, TruePoseScoresBestAgainstNearbyPoses) {
@@ -71,10 +71,10 @@ TEST_F(LaserLocalizerTest, TruePoseScoresBestAgainstNearbyPoses) {
                                  nullptr);
   };
   const float at_truth = ll(truth);
-  // A beam whose wall lies across a 0.2 m offset loses exponent * d^2 / (2 sigma^2) = 0.25
-  // (0.1 rad at 2-4 m moves end points 0.2-0.4 m); a few of the 30 beams at least do.
+  // A beam whose wall lies across a 0.2 m offset loses exponent * d^2 / (2 sigma^2) = 0.011
+  // (0.1 rad at 2-4 m moves end points 0.2-0.4 m); a third of the 30 beams at least do.
   for (const Pose2& off : {Pose2(0.2, 0, 0), Pose2(0, 0.2, 0), Pose2(-0.2, 0, 0), Pose2(0, 0, 0.1), Pose2(0, 0, -0.1)})
-    EXPECT_GT(at_truth, ll(truth * off) + 0.5) << off.x << " " << off.y << " " << off.theta;
+    EXPECT_GT(at_truth, ll(truth * off) + 0.1) << off.x << " " << off.y << " " << off.theta;
 }
 
 // Global localization in the L room from a uniform prior, driving a loop with slipping
@@ -107,9 +107,10 @@ TEST_F(LaserLocalizerTest, GlobalLocalizationFromAUniformPrior) {
     EXPECT_GT(updates, 100);
     const auto& e = localizer.estimate();
     EXPECT_EQ(e.state, MclState::kLocalized) << "seed " << seed;
-    // URG noise 1 cm, 5 cm map cells, sigma_hit 0.1 m: within a few cm and a degree or two.
-    EXPECT_LT((e.pose.translation() - truth.translation()).norm(), 0.08) << "seed " << seed;
-    EXPECT_LT(std::abs(geometry::NormalizeAngle(e.pose.theta - truth.theta)), 3.0 * M_PI / 180) << "seed " << seed;
+    // A flat field (sigma_hit 0.3 m, exponent 0.05: 1.5 beams' weight per update) leaves a
+    // cloud of about the "localized" size (0.2 m, 8 deg); the same bounds as SonarMcl's test.
+    EXPECT_LT((e.pose.translation() - truth.translation()).norm(), 0.15) << "seed " << seed;
+    EXPECT_LT(std::abs(geometry::NormalizeAngle(e.pose.theta - truth.theta)), 5.0 * M_PI / 180) << "seed " << seed;
   }
 }
 
