@@ -1,5 +1,7 @@
 // localize-eval [--worlds classroom,office,willow] [--runs N] [--seed S] [--no-kidnap]
 //               [--png-dir DIR]   (a picture of every run: trajectories and particle clouds)
+//               [--compare-laser [--laser-sigma M] [--laser-exponent E] [--laser-beams N]]
+//                 (a laser likelihood-field localizer on the same runs: extra laser_* keys)
 // Global sonar localization in the simulator: for each world, N seeded runs from a
 // uniform prior (random start), then a kidnapping. Prints a table to stderr and, as the
 // last stdout line, one JSON object keyed by world (scripts/eval localize-sim).
