@@ -20,3 +20,8 @@ set_tests_properties(multiprocess.java_types_decode_log PROPERTIES LABELS multip
 add_test(NAME multiprocess.agents_localize_and_reach_goals
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/agent_lockstep_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
 set_tests_properties(multiprocess.agents_localize_and_reach_goals PROPERTIES LABELS multiprocess TIMEOUT 300 RUN_SERIAL TRUE)
+
+# carmen2lcm as a process (no network: LCM log files only).
+add_test(NAME cli.carmen2lcm
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/carmen2lcm_cli_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.carmen2lcm PROPERTIES TIMEOUT 180)
