@@ -29,8 +29,9 @@ struct VirtualSonarOptions {
   int coverage_distances = 8;
 };
 
-// Coverage of one cone by the laser's angular span: the fraction of the sample points
-// inside it, in [0, 1]. `laser_mount` is the laser in the base frame.
+// Coverage of one cone by the laser's angular span (laser.mount: the laser in the base
+// frame; the span from angle_min_rad over the beams): the fraction of the cone's sample
+// points the laser looks at, in [0, 1].
 double LaserConeCoverage(const LaserScan& laser, const geometry::Pose2& sonar_in_base,
                          const SonarModelOptions& sonar, const VirtualSonarOptions& options);
 
