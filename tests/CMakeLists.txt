@@ -30,3 +30,8 @@ add_test(NAME multiprocess.fleet_spy_xvfb
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fleet_spy_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR}
           ${CMAKE_BINARY_DIR}/dashboard/fleet-spy-screen.png)
 set_tests_properties(multiprocess.fleet_spy_xvfb PROPERTIES LABELS multiprocess TIMEOUT 180 RUN_SERIAL TRUE)
+
+# carmen2lcm as a process (no network: LCM log files only).
+add_test(NAME cli.carmen2lcm
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/carmen2lcm_cli_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.carmen2lcm PROPERTIES TIMEOUT 180)
