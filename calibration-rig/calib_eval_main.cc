@@ -1,13 +1,15 @@
-// calib-eval [--seed S] [--world NAME] [--ref-noise-m M] [--ref-noise-deg D] [--guess-m M]
+// calib-eval [--seed S] [--world NAME] [--reference slam|truth] [--ref-noise-m M] [--ref-noise-deg D] [--guess-m M]
 //   [--guess-deg D] [--write-log OUT.lcmlog] [--write-trajectory OUT.txt] [--out CALIB.yaml]
 //   (scripts/eval calib-sim)
 // In-process simulation of the laser reference robot in maps/calibration-eval.world.yaml:
 // TRUE wheel radii and baseline 5 % off nominal and all 8 sonars mounted off (up to 3 cm,
 // 5 deg). It drives the scripted calibration manoeuvre, then calibrates the kinematics and
 // the 8 sonars from guesses 30 cm / 15 deg off their true mounts (random directions,
-// seeded). The reference trajectory is the simulator's ground truth at the laser scan
-// times plus white scan-matching noise (1 cm / 0.3 deg by default, seeded), standing in
-// for `calibration-rig slam --trajectory`. --write-log / --write-trajectory keep the run
+// seeded). The reference trajectory is, by default, the simulator's ground truth at the laser
+// scan times plus white scan-matching noise (1 cm / 0.3 deg by default, seeded);
+// --reference slam uses the laser SLAM front end's (core/slam, nominal odometry as the
+// prior), as `calibration-rig slam` computes it. With it the kinematic fit does not work
+// yet (under investigation, see docs/calibration.md). --write-log / --write-trajectory keep the run
 // for `calibration-rig calibrate`. Progress on stderr, ONE JSON object on the last line.
 #include <cmath>
 #include <cstdio>
@@ -16,6 +18,7 @@
 #include <string>
 
 #include "calibration-rig/node/calibration_sim.h"
+#include "calibration-rig/node/slam_reference.h"
 #include "core/calibration/robot_calibration.h"
 #include "core/common/flags.h"
 #include "core/io/calibration_io.h"
@@ -40,6 +43,7 @@ int main(int argc, char** argv) {
   const std::string log_out = flags.String("write-log", "");
   const std::string trajectory_out = flags.String("write-trajectory", "");
   const std::string calibration_out = flags.String("out", "");
+  const std::string reference_kind = flags.String("reference", "truth");
   if (const std::string e = flags.Errors(); !e.empty()) {
     std::fprintf(stderr, "calib-eval: %s\n", e.c_str());
     return 2;
@@ -55,7 +59,24 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "calib-eval: %s\n", run.error().c_str());
     return 1;
   }
+  if (reference_kind != "slam" && reference_kind != "truth") {
+    std::fprintf(stderr, "calib-eval: --reference must be slam or truth, not '%s'\n", reference_kind.c_str());
+    return 2;
+  }
   const sim::WorldRobot& ref = run->robot;
+  std::string reference_text;
+  if (reference_kind == "slam") {
+    rig::SlamReferenceStats st;
+    run->input.reference = rig::SlamReference(run->input.scans, run->odometry, {}, &st);
+    std::fprintf(stderr, "reference: laser SLAM over %d scans (%d degenerate, %d poor, %d failed)\n", st.scans,
+                 st.degenerate, st.poor, st.failed);
+    reference_text = "laser SLAM front end (core/slam), nominal odometry as the prior";
+  } else {
+    char b[160];
+    std::snprintf(b, sizeof(b), "ground truth at the laser scan times + white noise %.3f m / %.2f deg (seeded), not SLAM",
+                  ref_noise_m, ref_noise_rad / kDeg);
+    reference_text = b;
+  }
   const calibration::CalibrationInput& input = run->input;
   std::fprintf(stderr, "manoeuvre: %s after %.0f s, %d collisions, %zu scans, %zu sonar scans\n",
                run->manoeuvre_done ? "done" : "NOT finished", run->sim_s, run->collisions, input.scans.size(),
@@ -69,8 +90,8 @@ int main(int argc, char** argv) {
   }
   if (!trajectory_out.empty()) {
     char comment[160];
-    std::snprintf(comment, sizeof(comment), "calib-eval seed %llu: ground truth + %.3f m / %.2f deg white noise",
-                  static_cast<unsigned long long>(seed), ref_noise_m, ref_noise_rad / kDeg);
+    std::snprintf(comment, sizeof(comment), "calib-eval seed %llu: %s", static_cast<unsigned long long>(seed),
+                  reference_text.c_str());
     if (const Status st = io::SaveReferenceTrajectory(trajectory_out, input.reference, comment); !st.ok()) {
       std::fprintf(stderr, "calib-eval: %s\n", st.error().c_str());
       return 1;
@@ -163,10 +184,9 @@ int main(int argc, char** argv) {
       "\"sonar_ang_err_deg_max\": %s, \"solve_cpu_s\": %s, \"sonars_failed\": %d, \"sonar_std_pos_m_max\": %s, "
       "\"sonar_std_ang_deg_max\": %s, \"sim_s\": %s, \"seed\": %llu, \"world\": \"%s\", "
       "\"guess\": \"%.2f m / %.1f deg off the true mounts\", "
-      "\"reference\": \"ground truth at the laser scan times + white noise %.3f m / %.2f deg (seeded), not SLAM\"}\n",
+      "\"reference\": \"%s\"}\n",
       num(wheel_err_pct).c_str(), num(baseline_err_pct).c_str(), num(pos_max).c_str(), num(ang_max).c_str(),
       num(cpu_s).c_str(), failed, num(std_pos_max).c_str(), num(std_ang_max).c_str(), num(run->sim_s).c_str(),
-      static_cast<unsigned long long>(seed), world_name.c_str(), guess_m, guess_rad / kDeg, ref_noise_m,
-      ref_noise_rad / kDeg);
+      static_cast<unsigned long long>(seed), world_name.c_str(), guess_m, guess_rad / kDeg, reference_text.c_str());
   return failed == 0 && r.kinematics ? 0 : 1;
 }

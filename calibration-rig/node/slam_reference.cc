@@ -1,0 +1,37 @@
+#include "calibration-rig/node/slam_reference.h"
+
+#include <algorithm>
+
+namespace sonarfleet::rig {
+
+std::vector<calibration::TimedPose> SlamReference(const std::vector<sensors::LaserScan>& scans,
+                                                  const std::vector<sensors::OdometryMeasurement>& odometry,
+                                                  const slam::SlamFrontEndOptions& options,
+                                                  SlamReferenceStats* stats) {
+  std::vector<calibration::TimedPose> out;
+  if (odometry.empty()) return out;
+  slam::SlamFrontEnd slam(options);
+  size_t k = 0;  // odometry[k].utime <= scan time < odometry[k + 1].utime
+  for (const auto& scan : scans) {
+    if (scan.utime < odometry.front().utime) continue;
+    while (k + 1 < odometry.size() && odometry[k + 1].utime <= scan.utime) ++k;
+    geometry::Pose2 odom = odometry[k].pose;
+    if (k + 1 < odometry.size()) {
+      const double span = static_cast<double>(odometry[k + 1].utime - odometry[k].utime);
+      const double t = span > 0 ? (scan.utime - odometry[k].utime) / span : 0.0;
+      odom = geometry::Interpolate(odometry[k].pose, odometry[k + 1].pose, std::clamp(t, 0.0, 1.0));
+    }
+    ++stats->scans;
+    auto u = slam.AddScan(scan, odom);
+    if (!u) {
+      ++stats->failed;
+      continue;
+    }
+    stats->degenerate += u->degenerate;
+    stats->poor += u->poor;
+    out.push_back({scan.utime, {u->pose.x, u->pose.y, geometry::NormalizeAngle(u->pose.theta)}});
+  }
+  return out;
+}
+
+}  // namespace sonarfleet::rig
