@@ -335,6 +335,10 @@ void FleetServerNode::PublishDirectives(int64_t utime) {
 }
 
 void FleetServerNode::Tick(int64_t utime) {
+  // The clock went back: the server ran on the wall clock until the simulator's SIM_CLOCK
+  // arrived (or the simulator restarted). Schedules set on the old clock would never come
+  // due again, and no robot would get a directive.
+  if (utime < now_utime_) next_directives_ = next_task_status_ = utime;
   now_utime_ = utime;
   const size_t before = book_.history().size();
   FollowReports(utime);

@@ -125,6 +125,35 @@ TEST_F(FleetServerTest, AssignsByPathCostFinishesAndRedispatchesWhenARobotGoesSi
   EXPECT_EQ(heard_.directive["DIRECTIVE_r0"].task.task_id, "near-r1");
 }
 
+// Started before the simulator, the server ticks on the wall clock, then follows SIM_CLOCK
+// (far smaller): it must keep publishing directives on the new clock.
+TEST_F(FleetServerTest, KeepsPublishingDirectivesWhenTheClockSwitchesToSimTime) {
+  FleetServerNode server(lcm_, map_, nullptr, options_, 1000);
+  ASSERT_TRUE(Free(2.0, 2.0));
+  const int64_t wall = 1'700'000'000 * kS;
+  Report("r0", 2.0, 2.0, wall);
+  Drain();
+  server.Tick(wall);
+  Drain();
+  ASSERT_TRUE(heard_.directive.count("DIRECTIVE_r0"));
+  heard_.directive.clear();
+  int64_t t = 2 * kS;  // sim time from now on
+  for (int k = 0; k < 4; ++k, t += kS / 4) {
+    if (k == 1) {  // signed in sim time, once the server follows it
+      auto task = Task("after-switch", 2.5, 2.0, t);
+      lcm_.publish(ch::kTaskSubmit, &task);
+    }
+    Report("r0", 2.0, 2.0, t);
+    Drain();
+    server.Tick(t);
+    Drain();
+  }
+  ASSERT_TRUE(heard_.directive.count("DIRECTIVE_r0")) << "no directive after the clock went back";
+  EXPECT_EQ(heard_.directive["DIRECTIVE_r0"].task.task_id, "after-switch");
+  EXPECT_LE(heard_.directive["DIRECTIVE_r0"].utime, t) << "stamped with sim time";
+  EXPECT_EQ(heard_.task["after-switch"].state, task_status_t::TASK_ASSIGNED);
+}
+
 TEST_F(FleetServerTest, BadSubmissionsAreRejectedCountedAndAnswered) {
   FleetServerNode server(lcm_, map_, nullptr, options_, 1000);
   const int64_t t = 10 * kS;
