@@ -30,3 +30,17 @@ add_test(NAME multiprocess.fleet_spy_xvfb
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fleet_spy_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR}
           ${CMAKE_BINARY_DIR}/dashboard/fleet-spy-screen.png)
 set_tests_properties(multiprocess.fleet_spy_xvfb PROPERTIES LABELS multiprocess TIMEOUT 180 RUN_SERIAL TRUE)
+
+# Issue 5, item 8: the whole fleet (fleet-sim lockstep, agents, fleet-server on SQLite, fleetctl)
+# as separate processes in one private network namespace (tests/fleet_run.sh). The full-size
+# classroom run (8 robots, 40 tasks) is `scripts/eval fleet-classroom`.
+add_test(NAME multiprocess.fleet_classroom
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fleet_classroom_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} 4 12)
+add_test(NAME multiprocess.fleet_kill_agent
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fleet_faults_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} kill-agent)
+add_test(NAME multiprocess.fleet_kill_server
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fleet_faults_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} kill-server)
+add_test(NAME multiprocess.fleet_bad_input
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fleet_bad_input_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+set_tests_properties(multiprocess.fleet_classroom multiprocess.fleet_kill_agent multiprocess.fleet_kill_server
+  multiprocess.fleet_bad_input PROPERTIES LABELS multiprocess TIMEOUT 300 RUN_SERIAL TRUE)

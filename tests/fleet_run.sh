@@ -9,7 +9,7 @@
 # mark it silent and give the task to another robot); kill-server (kill -9 after the first
 # task is done, restarted on the same --db: no task may be lost).
 # Prints ONE JSON object on its last line: tasks, tasks_done, collisions, deadlocks (tasks
-# unfinished when the run hit its bound), mean_task_s (submit to done, sim time), sim_s, ...
+# unfinished when the run hit its bound), mean_task_s (first assignment to done, sim time), sim_s, ...
 # Exit 0 whether or not the fleet succeeded; the callers assert (tests/fleet_*_test.sh).
 set -euo pipefail
 bin="$1"; root="$2"; shift 2
@@ -37,14 +37,13 @@ ids="$("$bin/fleet-sim" --world "$world" --robots "$robots" --list-robots | tr '
   speed="$9"; ids="${10}"; pids=()
   trap '"'"'for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done; wait 2>/dev/null || true'"'"' EXIT
   db="$tmp/fleet.db"; q() { sqlite3 -cmd ".timeout 2000" "$db" "$1" 2>/dev/null || echo 0; }
+  lcm-logger -q -c "SIM_EVENT|TASK_STATUS" "$tmp/events.lcmlog" &
+  logger=$!; pids+=($logger)
   for id in $ids; do
     "$bin/fleet-agent" --robot "$id" --map "$tmp/map.yaml" --seed "$seed" --fleet-key "$tmp/keys.yaml" \
       2>"$tmp/agent-$id.log" &
     pids+=($!); eval "agent_$id=$!"
   done
-  "$bin/fleet-sim" --world "$world" --robots "$robots" --lockstep --speed "$speed" --duration "$max_sim_s" \
-    --seed "$seed" --quiet --summary "$tmp/summary.txt" 2>"$tmp/fleet-sim.log" &
-  sim=$!; pids+=($sim)
   start_server() {
     "$bin/fleet-server" --map "$tmp/map.yaml" --fleet-key "$tmp/keys.yaml" --db "$db" --report-period 5 \
       2>>"$tmp/fleet-server.log" &
@@ -60,6 +59,10 @@ ids="$("$bin/fleet-sim" --world "$world" --robots "$robots" --list-robots | tr '
       echo "submit t$n failed (attempt $attempt)" >>"$tmp/fleetctl.log"
     done
   done <"$tmp/targets.txt"
+  # The simulator starts once every task is queued, so that a seeded run is the same run.
+  "$bin/fleet-sim" --world "$world" --robots "$robots" --lockstep --speed "$speed" --duration "$max_sim_s" \
+    --seed "$seed" --quiet --summary "$tmp/summary.txt" 2>"$tmp/fleet-sim.log" &
+  sim=$!; pids+=($sim)
   fault_done=0; t0=$SECONDS
   while kill -0 "$sim" 2>/dev/null && [ $((SECONDS - t0)) -lt "$max_wall_s" ]; do
     finished="$(q "select count(*) from tasks where state in (\"done\",\"failed\",\"canceled\")")"
@@ -86,6 +89,7 @@ ids="$("$bin/fleet-sim" --world "$world" --robots "$robots" --list-robots | tr '
   kill -TERM "$sim" 2>/dev/null; wait "$sim" 2>/dev/null
   kill -TERM "$server" 2>/dev/null; wait "$server" 2>/dev/null
   for id in $ids; do p="agent_$id"; kill -TERM "${!p}" 2>/dev/null; done
+  sleep 0.5; kill -INT "$logger" 2>/dev/null
   wait 2>/dev/null
   exit 0' run "$bin" "$tmp" "$world" "$robots" "$seed" "$fault" "$max_sim_s" "$max_wall_s" "$speed" "$ids"
 
@@ -93,17 +97,23 @@ q() { sqlite3 "$tmp/fleet.db" "$1" 2>/dev/null || true; }
 done_n="$(q "select count(*) from tasks where state = 'done'")"
 known="$(q "select count(*) from tasks")"
 failed="$(q "select count(*) from tasks where state in ('failed','canceled')")"
-mean="$(q "select coalesce(round(avg(updated_utime - submit_utime) / 1e6, 2), -1) from tasks where state = 'done'")"
+# Task time: first assignment to done, both in sim time (tasks are submitted before the
+# simulator starts, on the wall clock).
+mean="$(q "select coalesce(round(avg(t.updated_utime - (select min(e.utime) from events e where e.task_id = t.id and e.state = 'assigned')) / 1e6, 2), -1) from tasks t where t.state = 'done'")"
 redispatch="$(q "select count(*) from events where state = 'queued' and reason != ''")"
 collisions="$(awk '!/^#/ {s += $6} END {print s + 0}' "$tmp/summary.txt" 2>/dev/null || echo -1)"
 sim_s="$(sed -n 's/.*sim time \([0-9.]*\) s.*/\1/p' "$tmp/summary.txt" 2>/dev/null || true)"
-victim_task=""; done_by=""
+kinds="$(python3 "$root/tests/fleet_events.py" "$tmp/events.lcmlog" 2>"$tmp/collisions.txt" | tail -n1 || true)"
+wall_c="$(sed -n 's/.*"wall_collisions": \([0-9]*\).*/\1/p' <<<"$kinds")"
+robot_c="$(sed -n 's/.*"robot_collisions": \([0-9]*\).*/\1/p' <<<"$kinds")"
+victim=""; victim_task=""; done_by=""
 if [ -f "$tmp/fault.json" ] && grep -q victim "$tmp/fault.json"; then
+  victim="$(sed -n 's/.*"victim": "\([^"]*\)".*/\1/p' "$tmp/fault.json")"
   victim_task="$(sed -n 's/.*"task": "\([^"]*\)".*/\1/p' "$tmp/fault.json")"
   done_by="$(q "select robot_id from tasks where id = '$victim_task' and state = 'done'")"
 fi
 { echo "== summary"; cat "$tmp/summary.txt" 2>/dev/null; echo "== tasks"; q "select id, state, robot_id, attempts, reason from tasks"
-  echo "== fleet-server"; tail -3 "$tmp/fleet-server.log"; echo "== agents"; tail -qn1 "$tmp"/agent-*.log; } >&2
-printf '{"world": "%s", "robots": %s, "tasks": %s, "tasks_known": %s, "tasks_done": %s, "tasks_failed": %s, "collisions": %s, "deadlocks": %s, "mean_task_s": %s, "sim_s": %s, "wall_s": %s, "redispatches": %s, "fault": "%s", "victim_task": "%s", "victim_task_done_by": "%s", "seed": %s}\n' \
-  "$world" "$robots" "$tasks" "${known:-0}" "${done_n:-0}" "${failed:-0}" "$collisions" "$((tasks - ${done_n:-0} - ${failed:-0}))" \
-  "${mean:--1}" "${sim_s:--1}" "$(cat "$tmp/wall_s" 2>/dev/null || echo -1)" "${redispatch:-0}" "$fault" "$victim_task" "$done_by" "$seed"
+  echo "== collisions"; cat "$tmp/collisions.txt"; echo "== fleet-server"; tail -3 "$tmp/fleet-server.log"; echo "== agents"; tail -qn1 "$tmp"/agent-*.log; } >&2
+printf '{"world": "%s", "robots": %s, "tasks": %s, "tasks_known": %s, "tasks_done": %s, "tasks_failed": %s, "collisions": %s, "wall_collisions": %s, "robot_collisions": %s, "deadlocks": %s, "mean_task_s": %s, "sim_s": %s, "wall_s": %s, "redispatches": %s, "fault": "%s", "victim": "%s", "victim_task": "%s", "victim_task_done_by": "%s", "seed": %s}\n' \
+  "$world" "$robots" "$tasks" "${known:-0}" "${done_n:-0}" "${failed:-0}" "$collisions" "${wall_c:--1}" "${robot_c:--1}" "$((tasks - ${done_n:-0} - ${failed:-0}))" \
+  "${mean:--1}" "${sim_s:--1}" "$(cat "$tmp/wall_s" 2>/dev/null || echo -1)" "${redispatch:-0}" "$fault" "$victim" "$victim_task" "$done_by" "$seed"

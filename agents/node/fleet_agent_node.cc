@@ -121,7 +121,12 @@ void FleetAgentNode::OnClock(const lcm::ReceiveBuffer* rbuf, const std::string& 
       rejected_.Increment("malformed");
       return;
     }
-    if (last_clock_utime_ < 0) last_tick_utime_ = -1;  // from now on the simulator's clock rules
+    if (last_clock_utime_ < 0) {
+      // From now on the simulator's clock rules. Schedules set on the wall clock (which ran
+      // until now) would never come due on sim time: no STATUS would ever be published again.
+      last_tick_utime_ = -1;
+      next_status_utime_ = next_particles_utime_ = 0;
+    }
     last_clock_utime_ = std::max(last_clock_utime_, clock->utime);
     if (clock->utime > last_tick_utime_) {
       Tick(clock->utime);

@@ -168,5 +168,31 @@ TEST_F(FleetAgentNodeTest, AnswersEverySimClockTickOnceWithItsTime) {
   EXPECT_TRUE(node.follows_sim_clock());
 }
 
+// An agent started before the simulator ticks on the wall clock, then follows SIM_CLOCK (far
+// smaller): it must go on publishing its STATUS on the new clock.
+TEST_F(FleetAgentNodeTest, KeepsReportingStatusWhenTheSimulatorClockTakesOver) {
+  lcm::LCM lcm("memq://");
+  FleetAgentNode node(lcm, model_, map_, table_, options_);
+  Listener listener;
+  lcm.subscribe(ch::Status("r0"), &Listener::OnStatus, &listener);
+  node.Tick(1'700'000'000'000'000);  // the wall clock
+  while (lcm.handleTimeout(0) > 0) {
+  }
+  ASSERT_FALSE(listener.status.empty());
+  listener.status.clear();
+  for (int64_t t = 1'000'000; t <= 1'500'000; t += 50'000) {
+    sim_clock_t c{};
+    c.utime = t;
+    c.lockstep = true;
+    lcm.publish(ch::kSimClock, &c);
+    while (lcm.handleTimeout(0) > 0) {
+    }
+  }
+  ASSERT_FALSE(listener.status.empty()) << "no STATUS after the clock switched to sim time";
+  EXPECT_EQ(listener.status.front().utime, 1'000'000);
+  // 10 Hz over 0.5 s of sim time.
+  EXPECT_NEAR(static_cast<double>(listener.status.size()), 0.5 / options_.status_period_s + 1, 1.0);
+}
+
 }  // namespace
 }  // namespace sonarfleet::agents

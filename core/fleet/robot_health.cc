@@ -15,7 +15,11 @@ const char* HealthName(Health h) {
 
 void HealthTracker::OnReport(const std::string& robot_id, const RobotReport& r) {
   Entry& e = robots_[robot_id];
-  if (r.utime < e.last.utime) return;  // an old packet arriving late
+  // An old packet arriving late is ignored. A big jump back is the robot's clock changing
+  // source (an agent runs on the wall clock until the simulator's SIM_CLOCK arrives, or it
+  // restarted): from then on its reports are the current ones.
+  const int64_t late_us = e.last.utime - r.utime;
+  if (late_us > 0 && late_us * 1e-6 <= options_.clock_jump_back_s) return;
   e.last = r;
   e.lost_since = r.lost ? (e.lost_since < 0 ? r.utime : e.lost_since) : -1;
   e.stuck_since = r.stuck ? (e.stuck_since < 0 ? r.utime : e.stuck_since) : -1;

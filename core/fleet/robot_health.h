@@ -23,6 +23,9 @@ struct HealthOptions {
   double silent_after_s = 2.0;  // no status for this long: silent (status comes at 10 Hz)
   double lost_after_s = 10.0;   // lost for this long: lost (not a passing glitch)
   double stuck_after_s = 5.0;
+  // A report older than the last by more than this is the robot's clock changing source
+  // (wall clock -> SIM_CLOCK, a restart), not a late packet: it is taken as current.
+  double clock_jump_back_s = 60.0;
 };
 
 struct HealthChange {

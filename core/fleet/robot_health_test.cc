@@ -7,6 +7,20 @@ namespace {
 
 constexpr int64_t kS = 1'000'000;
 
+// An agent reports on the wall clock until the simulator starts, then on sim time (far
+// smaller): its new reports must count, or the robot stays silent forever.
+TEST(HealthTracker, FollowsARobotWhoseClockJumpsBack) {
+  HealthTracker t({/*silent_after_s=*/2.0, /*lost_after_s=*/10.0, /*stuck_after_s=*/5.0, /*clock_jump_back_s=*/60.0});
+  const int64_t wall = 1'700'000'000 * kS;
+  t.OnReport("r0", {wall, true, false, false});
+  EXPECT_EQ(t.Evaluate(wall)[0].to, Health::kOk);
+  t.OnReport("r0", {1 * kS, true, false, false});
+  EXPECT_EQ(t.LastSeen("r0"), 1 * kS);
+  EXPECT_TRUE(t.Evaluate(1 * kS).empty()) << "still ok on the new clock";
+  t.OnReport("r0", {1 * kS - 30 * kS, true, false, false});  // late by 30 s: a late packet, ignored
+  EXPECT_EQ(t.LastSeen("r0"), 1 * kS);
+}
+
 TEST(HealthTracker, SilentLostAndStuckAfterTheirTimeoutsOnly) {
   HealthTracker t({/*silent_after_s=*/2.0, /*lost_after_s=*/10.0, /*stuck_after_s=*/5.0});
   t.OnReport("r0", {1 * kS, true, false, false});

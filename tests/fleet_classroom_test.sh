@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# multiprocess.fleet_classroom: the whole fleet in lockstep on the classroom world (ROBOTS
+# agents, fleet-server with an SQLite --db, TASKS seeded random free targets from fleetctl).
+# Every task must be done, with zero collisions (robot-robot or wall, from fleet-sim's summary)
+# and no task left unfinished at the sim-time bound. The full-size run (8 robots, 40 tasks)
+# is `scripts/eval fleet-classroom`.
+set -euo pipefail
+bin="$1"; root="$2"; robots="${3:-4}"; tasks="${4:-12}"
+json="$("$root/tests/fleet_run.sh" "$bin" "$root" --robots "$robots" --tasks "$tasks" --seed 2 \
+  --max-sim-s 900 --max-wall-s 200 | tail -n1)"
+echo "$json"
+python3 - "$json" <<'PY'
+import json, sys
+r = json.loads(sys.argv[1])
+fails = [f"{k} = {r[k]}, want {v}" for k, v in
+         [("tasks_known", r["tasks"]), ("tasks_done", r["tasks"]), ("collisions", 0), ("deadlocks", 0)] if r[k] != v]
+for f in fails: print("FAIL:", f)
+sys.exit(1 if fails else 0)
+PY
