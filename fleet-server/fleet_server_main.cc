@@ -67,7 +67,10 @@ int main(int argc, char** argv) {
   std::fprintf(stderr, "fleet-server: map %s, %zu tasks loaded%s\n", map_path.c_str(), node.tasks().tasks().size(),
                store ? (" from " + db_path).c_str() : " (no --db: nothing persists)");
   bridge::HeartbeatPublisher heartbeat(lcm, "fleet-server");
-  auto next_tick = std::chrono::steady_clock::now();
+  // A simulator announces itself with SIM_CLOCK within a second (it repeats the clock every
+  // 0.2 s while it waits); only without one does the server tick on the wall clock. Ticking
+  // at once would stamp the tasks a restarted server finishes under a simulator with wall time.
+  auto next_tick = std::chrono::steady_clock::now() + std::chrono::seconds(1);
   auto next_report = next_tick + std::chrono::duration<double>(report_period_s);
   int64_t last_sim = -1;
   while (!stop.load()) {

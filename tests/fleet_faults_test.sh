@@ -1,13 +1,16 @@
 #!/usr/bin/env bash
 # multiprocess.fleet_kill_agent / multiprocess.fleet_kill_server (tests/fleet_run.sh --fault):
+# Two robots, four tasks (few enough that traffic between robots, not handled yet, does not
+# decide the outcome; see docs/fleet-tests.md), at most 4x real time so that the fault,
+# injected on the wall clock (the test polls the database every second), lands mid-task.
 #   kill-agent: the agent of the first robot to work on a task is killed with -9 mid-task;
 #     its task must be re-dispatched and done by another robot, and every task done.
 #   kill-server: fleet-server is killed with -9 after the first task is done and restarted on
 #     the same SQLite --db: every submitted task must still be known, and all done.
 set -euo pipefail
 bin="$1"; root="$2"; fault="$3"
-json="$("$root/tests/fleet_run.sh" "$bin" "$root" --robots 3 --tasks 6 --seed 4 --fault "$fault" \
-  --max-sim-s 900 --max-wall-s 150 | tail -n1)"
+json="$("$root/tests/fleet_run.sh" "$bin" "$root" --robots 2 --tasks 4 --seed 4 --fault "$fault" \
+  --speed 4 --max-sim-s 900 --max-wall-s 150 | tail -n1)"
 echo "$json"
 python3 - "$json" <<'PY'
 import json, sys

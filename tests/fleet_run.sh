@@ -71,7 +71,6 @@ ids="$("$bin/fleet-sim" --world "$world" --robots "$robots" --list-robots | tr '
       victim="$(q "select robot_id from tasks where state = \"active\" order by updated_utime limit 1")"
       if [ -n "$victim" ] && [ "$victim" != 0 ]; then
         task="$(q "select id from tasks where state = \"active\" and robot_id = \"$victim\" limit 1")"
-        sleep 2  # mid-task: let it drive a little
         p="agent_$victim"; kill -9 "${!p}"
         "$bin/sim-wander" --robot "$victim" --world "$world" --seed "$seed" 2>"$tmp/wander-$victim.log" &
         pids+=($!)
@@ -90,6 +89,7 @@ ids="$("$bin/fleet-sim" --world "$world" --robots "$robots" --list-robots | tr '
   kill -TERM "$server" 2>/dev/null; wait "$server" 2>/dev/null
   for id in $ids; do p="agent_$id"; kill -TERM "${!p}" 2>/dev/null; done
   sleep 0.5; kill -INT "$logger" 2>/dev/null
+  for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null; done  # sim-wander too
   wait 2>/dev/null
   exit 0' run "$bin" "$tmp" "$world" "$robots" "$seed" "$fault" "$max_sim_s" "$max_wall_s" "$speed" "$ids"
 
