@@ -3,13 +3,13 @@
 
 Prints the collisions one per line to stderr and, last, one JSON object:
 {"wall_collisions": N, "robot_collisions": M} (a robot-robot contact is reported by both robots
-and counted once per pair and time). Decodes sim_event_t by hand (lcmtypes/sim_event_t.lcm)."""
+and counted once per pair within 0.5 s). Decodes sim_event_t by hand (lcmtypes/sim_event_t.lcm)."""
 import json, struct, sys
 
 
 def main():
     data = open(sys.argv[1], "rb").read() if len(sys.argv) > 1 else sys.exit(__doc__)
-    pos, wall, pairs = 0, 0, set()
+    pos, wall, contacts, last = 0, 0, 0, {}
     while pos + 28 <= len(data):
         sync, _, _, clen, dlen = struct.unpack(">IqqII", data[pos:pos + 28])
         if sync != 0xEDA1DA01:
@@ -28,11 +28,12 @@ def main():
             wall += 1
             print(f"{utime / 1e6:.2f} s: {robot} hit a wall", file=sys.stderr)
         elif kind == 2:
-            key = (utime, tuple(sorted((robot, other))))
-            if key not in pairs:
+            pair = tuple(sorted((robot, other)))
+            if utime - last.get(pair, -10**18) > 500000:  # both robots report it, ticks apart
+                contacts += 1
                 print(f"{utime / 1e6:.2f} s: {robot} and {other} touched", file=sys.stderr)
-            pairs.add(key)
-    print(json.dumps({"wall_collisions": wall, "robot_collisions": len(pairs)}))
+            last[pair] = utime
+    print(json.dumps({"wall_collisions": wall, "robot_collisions": contacts}))
 
 
 main()
