@@ -257,6 +257,28 @@ void FleetServerNode::FollowReports(int64_t utime) {
       book_.MarkActive(t->spec.id, utime);
     }
   }
+  // Active tasks that make no progress.
+  std::vector<std::pair<std::string, std::string>> jammed;  // task, robot
+  for (auto& [id, r] : robots_) {
+    const fleet::TaskRecord* t = book_.TaskOf(id);
+    if (!t || t->state != TaskState::kActive) {
+      r.progress_task.clear();
+      continue;
+    }
+    const double d = (r.view.pose.translation() - t->spec.target.translation()).norm();
+    if (r.progress_task != t->spec.id || d < r.best_distance_m - options_.progress_m) {
+      r.progress_task = t->spec.id;
+      r.best_distance_m = d;
+      r.best_utime = utime;
+    } else if ((utime - r.best_utime) * 1e-6 > options_.no_progress_timeout_s) {
+      jammed.emplace_back(t->spec.id, id);
+      r.progress_task.clear();
+    }
+  }
+  for (const auto& [task, robot] : jammed) {
+    book_.Requeue(task, "robot " + robot + " made no progress", utime);
+    events_.Increment("tasks_no_progress");
+  }
   // Robots that went silent, lost or stuck: their tasks go to someone else.
   for (const auto& change : health_.Evaluate(utime)) {
     std::fprintf(stderr, "fleet-server: robot %s is %s (was %s)\n", change.robot_id.c_str(),

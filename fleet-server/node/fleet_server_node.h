@@ -29,6 +29,11 @@ struct FleetServerOptions {
   double task_status_period_s = 1.0;
   double assigned_timeout_s = 30.0;  // assigned, but the robot never reports working on it
   double nominal_speed_mps = 0.3;    // turns path length into an ETA
+  // Active, but no closer to the target by progress_m for this long (jammed by another
+  // robot, localization flickering): the task is re-queued, and fails after the book's
+  // attempts, instead of staying active forever.
+  double no_progress_timeout_s = 60.0;
+  double progress_m = 0.25;
   fleet::HealthOptions health;
   fleet::TaskBookOptions tasks;
   planning::CostmapOptions costmap;
@@ -58,6 +63,9 @@ class FleetServerNode {
     int8_t nav_state = 0;
     int8_t error_code = 0;
     std::string error_detail;
+    std::string progress_task;  // the task best_distance_m is for
+    double best_distance_m = 0;
+    int64_t best_utime = 0;
   };
   void OnTaskSubmit(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void OnTaskCommand(const lcm::ReceiveBuffer* rbuf, const std::string& channel);

@@ -154,6 +154,39 @@ TEST_F(FleetServerTest, KeepsPublishingDirectivesWhenTheClockSwitchesToSimTime) 
   EXPECT_EQ(heard_.task["after-switch"].state, task_status_t::TASK_ASSIGNED);
 }
 
+// A robot that works on its task but gets no closer (jammed) loses it after the timeout;
+// one that keeps closing in keeps it.
+TEST_F(FleetServerTest, RequeuesAnActiveTaskThatMakesNoProgress) {
+  options_.no_progress_timeout_s = 10.0;
+  FleetServerNode server(lcm_, map_, nullptr, options_, 1000);
+  ASSERT_TRUE(Free(2.0, 2.0) && Free(5.0, 2.0) && Free(9.0, 2.0));
+  int64_t t = 10 * kS;
+  Report("r0", 2.0, 2.0, t);
+  auto task = Task("far", 9.0, 2.0, t);
+  lcm_.publish(ch::kTaskSubmit, &task);
+  Drain();
+  server.Tick(t);
+  ASSERT_EQ(server.tasks().Find("far")->robot_id, "r0");
+  double x = 2.0;
+  for (int k = 0; k < 12; ++k) {  // 12 s closing in at 0.1 m/s: progress
+    t += kS;
+    x += 0.1;
+    Report("r0", x, 2.0, t, "far", robot_status_t::NAV_FOLLOWING);
+    Drain();
+    server.Tick(t);
+  }
+  EXPECT_EQ(server.tasks().Find("far")->state, fleet::TaskState::kActive);
+  EXPECT_EQ(server.events().Get("tasks_no_progress"), 0);
+  for (int k = 0; k < 12; ++k) {  // then stuck in place for 12 s
+    t += kS;
+    Report("r0", x, 2.0, t, "far", robot_status_t::NAV_FOLLOWING);
+    Drain();
+    server.Tick(t);
+  }
+  EXPECT_EQ(server.events().Get("tasks_no_progress"), 1);
+  EXPECT_EQ(server.tasks().Find("far")->attempts, 2) << "re-queued and dispatched again";
+}
+
 TEST_F(FleetServerTest, BadSubmissionsAreRejectedCountedAndAnswered) {
   FleetServerNode server(lcm_, map_, nullptr, options_, 1000);
   const int64_t t = 10 * kS;
