@@ -101,7 +101,7 @@ void SonarMcl::InitializeUniform(int n) {
   weights_.assign(particles_.size(), 1.0 / particles_.size());
   w_slow_ = w_fast_ = 0.0;
   localized_streak_ = 0;
-  consistency_ewma_ = 0.0;
+  consistency_ewma_ = lenient_consistency_ewma_ = 0.0;
   UpdateEstimate();
   estimate_.state = MclState::kGlobal;
 }
@@ -207,7 +207,7 @@ void SonarMcl::Correct(const std::vector<SonarObservation>& observations) {
 }
 
 void SonarMcl::FinishCorrection(float max_lw, double w_avg,
-                                const std::function<double(const geometry::Pose2&)>& consistency) {
+                                const std::function<ReadingAgreement(const geometry::Pose2&)>& consistency) {
   ++updates_;
 
   // Augmented MCL: long- and short-term averages of the measurement likelihood.
@@ -230,10 +230,12 @@ void SonarMcl::FinishCorrection(float max_lw, double w_avg,
   // The estimate is the weighted posterior, before resampling adds random particles.
   estimate_.injection_fraction = injection;
   UpdateEstimate();
-  estimate_.consistency = consistency ? consistency(estimate_.pose) : 1.0;
-  consistency_ewma_ += options_.consistency_alpha * (estimate_.consistency - consistency_ewma_);
+  const ReadingAgreement agreement = consistency ? consistency(estimate_.pose) : ReadingAgreement{};
+  estimate_.consistency = agreement.strict;
+  consistency_ewma_ += options_.consistency_alpha * (agreement.strict - consistency_ewma_);
+  lenient_consistency_ewma_ += options_.consistency_alpha * (agreement.lenient - lenient_consistency_ewma_);
   if (estimate_.state == MclState::kLocalized &&
-      consistency_ewma_ < options_.localized_min_consistency - options_.consistency_hysteresis) {
+      lenient_consistency_ewma_ < options_.localized_min_consistency - options_.consistency_hysteresis) {
     // The cloud is tight, but the map does not agree with the readings there.
     estimate_.state = MclState::kLost;
     localized_streak_ = 0;
@@ -251,13 +253,13 @@ void SonarMcl::FinishCorrection(float max_lw, double w_avg,
   }
 }
 
-double SonarMcl::ConsistencyAt(const geometry::Pose2& pose, const std::vector<SonarObservation>& observations) const {
+ReadingAgreement SonarMcl::ConsistencyAt(const geometry::Pose2& pose, const std::vector<SonarObservation>& observations) const {
   const SonarRangeTable& table = *table_;
   const int bins = table.heading_bins();
   const int hb = table.HeadingBin(pose.theta);
   const double c = std::cos(pose.theta), s = std::sin(pose.theta);
   const double step = table.options().range_step_m;
-  int agree = 0, counted = 0;
+  int agree = 0, shorter = 0, counted = 0;
   for (const auto& o : observations) {
     if (o.index < 0 || o.index >= static_cast<int>(mounts_.size()) || mounts_[o.index].heading_bin < 0) continue;
     const Mount& m = mounts_[o.index];
@@ -271,17 +273,20 @@ double SonarMcl::ConsistencyAt(const geometry::Pose2& pose, const std::vector<So
     if (code > SonarRangeTable::kMaxRangeCode) {
       // Nothing facing the cone: silence, a late echo off a grazed surface, or something close.
       ok = silent || code == SonarRangeTable::kGrazingOnly || z * step < 1.0;
+      shorter += !ok && z * step < options_.consistency_near_m;  // something unmapped close in front
     } else if (!silent) {
-      // A shorter reading disagrees too: it is what tells a wrong twin place from the
-      // right one. Passing people lower the share a little, not below the threshold.
+      // A shorter reading is counted both ways (strict: disagrees, lenient: agrees).
       const double expected = code * step;
       ok = std::abs(z * step - expected) <=
            options_.consistency_tolerance_m + options_.consistency_tolerance_per_m * expected;
+      // Leniently, only what is close in front: another robot or a person nearby.
+      shorter += !ok && z * step < std::min(expected, options_.consistency_near_m);
     }
     agree += ok;
     ++counted;
   }
-  return counted == 0 ? 1.0 : static_cast<double>(agree) / counted;
+  if (counted == 0) return {};
+  return {static_cast<double>(agree) / counted, static_cast<double>(agree + shorter) / counted};
 }
 
 int SonarMcl::KldCount() const {

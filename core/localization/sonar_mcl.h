@@ -53,9 +53,13 @@ struct MclOptions {
   // ...or the map disagrees with the readings at the estimate: localized needs the
   // running share of agreeing readings (ConsistencyAt, averaged with weight
   // consistency_alpha) at or above localized_min_consistency, and it is lost below that
-  // minus the hysteresis.
+  // minus the hysteresis. To become localized a shorter reading counts as disagreeing (it
+  // tells a wrong twin place from the right one); to stay localized it counts as agreeing
+  // when it is closer than consistency_near_m (people and other robots in front of the
+  // sonars must not make a robot lost).
   double consistency_tolerance_m = 0.15;   // |measured - expected| agreeing...
   double consistency_tolerance_per_m = 0.05;  // ...plus this per metre of expected range
+  double consistency_near_m = 1.0;  // leniently, shorter readings within this agree
   double consistency_alpha = 0.2;
   double localized_min_consistency = 0.8;
   double consistency_hysteresis = 0.05;
@@ -73,13 +77,19 @@ struct MclEstimate {
   MclState state = MclState::kUninitialized;
   int num_particles = 0;
   double injection_fraction = 0.0;  // last update's random injection
-  double consistency = 1.0;  // share of the last update's readings that agree with `pose`
+  double consistency = 1.0;  // share of the last update's readings that agree with `pose` (shorter ones disagree)
 };
 
 struct SonarObservation {
   int index = 0;        // sonar index (robot model mounts)
   double range_m = 0.0;
   bool echo = false;    // false: no echo within range
+};
+
+// Shares of readings that agree with the map at a pose (1 when there is no reading).
+struct ReadingAgreement {
+  double strict = 1.0;   // a reading shorter than expected disagrees
+  double lenient = 1.0;  // a shorter reading closer than consistency_near_m agrees (an unmapped obstacle)
 };
 
 struct Particle {
@@ -102,11 +112,11 @@ class SonarMcl {
   // particle, weigh(particle, &fit) returns log p(z | particle), added to its log weight,
   // and sets `fit` to the likelihood that augmented MCL averages into w_slow / w_fast
   // (comparable from one update to the next). Then normalization, estimate and
-  // resampling exactly as in Correct(). `consistency(pose)`, when given, is the share of
-  // the readings that agree with the map at the estimate (see ConsistencyAt); without one
-  // the readings are taken as agreeing.
+  // resampling exactly as in Correct(). `consistency(pose)`, when given, says how the
+  // readings agree with the map at the estimate (see ConsistencyAt); without one they are
+  // taken as agreeing.
   template <typename Weigh>
-  void CorrectWith(Weigh&& weigh, const std::function<double(const geometry::Pose2&)>& consistency = {}) {
+  void CorrectWith(Weigh&& weigh, const std::function<ReadingAgreement(const geometry::Pose2&)>& consistency = {}) {
     if (particles_.empty()) return;
     float max_lw = -std::numeric_limits<float>::infinity();
     double sum_fit = 0.0;
@@ -127,10 +137,9 @@ class SonarMcl {
   // Normalized weights of particles() (sum 1).
   std::vector<double> Weights() const;
   int updates() const { return updates_; }
-  // Share of the readings that agree with what the map predicts at `pose`: the range
-  // within tolerance, or silence (or a late or very near echo) where the cone faces no
-  // surface. 1 when there is no reading.
-  double ConsistencyAt(const geometry::Pose2& pose, const std::vector<SonarObservation>& observations) const;
+  // How the readings agree with what the map predicts at `pose`: the range within
+  // tolerance, or silence (or a late or very near echo) where the cone faces no surface.
+  ReadingAgreement ConsistencyAt(const geometry::Pose2& pose, const std::vector<SonarObservation>& observations) const;
 
  private:
   struct Mount {
@@ -139,7 +148,8 @@ class SonarMcl {
   };
   Particle RandomParticle();
   // Augmented MCL, normalization, estimate and resampling after the weights changed.
-  void FinishCorrection(float max_lw, double w_avg, const std::function<double(const geometry::Pose2&)>& consistency);
+  void FinishCorrection(float max_lw, double w_avg,
+                        const std::function<ReadingAgreement(const geometry::Pose2&)>& consistency);
   void Resample(double injection_fraction);
   // Normalized weights into weights_ (from log weights relative to their max).
   void ComputeWeights();
@@ -163,7 +173,8 @@ class SonarMcl {
   double w_slow_ = 0.0, w_fast_ = 0.0;
   int localized_streak_ = 0;
   int misfit_streak_ = 0;
-  double consistency_ewma_ = 0.0;
+  double consistency_ewma_ = 0.0;          // shorter readings disagree
+  double lenient_consistency_ewma_ = 0.0;  // shorter readings agree
   int updates_ = 0;
   MclEstimate estimate_;
 };

@@ -126,14 +126,23 @@ TEST_F(SonarMclTest, SameSeedSameResult) {
 TEST_F(SonarMclTest, ReadingsAgreeWithTheMapAtTheTruePoseOnly) {
   SonarMcl mcl(table_, model_, MclOptions{}, 5);
   std::mt19937_64 rng(5);
-  double at_truth = 0.0, off = 0.0;
+  double at_truth = 0.0, off = 0.0, crowd_strict = 0.0, crowd_lenient = 0.0;
   const int n = 50;
   for (int k = 0; k < n; ++k) {
     const geometry::Pose2 truth(1.5 + 0.08 * k, 1.5 + 0.02 * k, 0.1 * k);
     const auto obs = Observe(scene_, model_, truth, rng);
-    at_truth += mcl.ConsistencyAt(truth, obs) / n;
-    off += mcl.ConsistencyAt(truth * geometry::Pose2(1.0, 0.5, 0.0), obs) / n;
+    at_truth += mcl.ConsistencyAt(truth, obs).strict / n;
+    off += mcl.ConsistencyAt(truth * geometry::Pose2(1.0, 0.5, 0.0), obs).strict / n;
+    // Something 25 cm in front of every sonar (a crowd of robots): strictly nothing agrees,
+    // leniently everything does.
+    auto crowded = obs;
+    for (auto& o : crowded) o = {o.index, 0.25, true};
+    const ReadingAgreement a = mcl.ConsistencyAt(truth, crowded);
+    crowd_strict += a.strict / n;
+    crowd_lenient += a.lenient / n;
   }
+  EXPECT_LT(crowd_strict, 0.5) << "only sonars facing a wall 25 cm away agree";
+  EXPECT_DOUBLE_EQ(crowd_lenient, 1.0) << "something close in front explains every reading";
   // Noise of a few cm and rare dropouts against a 15 cm tolerance: nearly all agree at
   // the truth; 1.1 m off, the walls are elsewhere for most of the 8 cones.
   EXPECT_GT(at_truth, 0.85);
