@@ -5,7 +5,7 @@
 # namespace (scripts/isolated): fleet-sim in lockstep, one fleet-agent per robot, fleet-server
 # with an SQLite --db, and T tasks at seeded random free targets submitted by fleetctl.
 # Faults (--fault): none; kill-agent (the agent of the first robot to get a task is killed
-# mid-task and its body keeps answering the lockstep clock with sim-wander: the server must
+# mid-task and its body stands still, answering the lockstep clock with sim-wander --still: the server must
 # mark it silent and give the task to another robot); kill-server (kill -9 after the first
 # task is done, restarted on the same --db: no task may be lost).
 # Prints ONE JSON object on its last line: tasks, tasks_done, collisions, deadlocks (tasks
@@ -72,7 +72,7 @@ ids="$("$bin/fleet-sim" --world "$world" --robots "$robots" --list-robots | tr '
       if [ -n "$victim" ] && [ "$victim" != 0 ]; then
         task="$(q "select id from tasks where state = \"active\" and robot_id = \"$victim\" limit 1")"
         p="agent_$victim"; kill -9 "${!p}"
-        "$bin/sim-wander" --robot "$victim" --world "$world" --seed "$seed" 2>"$tmp/wander-$victim.log" &
+        "$bin/sim-wander" --robot "$victim" --world "$world" --seed "$seed" --still 2>"$tmp/wander-$victim.log" &
         pids+=($!)
         echo "{\"victim\": \"$victim\", \"task\": \"$task\"}" >"$tmp/fault.json"; fault_done=1
       fi
