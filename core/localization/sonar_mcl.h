@@ -61,7 +61,11 @@ struct MclOptions {
   double consistency_tolerance_per_m = 0.05;  // ...plus this per metre of expected range
   double consistency_near_m = 1.0;  // leniently, shorter readings within this agree
   double consistency_alpha = 0.2;
-  double localized_min_consistency = 0.8;
+  // Off by default (< 0): at 0.8 it cuts false confidence in single-robot runs (Willow
+  // 14 % -> 2.4 %), but in a crowded classroom the robots in front of each other's sonars
+  // kept 3 of 4 agents from ever becoming localized (scripts/demo). localize-eval
+  // --min-consistency 0.8 measures it.
+  double localized_min_consistency = -1.0;
   double consistency_hysteresis = 0.05;
   // Readings of one update are not independent (same walls, same errors): their
   // log-likelihoods are scaled by this (< 1 flattens the posterior, keeping more hypotheses).

@@ -152,8 +152,10 @@ TEST_F(SonarMclTest, ReadingsAgreeWithTheMapAtTheTruePoseOnly) {
 // A tight cloud in the wrong place (what a symmetric building or a kidnapping leaves)
 // must not be reported as localized just because it is tight.
 TEST_F(SonarMclTest, ATightCloudThatTheReadingsContradictIsNotLocalized) {
+  MclOptions gated;
+  gated.localized_min_consistency = 0.8;  // off by default (see MclOptions)
   for (uint64_t seed : {1, 2}) {
-    SonarMcl mcl(table_, model_, MclOptions{}, seed);
+    SonarMcl mcl(table_, model_, gated, seed);
     // The loop starts at (1.2, 1.2); the cloud is put 2 m away along it, tight.
     mcl.InitializeGaussian({3.2, 2.4, 0.0}, {0.03, 0.03, 0.01}, 2000);
     int false_localized = 0, updates = 0;
