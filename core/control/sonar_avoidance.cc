@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <limits>
 
 namespace sonarfleet::control {
 
@@ -62,7 +63,61 @@ SonarAvoidance::SonarAvoidance(const SonarAvoidanceOptions& options, const robot
 
 void SonarAvoidance::Reset() {
   readings_.clear();
+  trail_.clear();
+  trail_fired_utime_.clear();
   EndGoAround();
+}
+
+void SonarAvoidance::UpdateTrail(int64_t utime, const geometry::Pose2& pose) {
+  if (options_.echo_trail_s <= 0.0) return;
+  const int n = options_.points_per_cone;
+  const geometry::Pose2 to_base = pose.Inverse();
+  // Clearing: the newest echo of each sonar, against the points near its axis.
+  std::vector<std::pair<geometry::Pose2, double>> clear_rays;  // mount, range
+  for (const auto& [index, history] : readings_) {
+    if (history.empty()) continue;
+    const Reading& newest = history.back();
+    if (newest.status == sensors::SonarStatus::kValid && utime - newest.fired_utime <= SecondsToUs(options_.reading_timeout_s))
+      clear_rays.emplace_back(mounts_.at(index), newest.range_m);
+  }
+  const int64_t expiry_us = SecondsToUs(options_.echo_trail_s);
+  auto dropped = [&](const TrailPoint& t) {
+    if (utime - t.fired_utime > expiry_us) return true;
+    const Eigen::Vector2d b = to_base * t.fixed;
+    if (b.norm() > options_.echo_trail_radius_m) return true;
+    for (const auto& [mount, range_m] : clear_rays) {
+      const Eigen::Vector2d m = mount.Inverse() * b;
+      if (m.x() > 0.0 && std::abs(std::atan2(m.y(), m.x())) <= half_angle_rad_ + 1e-6 &&
+          range_m > m.norm() + options_.echo_trail_clear_m)
+        return true;
+    }
+    return false;
+  };
+  trail_.erase(std::remove_if(trail_.begin(), trail_.end(), dropped), trail_.end());
+  for (const auto& [index, history] : readings_) {
+    int64_t& newest = trail_fired_utime_.try_emplace(index, std::numeric_limits<int64_t>::min()).first->second;
+    for (const Reading& r : history) {
+      if (r.fired_utime <= newest) continue;
+      newest = r.fired_utime;
+      if (r.status == sensors::SonarStatus::kNoEcho || utime - r.fired_utime > expiry_us) continue;
+      const double range_m = r.status == sensors::SonarStatus::kTooClose ? min_range_m_ : r.range_m;
+      if (range_m > options_.echo_trail_radius_m) continue;
+      const geometry::Pose2& mount = mounts_.at(index);
+      for (int k = 0; k < n; ++k) {
+        const double a = n == 1 ? 0.0 : half_angle_rad_ * (2.0 * k / (n - 1) - 1.0);
+        trail_.push_back({pose * (mount * Eigen::Vector2d(range_m * std::cos(a), range_m * std::sin(a))),
+                          r.fired_utime});
+      }
+    }
+  }
+}
+
+std::vector<Eigen::Vector2d> SonarAvoidance::TrailPoints(const geometry::Pose2& pose) const {
+  std::vector<Eigen::Vector2d> points;
+  points.reserve(trail_.size());
+  const geometry::Pose2 to_base = pose.Inverse();
+  for (const TrailPoint& t : trail_) points.push_back(to_base * t.fixed);
+  return points;
 }
 
 void SonarAvoidance::OnSonar(const sensors::SonarScan& scan) {
@@ -288,7 +343,14 @@ AvoidanceResult SonarAvoidance::Filter(int64_t utime, const AvoidanceRequest& re
   const kinematics::Twist& desired = request.desired;
   const kinematics::Twist& current = request.current;
   AvoidanceResult res;
-  const std::vector<Eigen::Vector2d> points = ObstaclePoints(utime);
+  std::vector<Eigen::Vector2d> points = ObstaclePoints(utime);
+  if (!request.remember_echoes || !request.pose) {
+    trail_.clear();
+  } else {
+    UpdateTrail(utime, *request.pose);
+    const std::vector<Eigen::Vector2d> trail = TrailPoints(*request.pose);
+    points.insert(points.end(), trail.begin(), trail.end());
+  }
   res.num_obstacle_points = static_cast<int>(points.size());
   if (desired.v_mps == 0.0 && desired.omega_radps == 0.0) {
     // The caller wants to stop. Only once the robot stands still does that end a

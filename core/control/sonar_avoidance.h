@@ -90,6 +90,15 @@ struct SonarAvoidanceOptions {
   // standing still for blocked_time_s, so a one-off outlier does not agree and is left out).
   double go_around_memory_radius_m = 1.2;
   double go_around_confirm_m = 0.05;
+  // Echo trail (AvoidanceRequest::remember_echoes, with a pose): every echo is remembered in the fixed frame
+  // for echo_trail_s while within echo_trail_radius_m, and counts in every check. A thin
+  // obstacle (a desk leg) seen ahead falls into the 15 deg gap between cones as the robot
+  // closes in, and used to be forgotten just before contact. A remembered point is
+  // dropped when a sonar whose cone holds it now echoes
+  // more than echo_trail_clear_m beyond it: what moved away stops blocking. 0 s: off.
+  double echo_trail_s = 2.0;
+  double echo_trail_radius_m = 1.2;
+  double echo_trail_clear_m = 0.10;
 };
 
 // What the avoidance filters; points in the base frame.
@@ -109,6 +118,10 @@ struct AvoidanceRequest {
   // Obstacles the map knows near the robot (base frame, e.g. MapObstaclesNear()): a
   // go-around keeps clear of them too (furniture legs and other thin things the sonars miss).
   std::vector<Eigen::Vector2d> map_points_base;
+  // Keep the echo trail (see SonarAvoidanceOptions::echo_trail_s; needs `pose`): for
+  // driving without a map (exploring, backing out); a path follower has the map's
+  // inflated obstacles instead, and the trail of what it passes would only slow it.
+  bool remember_echoes = false;
 };
 
 // The occupied cells of `map` within radius_m of the robot, as cell centres in the base
@@ -184,6 +197,11 @@ class SonarAvoidance {
   // Obstacle points, as ObstaclePoints(), when `confirmed` only from sonars whose fresh
   // readings (at least two) all agree within go_around_confirm_m.
   std::vector<Eigen::Vector2d> Points(int64_t utime, bool confirmed) const;
+  // Adds the echoes fired since the last call to the trail and drops the expired, distant
+  // and cleared ones (see echo_trail_s).
+  void UpdateTrail(int64_t utime, const geometry::Pose2& pose);
+  // The trail in the base frame of `pose`.
+  std::vector<Eigen::Vector2d> TrailPoints(const geometry::Pose2& pose) const;
   // Fresh points plus the go-around's remembered ones and the map's, in the base frame.
   std::vector<Eigen::Vector2d> WithMemory(const std::vector<Eigen::Vector2d>& points,
                                           const AvoidanceRequest& request) const;
@@ -205,6 +223,12 @@ class SonarAvoidance {
   int turn_sign_ = 0;                    // committed turn direction of this go-around, 0: none yet
   double rotated_in_place_rad_ = 0.0;    // turning on the spot in this go-around
   std::vector<Eigen::Vector2d> memory_;  // the echoes that blocked this go-around, fixed frame
+  struct TrailPoint {
+    Eigen::Vector2d fixed;  // fixed frame
+    int64_t fired_utime = 0;
+  };
+  std::vector<TrailPoint> trail_;
+  std::map<int, int64_t> trail_fired_utime_;  // newest reading already in the trail, by sonar index
   int num_rejected_ = 0;
 };
 

@@ -423,5 +423,44 @@ TEST(SonarAvoidanceTest, UnknownSonarIndicesAreCountedAndIgnored) {
   EXPECT_EQ(a.ObstaclePoints(0).size(), 3u);
 }
 
+// An echo seen ahead and then lost (a desk leg falling into the gap between the cones)
+// still slows the robot when it remembers echoes; without the trail it is forgotten.
+TEST(SonarAvoidanceTrail, RemembersAnEchoThatFallsBetweenTheCones) {
+  SonarAvoidance a({}, Model());
+  const kinematics::Twist cruise{0.3, 0.0};
+  AvoidanceRequest req = Req(cruise, cruise, {1.0, 0.0});
+  req.pose = geometry::Pose2(2.0, 1.0, 0.3);
+  req.remember_echoes = true;
+  a.OnSonar(Scan(0, {{0, 0.25}}));
+  EXPECT_EQ(a.Filter(10000, req, kDtS).state, AvoidanceState::kSlowing);
+  // The same leg, no longer seen: the sonars read nothing from then on.
+  for (int64_t t = 1; t <= 4; ++t) a.OnSonar(Scan(t * kDtUs, {}));
+  const AvoidanceResult remembered = a.Filter(4 * kDtUs + 10000, req, kDtS);
+  EXPECT_NE(remembered.state, AvoidanceState::kClear);
+  EXPECT_LT(remembered.free_distance_m, 0.25);
+  req.remember_echoes = false;
+  EXPECT_EQ(a.Filter(4 * kDtUs + 20000, req, kDtS).state, AvoidanceState::kClear);
+}
+
+// The front sonar echoing well beyond a remembered point clears it (it moved away), and
+// a remembered point expires after echo_trail_s.
+TEST(SonarAvoidanceTrail, ClearsWhatIsSeenBeyondAndForgetsOldEchoes) {
+  SonarAvoidanceOptions o;
+  o.echo_trail_s = 1.0;
+  for (const bool clear_by_echo : {true, false}) {
+    SonarAvoidance a(o, Model());
+    const kinematics::Twist cruise{0.3, 0.0};
+    AvoidanceRequest req = Req(cruise, cruise, {1.0, 0.0});
+    req.pose = geometry::Pose2();
+    req.remember_echoes = true;
+    a.OnSonar(Scan(0, {{0, 0.25}}));
+    ASSERT_NE(a.Filter(10000, req, kDtS).state, AvoidanceState::kClear);
+    const int64_t later = clear_by_echo ? 2 * kDtUs : 1100000;
+    a.OnSonar(Scan(later - kDtUs, clear_by_echo ? std::map<int, double>{{0, 3.0}} : std::map<int, double>{}));
+    a.OnSonar(Scan(later, clear_by_echo ? std::map<int, double>{{0, 3.0}} : std::map<int, double>{}));
+    EXPECT_EQ(a.Filter(later + 10000, req, kDtS).state, AvoidanceState::kClear) << clear_by_echo;
+  }
+}
+
 }  // namespace
 }  // namespace sonarfleet::control

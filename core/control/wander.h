@@ -14,11 +14,11 @@
 namespace sonarfleet::control {
 
 struct WanderOptions {
-  double cruise_v_mps = 0.3;
+  double cruise_v_mps = 0.22;     // slow enough to stop for what the cones see late (door jambs, desk legs)
   double turn_omega_radps = 1.2;
   double stop_distance_m = 0.45;   // front echo closer than this: turn in place
   double slow_distance_m = 1.0;    // front echo closer than this: slow down
-  double side_distance_m = 0.35;   // side echo closer than this: steer away
+  double side_distance_m = 0.45;   // side echo closer than this: steer away
   double stuck_time_s = 1.5;       // commanded forward but no motion for this long
   double backup_time_s = 1.2;
   double wander_change_s = 2.0;    // how often the random curvature changes

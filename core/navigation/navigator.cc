@@ -159,8 +159,17 @@ NavOutput Navigator::Step(int64_t utime, const localization::MclEstimate& est, c
   }
   const bool localized = est.state == localization::MclState::kLocalized;
   if (!localized) {
-    // Explore to localize: sonar-reactive wandering (it backs up on its own when stuck).
-    out.twist = kinematics::LimitTwist(model_.limits, current, explore_.Command(utime), dt_s);
+    // Explore to localize: sonar-reactive wandering (it backs up on its own when stuck),
+    // under the same swept-path stop law as path following: the wandering's own
+    // thresholds alone let it graze walls its cones do not see head-on.
+    const kinematics::Twist wish = explore_.Command(utime);
+    control::AvoidanceRequest request;
+    request.desired = wish;
+    request.current = current;
+    request.carrot_base = request.goal_base = {wish.v_mps >= 0.0 ? 1.0 : -1.0, 0.0};
+    request.pose = odom_pose_;
+    request.remember_echoes = true;
+    out.twist = avoidance_.Filter(utime, request, dt_s).twist;
     out.state = state_ = NavState::kLocalizing;
     path_.clear();  // plan again from the pose found
     follower_.Clear();
@@ -175,7 +184,12 @@ NavOutput Navigator::Step(int64_t utime, const localization::MclEstimate& est, c
   if (recovery_start_utime_ >= 0) {
     const double elapsed = (utime - recovery_start_utime_) * 1e-6;
     if (elapsed < recovery_.duration_s()) {
-      const auto r = avoidance_.Filter(utime, recovery_.CommandAt(elapsed), current, {0.0, 0.0}, dt_s);
+      control::AvoidanceRequest request;
+      request.desired = recovery_.CommandAt(elapsed);
+      request.current = current;
+      request.pose = odom_pose_;
+      request.remember_echoes = true;
+      const auto r = avoidance_.Filter(utime, request, dt_s);
       out.twist = r.twist;
       out.state = state_ = NavState::kStuck;
       stuck_.Update(utime, out.twist, odom_pose_);

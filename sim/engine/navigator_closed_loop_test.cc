@@ -81,5 +81,63 @@ TEST_F(NavigatorClosedLoop, ReachesAGoalAcrossTheRoomWithoutCollisions) {
   EXPECT_GT((start.translation() - goal.pose.translation()).norm(), 8.0) << "a real trip";
 }
 
+// Collisions while the navigator drives on a given estimate for `seconds` of sim time:
+// `offset` (applied to the true pose) stands in for a wrong localization; `localized`
+// false makes it explore to localize.
+int CollisionsDriving(const World& world, bool localized, const geometry::Pose2& offset, double seconds,
+                      uint64_t seed, const navigation::Goal* goal) {
+  navigation::Navigator nav(SonarGroundTruthMap(world), world.robots[0].nominal, {}, seed);
+  FleetSimulatorOptions sim_options;
+  sim_options.seed = seed;
+  FleetSimulator sim(world, sim_options);
+  if (goal) {
+    EXPECT_EQ(nav.SetGoal(*goal), navigation::NavFailure::kNone);
+  }
+  StepOutput out;
+  int collisions = 0;
+  const int steps = static_cast<int>(seconds / 0.01);
+  for (int step = 0; step < steps; ++step) {
+    if (step % 5 == 0) {
+      localization::MclEstimate est;
+      est.pose = offset * sim.state(0).pose;
+      est.state = localized ? localization::MclState::kLocalized : localization::MclState::kGlobal;
+      const auto o = nav.Step(sim.utime(), est, sim.state(0).twist, 0.05);
+      sim.SetCommand(0, o.twist);
+    }
+    out.Clear();
+    sim.Step(&out);
+    for (const auto& e : out.events) {
+      const bool hit = e.type == SimEvent::Type::kCollisionWall || e.type == SimEvent::Type::kCollisionRobot;
+      collisions += hit;
+      if (hit)
+        ADD_FAILURE() << "seed " << seed << ": collision at t = " << sim.utime() * 1e-6 << " s, pose "
+                      << sim.state(0).pose.x << " " << sim.state(0).pose.y << " " << sim.state(0).pose.theta;
+    }
+    for (const auto& [i, s] : out.sonar) nav.OnSonar(s);
+    for (const auto& [i, m] : out.odometry) nav.OnOdometry(m);
+  }
+  return collisions;
+}
+
+// Not localized yet, the navigator explores on its sonars alone: it must not hit walls
+// (it used to, in the fleet tests, whenever a robot lost its localization).
+TEST_F(NavigatorClosedLoop, ExploresToLocalizeWithoutCollisions) {
+  for (uint64_t seed = 1; seed <= 3; ++seed)
+    EXPECT_EQ(CollisionsDriving(world_, false, {}, 300.0, seed, nullptr), 0) << "seed " << seed;
+}
+
+// Falsely localized (0.6 m and 20 deg off), it follows a plan that runs through walls:
+// the sonar avoidance must stop it before contact.
+TEST_F(NavigatorClosedLoop, AWrongEstimateDoesNotDriveItIntoWalls) {
+  navigation::Goal goal;
+  goal.id = "across";
+  goal.pose = {10.5, 1.0, 0.0};
+  goal.xy_tolerance_m = 0.2;
+  for (uint64_t seed = 1; seed <= 3; ++seed) {
+    const geometry::Pose2 offset(0.6 * (seed == 2 ? -1 : 1), 0.4, 0.35 * (seed == 3 ? -1 : 1));
+    EXPECT_EQ(CollisionsDriving(world_, true, offset, 200.0, seed, &goal), 0) << "seed " << seed;
+  }
+}
+
 }  // namespace
 }  // namespace sonarfleet::sim
