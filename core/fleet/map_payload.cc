@@ -24,15 +24,45 @@ MapPayload EncodeMap(const grid::OccupancyGrid& map, int64_t version, const std:
   d.geometry = map.geometry();
   d.raw_bytes = static_cast<int64_t>(cells.size());
   d.compressed_bytes = static_cast<int64_t>(packed.size());
+  d.description = description;
+  return PayloadFromCompressed(d, packed, chunk_bytes);
+}
+
+MapPayload PayloadFromCompressed(const MapDescription& description, const std::vector<uint8_t>& packed,
+                                 int32_t chunk_bytes) {
+  MapPayload p;
+  MapDescription& d = p.description;
+  d = description;
+  d.compressed_bytes = static_cast<int64_t>(packed.size());
   d.chunk_bytes = std::max<int32_t>(1, chunk_bytes);
   d.sha256 = security::Sha256(packed.data(), packed.size());
-  d.description = description;
+  d.chunk_sha256.clear();
   for (size_t at = 0; at < packed.size(); at += d.chunk_bytes) {
     const size_t n = std::min<size_t>(d.chunk_bytes, packed.size() - at);
     p.chunks.emplace_back(packed.begin() + at, packed.begin() + at + n);
     d.chunk_sha256.push_back(security::Sha256(p.chunks.back().data(), n));
   }
   return p;
+}
+
+std::vector<uint8_t> JoinChunks(const MapPayload& payload) {
+  std::vector<uint8_t> packed;
+  for (const auto& c : payload.chunks) packed.insert(packed.end(), c.begin(), c.end());
+  return packed;
+}
+
+Result<grid::OccupancyGrid> DecodePayload(const MapDescription& d, const std::vector<uint8_t>& packed) {
+  using R = Result<grid::OccupancyGrid>;
+  const security::Digest h = security::Sha256(packed.data(), packed.size());
+  if (!security::DigestsEqual(h.data(), d.sha256.data())) return R::Failure("payload SHA-256 mismatch");
+  if (d.raw_bytes != static_cast<int64_t>(d.geometry.width) * d.geometry.height || d.raw_bytes <= 0)
+    return R::Failure("raw size is not width x height");
+  std::vector<int8_t> cells(d.raw_bytes);
+  uLongf size = cells.size();
+  if (uncompress(reinterpret_cast<Bytef*>(cells.data()), &size, packed.data(), packed.size()) != Z_OK ||
+      size != cells.size())
+    return R::Failure("payload does not inflate to width x height cells");
+  return grid::FromOccupancyPercent(d.geometry, cells);
 }
 
 Result<MapAssembler> MapAssembler::Start(const MapDescription& d) {
@@ -73,19 +103,16 @@ std::vector<int32_t> MapAssembler::Missing() const {
 }
 
 Result<grid::OccupancyGrid> MapAssembler::Finish() const {
-  using R = Result<grid::OccupancyGrid>;
-  if (!complete()) return R::Failure(std::to_string(missing_) + " chunks missing");
-  std::vector<uint8_t> packed;
-  packed.reserve(description_.compressed_bytes);
-  for (const auto& c : chunks_) packed.insert(packed.end(), c->begin(), c->end());
-  const security::Digest h = security::Sha256(packed.data(), packed.size());
-  if (!security::DigestsEqual(h.data(), description_.sha256.data())) return R::Failure("payload SHA-256 mismatch");
-  std::vector<int8_t> cells(description_.raw_bytes);
-  uLongf size = cells.size();
-  if (uncompress(reinterpret_cast<Bytef*>(cells.data()), &size, packed.data(), packed.size()) != Z_OK ||
-      size != cells.size())
-    return R::Failure("payload does not inflate to width x height cells");
-  return grid::FromOccupancyPercent(description_.geometry, cells);
+  if (!complete()) return Result<grid::OccupancyGrid>::Failure(std::to_string(missing_) + " chunks missing");
+  return DecodePayload(description_, JoinChunks(Payload()));
+}
+
+MapPayload MapAssembler::Payload() const {
+  MapPayload p;
+  if (!complete()) return p;
+  p.description = description_;
+  for (const auto& c : chunks_) p.chunks.push_back(*c);
+  return p;
 }
 
 }  // namespace sonarfleet::fleet

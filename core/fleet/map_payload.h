@@ -35,6 +35,20 @@ struct MapPayload {
 MapPayload EncodeMap(const grid::OccupancyGrid& map, int64_t version, const std::string& description,
                      int32_t chunk_bytes = 60000);
 
+// The payload of `d` (its version, geometry, raw_bytes and description are kept) from the
+// compressed bytes as they travel, cut into chunks of chunk_bytes: sizes and hashes are
+// recomputed. How a stored or uploaded payload is served again byte for byte, so the
+// manifest's sha256 stays the one the uploader signed.
+MapPayload PayloadFromCompressed(const MapDescription& d, const std::vector<uint8_t>& packed,
+                                 int32_t chunk_bytes = 60000);
+
+// The compressed bytes of a payload, chunks joined.
+std::vector<uint8_t> JoinChunks(const MapPayload& payload);
+
+// The grid a compressed payload stands for: checks the whole SHA-256 and that it inflates to
+// exactly raw_bytes = width x height cells; the failure says which.
+Result<grid::OccupancyGrid> DecodePayload(const MapDescription& d, const std::vector<uint8_t>& packed);
+
 // Collects chunks of one version; verifies each on arrival and the whole at the end.
 class MapAssembler {
  public:
@@ -46,6 +60,8 @@ class MapAssembler {
   std::vector<int32_t> Missing() const;
   // The grid, once complete and the whole payload's hash and size match.
   Result<grid::OccupancyGrid> Finish() const;
+  // The payload as received (chunks as they came), once complete; empty before.
+  MapPayload Payload() const;
   const MapDescription& description() const { return description_; }
 
  private:

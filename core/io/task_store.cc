@@ -4,12 +4,16 @@
 
 #include <set>
 
+#include "core/io/sqlite_db.h"
+#include "core/io/sqlite_statement.h"
+
 namespace sonarfleet::io {
 namespace {
 
 using fleet::TaskEvent;
 using fleet::TaskRecord;
 using fleet::TaskState;
+using internal::Statement;
 
 Result<TaskState> StateFromName(const std::string& name) {
   for (TaskState s : {TaskState::kQueued, TaskState::kAssigned, TaskState::kActive, TaskState::kPaused,
@@ -17,37 +21,6 @@ Result<TaskState> StateFromName(const std::string& name) {
     if (name == fleet::TaskStateName(s)) return s;
   return Result<TaskState>::Failure("unknown task state '" + name + "'");
 }
-
-// A prepared statement that finalizes itself.
-class Statement {
- public:
-  Statement(sqlite3* db, const char* sql) { ok_ = sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr) == SQLITE_OK; }
-  ~Statement() { sqlite3_finalize(stmt_); }
-  bool ok() const { return ok_; }
-  Statement& Text(int i, const std::string& v) {
-    sqlite3_bind_text(stmt_, i, v.c_str(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
-    return *this;
-  }
-  Statement& Int(int i, int64_t v) {
-    sqlite3_bind_int64(stmt_, i, v);
-    return *this;
-  }
-  Statement& Real(int i, double v) {
-    sqlite3_bind_double(stmt_, i, v);
-    return *this;
-  }
-  int Step() { return sqlite3_step(stmt_); }
-  std::string ColText(int i) const {
-    const unsigned char* t = sqlite3_column_text(stmt_, i);
-    return t ? reinterpret_cast<const char*>(t) : "";
-  }
-  int64_t ColInt(int i) const { return sqlite3_column_int64(stmt_, i); }
-  double ColReal(int i) const { return sqlite3_column_double(stmt_, i); }
-
- private:
-  sqlite3_stmt* stmt_ = nullptr;
-  bool ok_ = false;
-};
 
 constexpr const char* kSchema = R"sql(
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -62,42 +35,14 @@ CREATE TABLE IF NOT EXISTS events (
 }  // namespace
 
 Result<std::unique_ptr<TaskStore>> TaskStore::Open(const std::string& path) {
-  using R = Result<std::unique_ptr<TaskStore>>;
-  sqlite3* db = nullptr;
-  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) != SQLITE_OK) {
-    const std::string e = db ? sqlite3_errmsg(db) : "out of memory";
-    sqlite3_close(db);
-    return R::Failure(path + ": cannot open database (" + e + ")");
-  }
-  std::unique_ptr<TaskStore> store(new TaskStore(db, path));
-  for (const char* sql : {"PRAGMA journal_mode=WAL;", "PRAGMA synchronous=FULL;", kSchema}) {
-    if (auto s = store->Exec(sql); !s) return R::Failure(s.error());
-  }
-  Statement get(db, "SELECT value FROM meta WHERE key = 'format_version'");
-  if (!get.ok()) return R::Failure(path + ": " + sqlite3_errmsg(db));
-  if (get.Step() == SQLITE_ROW) {
-    if (get.ColText(0) != std::to_string(kTaskStoreFormatVersion))
-      return R::Failure(path + ": task store format version " + get.ColText(0) + ", this build reads " +
-                        std::to_string(kTaskStoreFormatVersion));
-  } else if (auto s = store->Exec("INSERT INTO meta VALUES ('format_version', '" +
-                                  std::to_string(kTaskStoreFormatVersion) + "');");
-             !s) {
-    return R::Failure(s.error());
-  }
-  return store;
+  auto db = internal::OpenStore(path, {"task store", "meta", kSchema, kTaskStoreFormatVersion});
+  if (!db) return Result<std::unique_ptr<TaskStore>>::Failure(db.error());
+  return std::unique_ptr<TaskStore>(new TaskStore(*db, path));
 }
 
 TaskStore::~TaskStore() { sqlite3_close(db_); }
 
-Status TaskStore::Exec(const std::string& sql) {
-  char* err = nullptr;
-  if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
-    const std::string e = err ? err : sqlite3_errmsg(db_);
-    sqlite3_free(err);
-    return Status::Failure(path_ + ": " + e);
-  }
-  return OkStatus();
-}
+Status TaskStore::Exec(const std::string& sql) { return internal::ExecSql(db_, path_, sql); }
 
 Status TaskStore::SaveChanges(const fleet::TaskBook& book) {
   const auto& history = book.history();
