@@ -37,6 +37,18 @@ inline constexpr std::array<const char*, 13> kAllGlobal = {
     kMapRequest,  kMapUploadManifest, kMapUploadChunk,   kMapUploadRequest, kTaskSubmit,
     kTaskCommand, kTaskStatus,        kCalibrationUpload};
 
+// The three channels of one map transfer (lcmtypes/README.md, "Map download and upload"):
+// the signed manifest, the chunks, and the requests for missing chunks.
+struct MapTransferChannels {
+  const char* manifest;
+  const char* chunk;
+  const char* request;
+};
+// Server -> robots (manifest signed by a server key).
+inline constexpr MapTransferChannels kMapDownload = {kMapManifest, kMapChunk, kMapRequest};
+// Rig -> server (manifest signed by a rig key).
+inline constexpr MapTransferChannels kMapUpload = {kMapUploadManifest, kMapUploadChunk, kMapUploadRequest};
+
 // Kinds of per-robot channels: the part before "_<robot_id>".
 namespace kind {
 inline constexpr const char* kOdometry = "ODOM";             // odometry_t
