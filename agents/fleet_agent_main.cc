@@ -1,9 +1,12 @@
-// fleet-agent --robot ID --map MAP.yaml [--model NAME] [--seed S] [--url URL]
+// fleet-agent --robot ID [--map MAP.yaml|server] [--model NAME] [--seed S] [--url URL]
 //             [--patrol "x,y;x,y;..."] [--patrol-random N] [--robots-dir DIR]
 //             [--fleet-key KEYS.yaml] [--allow-unsigned]
 // fleet-agent --replay LOG --robot ID --map MAP.yaml --trajectory OUT [--model NAME] [--seed S]
 // Localizes the robot globally on its sonars (no initial guess), then drives it to the
 // goals of its directive (DIRECTIVE_<id>) or, without one, around its patrol list.
+// Without --map (or with --map server) it takes the map the fleet server serves, verified
+// with the server key of --fleet-key, and every newer version later without resetting
+// its localization.
 #include <chrono>
 #include <cstdio>
 #include <lcm/lcm-cpp.hpp>
@@ -12,6 +15,7 @@
 #include <thread>
 
 #include "agents/node/fleet_agent_node.h"
+#include "agents/node/map_client.h"
 #include "agents/node/replay.h"
 #include "core/bridge/process_support.h"
 #include "core/common/flags.h"
@@ -49,17 +53,21 @@ bool ParsePatrol(const std::string& text, std::vector<navigation::Goal>* goals) 
 int main(int argc, char** argv) {
   Flags flags(argc, argv, {"help", "allow-unsigned"});
   if (flags.Has("help")) {
-    std::printf("usage: fleet-agent --robot ID --map MAP.yaml [--model NAME] [--seed S] [--url URL]\n"
+    std::printf("usage: fleet-agent --robot ID [--map MAP.yaml|server] [--model NAME] [--seed S] [--url URL]\n"
                 "                   [--patrol \"x,y;x,y\"] [--patrol-random N] [--robots-dir DIR]\n"
                 "                   [--fleet-key KEYS.yaml] [--allow-unsigned]\n"
                 "  Directives (DIRECTIVE_<id>) are obeyed only when signed by a server key of KEYS.yaml;\n"
                 "  --allow-unsigned also obeys unsigned ones (a bench without a fleet server).\n"
+                "  Without --map (or --map server) the map is the fleet server's (needs --fleet-key); newer\n"
+                "  versions are taken as they come. --map-timeout-s S: how long to wait for it (default 120).\n"
                 "       fleet-agent --replay LOG --robot ID --map MAP.yaml --trajectory OUT [--model NAME] [--seed S]\n");
     return 0;
   }
   agents::FleetAgentOptions options;
   options.robot_id = flags.String("robot", "");
-  const std::string map_path = flags.String("map", "");
+  const std::string map_path = flags.String("map", "server");
+  const bool map_from_server = map_path == "server";
+  const double map_timeout_s = flags.Double("map-timeout-s", 120.0);
   const std::string model_name = flags.String("model", "default");
   options.seed = static_cast<uint64_t>(flags.Int("seed", 1));
   const std::string url = flags.String("url", "");
@@ -82,8 +90,14 @@ int main(int argc, char** argv) {
     }
     options.fleet_keys = std::move(*keys);
   }
-  if (!IsValidRobotId(options.robot_id) || map_path.empty()) {
-    std::fprintf(stderr, "fleet-agent: --robot ID ([A-Za-z0-9-]{1,32}) and --map MAP.yaml are required\n");
+  if (!IsValidRobotId(options.robot_id)) {
+    std::fprintf(stderr, "fleet-agent: --robot ID ([A-Za-z0-9-]{1,32}) is required\n");
+    return 2;
+  }
+  if (map_from_server && (!replay.empty() || options.fleet_keys.FirstWithRole(security::KeyRole::kServer) == nullptr)) {
+    std::fprintf(stderr, "fleet-agent: %s\n",
+                 replay.empty() ? "the server's map (no --map, or --map server) needs --fleet-key with the server key"
+                                : "--replay needs --map MAP.yaml");
     return 2;
   }
   if (!patrol.empty() && !ParsePatrol(patrol, &options.patrol)) {
@@ -95,15 +109,41 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "fleet-agent: %s\n", model.error().c_str());
     return 1;
   }
-  auto map = io::LoadRosMap(map_path);
-  if (!map) {
-    std::fprintf(stderr, "fleet-agent: %s\n", map.error().c_str());
-    return 1;
+  // LCM first, the server's map comes over it (a replay opens none).
+  std::unique_ptr<lcm::LCM> lcm_owner;
+  if (replay.empty()) {
+    lcm_owner = std::make_unique<lcm::LCM>(url);
+    if (!lcm_owner->good()) {
+      std::fprintf(stderr, "fleet-agent: cannot open LCM (url '%s')\n", url.c_str());
+      return 1;
+    }
   }
+  auto& stop = bridge::InstallStopSignalHandlers();
+  std::unique_ptr<agents::MapClient> map_client;
+  std::optional<grid::OccupancyGrid> map_grid;
+  if (map_from_server) {
+    map_client = std::make_unique<agents::MapClient>(*lcm_owner, options.robot_id, options.fleet_keys);
+    auto got = map_client->FetchFirst(map_timeout_s, &stop);
+    if (!got) {
+      std::fprintf(stderr, "fleet-agent %s: %s\n", options.robot_id.c_str(), got.error().c_str());
+      return stop.load() ? 0 : 1;
+    }
+    options.map_version = got->payload.description.version;
+    map_grid = std::move(got->grid);
+  } else {
+    auto map = io::LoadRosMap(map_path);
+    if (!map) {
+      std::fprintf(stderr, "fleet-agent: %s\n", map.error().c_str());
+      return 1;
+    }
+    map_grid = std::move(map->grid);
+  }
+  const std::string map_name =
+      map_from_server ? "version " + std::to_string(options.map_version) + " from the fleet server" : map_path;
   const auto t0 = std::chrono::steady_clock::now();
-  auto table = std::make_shared<const localization::SonarRangeTable>(map->grid, model->sonar.model);
+  auto table = std::make_shared<const localization::SonarRangeTable>(*map_grid, model->sonar.model);
   std::fprintf(stderr, "fleet-agent %s: map %s, sonar tables %.1f MB in %.1f s\n", options.robot_id.c_str(),
-               map_path.c_str(), table->memory_bytes() / 1e6,
+               map_name.c_str(), table->memory_bytes() / 1e6,
                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   if (!replay.empty()) {
     if (trajectory.empty()) {
@@ -139,13 +179,8 @@ int main(int argc, char** argv) {
       options.patrol.push_back(goal);
     }
   }
-  lcm::LCM lcm(url);
-  if (!lcm.good()) {
-    std::fprintf(stderr, "fleet-agent: cannot open LCM (url '%s')\n", url.c_str());
-    return 1;
-  }
-  auto& stop = bridge::InstallStopSignalHandlers();
-  agents::FleetAgentNode node(lcm, *model, map->grid, table, options);
+  lcm::LCM& lcm = *lcm_owner;
+  agents::FleetAgentNode node(lcm, *model, *map_grid, table, options);
   bridge::HeartbeatPublisher heartbeat(lcm, "fleet-agent", options.robot_id);
   // A simulator announces itself with SIM_CLOCK; without one for a second this is a real
   // robot and the agent ticks on the wall clock.
@@ -154,6 +189,17 @@ int main(int argc, char** argv) {
   while (!stop.load()) {
     lcm.handleTimeout(10);
     heartbeat.MaybePublish(bridge::WallUtime());
+    if (map_client) {
+      if (auto newer = map_client->Poll()) {
+        // A new version: the localizer keeps its particles; building the tables takes a
+        // moment, during which a lockstep simulator waits and a real robot's watchdog stops it.
+        auto new_table = std::make_shared<const localization::SonarRangeTable>(newer->grid, model->sonar.model);
+        node.SetMap(newer->grid, new_table, newer->payload.description.version);
+        std::fprintf(stderr, "fleet-agent %s: map version %lld taken (localization %s kept)\n",
+                     options.robot_id.c_str(), static_cast<long long>(newer->payload.description.version),
+                     localization::MclStateName(node.estimate().state));
+      }
+    }
     // Without a simulator clock (a real robot) the agent ticks on the wall clock.
     if (!node.follows_sim_clock() && std::chrono::steady_clock::now() >= next_tick) {
       node.Tick(bridge::WallUtime());

@@ -4,10 +4,12 @@
 //   cancel|pause|resume --id ID | --robot R | all --key K
 //   robots [--json]                             live table: pose, localization, state, task, battery, last seen
 //   tasks [--json]                              every task the server announces
+//   map upload|download|list                    the shared map's versions (fleetctl map --help)
 #include <cstdio>
 #include <cstring>
 
 #include "fleet-server/node/fleetctl.h"
+#include "fleet-server/node/fleetctl_maps.h"
 
 using namespace sonarfleet::server;
 
@@ -25,6 +27,7 @@ int main(int argc, char** argv) {
       {"resume", FleetctlTaskCommand, "resume likewise"},
       {"robots", FleetctlRobots, "live table of the robots"},
       {"tasks", FleetctlTasks, "the tasks the server announces"},
+      {"map", FleetctlMap, "upload, download or list the shared map's versions"},
   };
   if (argc >= 2) {
     for (const auto& c : commands)

@@ -211,6 +211,13 @@ void FleetAgentNode::OnDirective(const lcm::ReceiveBuffer* rbuf, const std::stri
   }
 }
 
+void FleetAgentNode::SetMap(const grid::OccupancyGrid& map, std::shared_ptr<const localization::SonarRangeTable> table,
+                            int64_t version) {
+  localizer_.mcl().SetTable(std::move(table));
+  navigator_.SetMap(map);
+  options_.map_version = version;
+}
+
 void FleetAgentNode::StartNextPatrolGoal() {
   if (options_.patrol.empty() || stopped_) return;
   for (size_t attempt = 0; attempt < options_.patrol.size(); ++attempt) {
@@ -283,7 +290,7 @@ void FleetAgentNode::PublishStatus(int64_t utime) {
   }
   s.error_code = error_code_;
   s.error_detail = error_detail_;
-  s.map_version = 0;
+  s.map_version = options_.map_version;
   s.calibration_utime = 0;
   s.battery_fraction = -1.f;
   s.distance_travelled_m = distance_m_;

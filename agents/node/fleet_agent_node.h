@@ -35,6 +35,7 @@ struct FleetAgentOptions {
   security::Keyring fleet_keys;
   security::ReplayGuardOptions replay;
   bool allow_unsigned_directives = false;
+  int64_t map_version = 0;  // reported in STATUS_<id>: the fleet server's version, 0 for a map file
 };
 
 class FleetAgentNode {
@@ -51,6 +52,11 @@ class FleetAgentNode {
   const localization::MclEstimate& estimate() const { return localizer_.estimate(); }
   navigation::NavState nav_state() const { return nav_state_; }
   int goals_reached() const { return goals_reached_; }
+  // A newer map version (agents/node/map_client.h): the localizer keeps its particles
+  // (SonarMcl::SetTable: a converged filter stays converged where the maps agree) and the
+  // navigator plans on the new map.
+  void SetMap(const grid::OccupancyGrid& map, std::shared_ptr<const localization::SonarRangeTable> table,
+              int64_t version);
 
  private:
   void OnOdometry(const lcm::ReceiveBuffer* rbuf, const std::string& channel);

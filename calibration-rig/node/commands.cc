@@ -3,6 +3,7 @@
 #include "calibration-rig/node/calibrate_command.h"
 #include "calibration-rig/node/map_command.h"
 #include "calibration-rig/node/slam_command.h"
+#include "calibration-rig/node/upload_command.h"
 
 namespace sonarfleet::rig {
 
@@ -12,6 +13,7 @@ const std::vector<Command>& Commands() {
       {"calibrate", "wheel kinematics + sonar extrinsics from an LCM log and a reference trajectory", RunCalibrate},
       {"map", "sonar map (and laser map) from an LCM log along a known trajectory", RunMap},
       {"slam", "laser SLAM front end over a CARMEN or LCM log: trajectory + report", RunSlamCommand},
+      {"upload", "hand the map (and a calibration) to the fleet server, signed; wait until it serves them", RunUpload},
   };
   return commands;
 }
