@@ -53,3 +53,10 @@ add_test(NAME multiprocess.fleet_bad_input
 set_tests_properties(multiprocess.fleet_classroom PROPERTIES DISABLED TRUE)
 set_tests_properties(multiprocess.fleet_classroom multiprocess.fleet_kill_agent multiprocess.fleet_kill_server
   multiprocess.fleet_bad_input PROPERTIES LABELS multiprocess TIMEOUT 300 RUN_SERIAL TRUE)
+
+# Issue 5, items 1 and 5: server with no map, the rig uploads, an agent fetches the served map
+# and localizes on it, a second version is taken while localized, a restarted server serves
+# the newest stored version (tests/map_upload_test.sh).
+add_test(NAME multiprocess.map_upload
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/map_upload_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+set_tests_properties(multiprocess.map_upload PROPERTIES LABELS multiprocess TIMEOUT 300 RUN_SERIAL TRUE)
