@@ -39,6 +39,7 @@ void MapClient::OnClock(const lcm::ReceiveBuffer* rbuf, const std::string& chann
 Result<bridge::ReceivedMap> MapClient::FetchFirst(double timeout_s, const std::atomic<bool>* stop) {
   using R = Result<bridge::ReceivedMap>;
   answer_ticks_ = true;
+  receiver_.Tick(clock_.Now());  // a clock before the first manifest, to judge its freshness
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   while (std::chrono::steady_clock::now() < end && !(stop && stop->load())) {
     lcm_.handleTimeout(20);

@@ -2,7 +2,6 @@
 
 #include <gtest/gtest.h>
 
-#include <random>
 
 #include <sonarfleet/map_chunk_t.hpp>
 #include <sonarfleet/map_manifest_t.hpp>
@@ -145,11 +144,7 @@ class UploadTest : public ::testing::Test {
     }
   }
   static fleet::MapPayload Room(int64_t version, int wall_cells) {
-    // Scattered boxes (seeded) so that the payload takes several chunks.
-    grid::OccupancyGrid room = testing_support::WalledRoom(80, 60, wall_cells);
-    std::mt19937 rng(wall_cells);
-    for (int k = 0; k < 60; ++k) room.SetProbability(8 + rng() % 64, 8 + rng() % 44, 0.99);
-    return fleet::EncodeMap(room, version, "room", 100);
+    return fleet::EncodeMap(testing_support::BoxedRoom(wall_cells, wall_cells), version, "room", 100);
   }
 
   testing_support::ScratchDir dir_;

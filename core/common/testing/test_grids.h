@@ -1,5 +1,8 @@
 #pragma once
 // Small occupancy grids for unit tests.
+#include <cstdint>
+#include <random>
+
 #include "core/grid/occupancy_grid.h"
 
 namespace sonarfleet::testing_support {
@@ -24,6 +27,15 @@ inline grid::OccupancyGrid WalledRoom(int w, int h, int wall_cells = 2, double r
       if (cx < wall_cells || cy < wall_cells || cx >= w - wall_cells || cy >= h - wall_cells)
         grid.SetProbability(cx, cy, 0.99);
   return grid;
+}
+
+// An 80 x 60 walled room with 60 boxes scattered by `seed` (each seed its own map): a map
+// that does not compress to almost nothing, for transfer tests that need several chunks.
+inline grid::OccupancyGrid BoxedRoom(uint32_t seed, int wall_cells = 2) {
+  grid::OccupancyGrid room = WalledRoom(80, 60, wall_cells);
+  std::mt19937 rng(seed);
+  for (int k = 0; k < 60; ++k) room.SetProbability(8 + rng() % 64, 8 + rng() % 44, 0.99);
+  return room;
 }
 
 // An L-shaped 8 x 6 m room with a pillar (no symmetry), 5 cm cells: for localization tests.
