@@ -10,3 +10,11 @@ foreach(b ${benches})
   target_compile_definitions(${name} PRIVATE SONARFLEET_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
   sf_warnings(${name})
 endforeach()
+
+# bench_json's own unit test (median over repetitions).
+add_executable(bench_json_test bench_json_test.cc bench_json.cc)
+set_target_properties(bench_json_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+target_link_libraries(bench_json_test PRIVATE benchmark::benchmark GTest::gtest_main)
+target_include_directories(bench_json_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+sf_warnings(bench_json_test)
+gtest_discover_tests(bench_json_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
