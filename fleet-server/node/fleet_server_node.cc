@@ -206,6 +206,7 @@ void FleetServerNode::OnTaskCommand(const lcm::ReceiveBuffer* rbuf, const std::s
 }
 
 void FleetServerNode::OnStatus(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  events_.Increment("status_received");  // every STATUS handled; the scale benchmark compares it to what was sent
   try {
     const auto id = ch::RobotIdFromChannel(ch::kind::kStatus, channel);
     auto s = bridge::Decode<robot_status_t>(rbuf, channel);
