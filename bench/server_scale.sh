@@ -40,6 +40,7 @@ trap 'rm -rf "$tmp"' EXIT
     line="$(taskset -c "$load_core" "$bin/fleet-load" --robots "$n" --map "$tmp/map.yaml" \
       --fleet-key "$tmp/keys.yaml" --server-pid "$server" --warmup-s "$warmup" --window-s "$window" \
       --task-rate-hz "$task_rate" 2>"$tmp/load-$n.log" | tail -n 1)"
+    sleep 1  # what is still queued at the server is not lost: give it a second
     kill "$server" 2>/dev/null; wait "$server" 2>/dev/null; server=""
     silent="$(grep -c "is silent" "$log" || true)"
     received="$(grep "stopping; events" "$log" | grep -o "status_received=[0-9]*" | cut -d= -f2 || true)"
@@ -83,7 +84,7 @@ out = {
     "window_s": float(sys.argv[3]),
     "first_not_handled": next(({"robots": r["robots"], "reasons": r["reasons"]} for r in ramp if not r["handled"]), None),
     "ramp": [{k: r.get(k) for k in ("robots", "handled", "reasons", "cpu_pct", "rss_mb", "server_drops",
-              "server_rx_queue_max_kb", "status_lost", "status_lost_pct", "directive_hz_min", "directive_gap_max_s", "tasks_done",
+              "server_rx_queue_max_kb", "server_wait_pct", "status_lost", "status_lost_pct", "directive_hz_min", "directive_gap_max_s", "tasks_done",
               "assign_latency_max_s", "done_latency_p99_s", "loadgen_drops")} for r in ramp],
 }
 print(json.dumps(out))

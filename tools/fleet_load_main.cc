@@ -113,7 +113,7 @@ int main(int argc, char** argv) {
   const int64_t window_end = window_start + static_cast<int64_t>(window_s * 1e6);
   const int self = static_cast<int>(getpid());
   tools::ServerFigures server;
-  double cpu0 = 0;
+  double cpu0 = 0, wait0 = 0;
   int64_t drops0 = 0, own_drops0 = 0;
   bool in_window = false;
   int64_t next_sample = window_start;
@@ -128,6 +128,7 @@ int main(int argc, char** argv) {
         auto c = tools::ReadCpuSeconds(server_pid);
         server.alive = c.ok();
         cpu0 = c ? *c : 0;
+        if (auto w = tools::ReadRunDelaySeconds(server_pid)) wait0 = *w;
         drops0 = tools::ReadUdpStats(server_pid).drops;
       }
       own_drops0 = tools::ReadUdpStats(self).drops;
@@ -149,6 +150,7 @@ int main(int argc, char** argv) {
     auto c = tools::ReadCpuSeconds(server_pid);
     server.alive = server.alive && c.ok();
     if (c) server.cpu_pct = 100.0 * (*c - cpu0) / report.window_s;
+    if (auto w = tools::ReadRunDelaySeconds(server_pid)) server.wait_pct = 100.0 * (*w - wait0) / report.window_s;
     server.drops = tools::ReadUdpStats(server_pid).drops - drops0;
     if (auto m = tools::ReadMemoryMb(server_pid)) server.rss_mb = *m;
     if (auto m = tools::ReadMemoryMb(server_pid, "VmHWM")) server.rss_peak_mb = *m;

@@ -108,7 +108,7 @@ void FleetLoad::PublishStatus(Robot& r, int64_t utime) {
     s.counters.push_back(c);
   }
   s.num_counters = static_cast<int32_t>(s.counters.size());
-  lcm_.publish(ch::Status(r.id), &s);
+  if (lcm_.publish(ch::Status(r.id), &s) != 0) ++publish_errors_;
   ++statuses_total_;
   if (InWindow(utime)) ++statuses_;
 }
@@ -199,6 +199,7 @@ FleetLoadReport FleetLoad::Report() const {
   out.robots = options_.robots;
   out.statuses_sent = statuses_;
   out.statuses_sent_total = statuses_total_;
+  out.publish_errors = publish_errors_;
   out.heartbeats_sent = heartbeats_;
   out.tasks_sent = tasks_sent_;
   out.status_expected = options_.robots * options_.status_rate_hz * out.window_s;

@@ -42,7 +42,8 @@ struct FleetLoadReport {
   double window_s = 0;
   int robots = 0;
   int64_t statuses_sent = 0, heartbeats_sent = 0, tasks_sent = 0;  // in the window
-  int64_t statuses_sent_total = 0;  // since start, to compare with what the server received
+  int64_t statuses_sent_total = 0;
+  int64_t publish_errors = 0;  // statuses LCM failed to send (counted in statuses_sent_total)  // since start, to compare with what the server received
   double status_expected = 0;          // robots x rate x window
   int64_t directives = 0;              // received in the window, all robots
   int64_t directives_wrong_robot = 0;  // robot_id not the channel's, or undecodable
@@ -110,7 +111,7 @@ class FleetLoad {
   int64_t status_slot_ = 0, heartbeat_slot_ = 0, task_slot_ = 0;
   int64_t window_start_ = -1, window_end_ = -1;
   std::map<std::string, TaskTimes> tasks_;
-  int64_t statuses_total_ = 0;
+  int64_t statuses_total_ = 0, publish_errors_ = 0;
   int64_t statuses_ = 0, heartbeats_ = 0, tasks_sent_ = 0, directives_ = 0, bad_directives_ = 0;
   std::vector<double> directive_age_s_;
 };

@@ -243,7 +243,11 @@ TEST(ProcStatsTest, ReadsThisProcess) {
   ASSERT_TRUE(rss.ok()) << rss.error();
   EXPECT_GT(*rss, 0.1);
   EXPECT_LT(*rss, 10000.0);
+  auto wait = ReadRunDelaySeconds(self);
+  ASSERT_TRUE(wait.ok()) << wait.error();
+  EXPECT_GE(*wait, 0.0);
   EXPECT_FALSE(ReadCpuSeconds(-5).ok());
+  EXPECT_FALSE(ReadRunDelaySeconds(-5).ok());
   EXPECT_FALSE(ReadMemoryMb(self, "NoSuchKey").ok());
 }
 

@@ -37,6 +37,21 @@ Result<double> ReadCpuSeconds(int pid) {
   return static_cast<double>(utime + stime) / static_cast<double>(sysconf(_SC_CLK_TCK));
 }
 
+Result<double> ReadRunDelaySeconds(int pid) {
+  const std::string dir = "/proc/" + std::to_string(pid) + "/task";
+  DIR* d = opendir(dir.c_str());
+  if (!d) return Result<double>::Failure(dir + ": unreadable");
+  double total = 0;
+  while (dirent* e = readdir(d)) {
+    if (e->d_name[0] == '.') continue;
+    std::istringstream in(Slurp(dir + "/" + e->d_name + "/schedstat"));
+    unsigned long long run_ns = 0, wait_ns = 0;
+    if (in >> run_ns >> wait_ns) total += wait_ns * 1e-9;
+  }
+  closedir(d);
+  return total;
+}
+
 Result<double> ReadMemoryMb(int pid, const std::string& key) {
   const std::string path = "/proc/" + std::to_string(pid) + "/status";
   std::istringstream in(Slurp(path));

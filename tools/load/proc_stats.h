@@ -18,6 +18,10 @@ struct UdpSocketStats {
 
 // utime + stime of /proc/PID/stat in seconds.
 Result<double> ReadCpuSeconds(int pid);
+// Seconds the process's threads spent runnable but waiting for a CPU (field 2 of
+// /proc/PID/task/*/schedstat, summed): a process pinned to a core shared with other work
+// falls behind by this much, whatever its own efficiency.
+Result<double> ReadRunDelaySeconds(int pid);
 // VmRSS ("VmRSS") or peak (key "VmHWM") of /proc/PID/status in MB (1e6 bytes).
 Result<double> ReadMemoryMb(int pid, const std::string& key = "VmRSS");
 // Inodes of the sockets PID has open (/proc/PID/fd -> "socket:[INODE]").

@@ -46,12 +46,14 @@ std::string FormatJson(const FleetLoadReport& l, const ServerFigures& s, const V
   o << "]";
   num("window_s", l.window_s);
   num("cpu_pct", s.cpu_pct);
+  num("server_wait_pct", s.wait_pct);
   num("rss_mb", s.rss_mb);
   num("rss_peak_mb", s.rss_peak_mb);
   num("status_hz_sent", l.window_s > 0 ? l.statuses_sent / l.window_s : 0);
   num("statuses_sent", static_cast<double>(l.statuses_sent));
   num("status_expected", l.status_expected);
   num("statuses_sent_total", static_cast<double>(l.statuses_sent_total));
+  num("publish_errors", static_cast<double>(l.publish_errors));
   num("heartbeats_sent", static_cast<double>(l.heartbeats_sent));
   num("server_drops", static_cast<double>(s.drops));
   num("server_rx_queue_max_kb", s.rx_queue_max_kb);

@@ -20,6 +20,7 @@ namespace sonarfleet::tools {
 struct ServerFigures {
   bool alive = true;
   double cpu_pct = 0;  // of one core over the window
+  double wait_pct = 0;  // runnable but not running (other processes on its core), % of the window
   double rss_mb = 0, rss_peak_mb = 0;
   int64_t drops = 0;             // kernel drops on the server's sockets in the window
   double rx_queue_max_kb = 0;    // largest receive queue sampled in the window
