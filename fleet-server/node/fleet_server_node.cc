@@ -73,9 +73,13 @@ FleetServerNode::FleetServerNode(lcm::LCM& lcm, const grid::OccupancyGrid& map, 
       rejected_.Increment("store_error");
     }
   }
-  lcm_.subscribe(ch::kTaskSubmit, &FleetServerNode::OnTaskSubmit, this);
-  lcm_.subscribe(ch::kTaskCommand, &FleetServerNode::OnTaskCommand, this);
-  lcm_.subscribe(ch::RobotRegex(ch::kind::kStatus), &FleetServerNode::OnStatus, this);
+  // LCM drops a message when a subscription already holds 30 unhandled ones (its default
+  // queue capacity): with 200 robots that is 15 ms of STATUS, less than one dispatch or one
+  // burst of directives (docs/server-scale.md). Room for a second of 1000 robots instead.
+  constexpr int kQueueCapacity = 10000;
+  lcm_.subscribe(ch::kTaskSubmit, &FleetServerNode::OnTaskSubmit, this)->setQueueCapacity(kQueueCapacity);
+  lcm_.subscribe(ch::kTaskCommand, &FleetServerNode::OnTaskCommand, this)->setQueueCapacity(kQueueCapacity);
+  lcm_.subscribe(ch::RobotRegex(ch::kind::kStatus), &FleetServerNode::OnStatus, this)->setQueueCapacity(kQueueCapacity);
   lcm_.subscribe(ch::kSimClock, &FleetServerNode::OnClock, this);
 }
 
