@@ -36,7 +36,11 @@ trap 'rm -rf "$tmp"' EXIT
     taskset -c "$server_core" "$bin/fleet-server" --map "$tmp/map.yaml" --fleet-key "$tmp/keys.yaml" \
       --db "$tmp/fleet-$n.db" --report-period 1000 2>"$log" &
     server=$!
-    sleep 1.5  # the server listens for a SIM_CLOCK for 1 s before it ticks on the wall clock
+    # Ready once it says how many tasks it loaded (its LCM subscriptions exist then; building the
+    # costmap and landmark tables takes seconds on a busy core), then 1 s more: it listens for a
+    # SIM_CLOCK for 1 s before it ticks on the wall clock.
+    for _ in $(seq 300); do grep -q "tasks loaded" "$log" && break; sleep 0.1; done
+    sleep 1
     line="$(taskset -c "$load_core" "$bin/fleet-load" --robots "$n" --map "$tmp/map.yaml" \
       --fleet-key "$tmp/keys.yaml" --server-pid "$server" --warmup-s "$warmup" --window-s "$window" \
       --task-rate-hz "$task_rate" 2>"$tmp/load-$n.log" | tail -n 1)"

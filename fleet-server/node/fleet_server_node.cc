@@ -60,6 +60,7 @@ FleetServerNode::FleetServerNode(lcm::LCM& lcm, const grid::OccupancyGrid& map, 
       costmap_(map, options.costmap),
       landmarks_(costmap_),
       planner_(costmap_, &landmarks_),
+      dispatch_costs_(costmap_, planner_),
       book_(options.tasks),
       health_(options.health),
       verifier_(options.keys, options.replay) {
@@ -245,8 +246,7 @@ void FleetServerNode::OnStatus(const lcm::ReceiveBuffer* rbuf, const std::string
 }
 
 double FleetServerNode::PathCost(const geometry::Pose2& from, const geometry::Pose2& to) {
-  const auto plan = planner_.Plan(from.translation(), to.translation());
-  return plan.ok() ? plan.path.cost_m : std::numeric_limits<double>::infinity();
+  return dispatch_costs_.Cost(from.translation(), to.translation());
 }
 
 void FleetServerNode::FollowReports(int64_t utime) {

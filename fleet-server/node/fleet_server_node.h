@@ -21,6 +21,7 @@
 #include "core/planning/astar_planner.h"
 #include "core/planning/costmap.h"
 #include "core/planning/heuristic.h"
+#include "fleet-server/node/dispatch_costs.h"
 #include "fleet-server/node/map_service.h"
 
 namespace sonarfleet::server {
@@ -90,6 +91,7 @@ class FleetServerNode {
   planning::Costmap costmap_;
   planning::LandmarkHeuristic landmarks_;
   planning::AStarPlanner planner_;
+  DispatchCosts dispatch_costs_;  // PathCost: one Dijkstra per target, not one A* per robot
   fleet::TaskBook book_;
   fleet::HealthTracker health_;
   bridge::Verifier verifier_;
