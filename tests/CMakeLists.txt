@@ -53,3 +53,8 @@ add_test(NAME multiprocess.fleet_bad_input
 set_tests_properties(multiprocess.fleet_classroom PROPERTIES DISABLED TRUE)
 set_tests_properties(multiprocess.fleet_classroom multiprocess.fleet_kill_agent multiprocess.fleet_kill_server
   multiprocess.fleet_bad_input PROPERTIES LABELS multiprocess TIMEOUT 300 RUN_SERIAL TRUE)
+
+# Issue 6 item 3: fleet-log --split-mb rotates (fleet-logger), nothing lost at the switches.
+add_test(NAME multiprocess.fleet_log_rotation
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fleet_log_rotation_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+set_tests_properties(multiprocess.fleet_log_rotation PROPERTIES LABELS multiprocess TIMEOUT 120 RUN_SERIAL TRUE)
