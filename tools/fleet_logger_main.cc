@@ -4,8 +4,8 @@
 // whenever the current file would pass --split-mb (without it: PATH alone). One thread
 // receives and writes, so a switch between files loses no message. --channels keeps only
 // channels matching REGEX, --exclude drops them (whole-name match). Stops on SIGINT/SIGTERM or
-// after --duration seconds and prints one line per file: "wrote: FILE EVENTS" (scripts/fleet-log
-// runs it). Exit 0, 1 on a file error, 2 on bad flags.
+// after --duration seconds and prints one line per file: "fleet-logger: FILE: N events"
+// (scripts/fleet-log runs it). Exit 0, 1 on a file error, 2 on bad flags.
 #include <chrono>
 #include <cstdio>
 #include <lcm/lcm-cpp.hpp>
@@ -120,7 +120,7 @@ int main(int argc, char** argv) {
   (*log)->Close();
   const auto& files = (*log)->files();
   for (size_t i = 0; i < files.size(); ++i)
-    std::printf("wrote: %s %lld\n", files[i].c_str(),
+    std::printf("fleet-logger: %s: %lld events\n", files[i].c_str(),
                 static_cast<long long>(i < recorder.per_file().size() ? recorder.per_file()[i] : 0));
   return recorder.failed() ? 1 : 0;
 }
