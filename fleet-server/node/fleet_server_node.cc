@@ -60,6 +60,7 @@ FleetServerNode::FleetServerNode(lcm::LCM& lcm, const grid::OccupancyGrid& map, 
       costmap_(map, options.costmap),
       landmarks_(costmap_),
       planner_(costmap_, &landmarks_),
+      dispatch_costs_(costmap_, planner_),
       book_(options.tasks),
       health_(options.health),
       verifier_(options.keys, options.replay) {
@@ -73,9 +74,13 @@ FleetServerNode::FleetServerNode(lcm::LCM& lcm, const grid::OccupancyGrid& map, 
       rejected_.Increment("store_error");
     }
   }
-  lcm_.subscribe(ch::kTaskSubmit, &FleetServerNode::OnTaskSubmit, this);
-  lcm_.subscribe(ch::kTaskCommand, &FleetServerNode::OnTaskCommand, this);
-  lcm_.subscribe(ch::RobotRegex(ch::kind::kStatus), &FleetServerNode::OnStatus, this);
+  // LCM drops a message when a subscription already holds 30 unhandled ones (its default
+  // queue capacity): with 200 robots that is 15 ms of STATUS, less than one dispatch or one
+  // burst of directives (docs/server-scale.md). Room for a second of 1000 robots instead.
+  constexpr int kQueueCapacity = 10000;
+  lcm_.subscribe(ch::kTaskSubmit, &FleetServerNode::OnTaskSubmit, this)->setQueueCapacity(kQueueCapacity);
+  lcm_.subscribe(ch::kTaskCommand, &FleetServerNode::OnTaskCommand, this)->setQueueCapacity(kQueueCapacity);
+  lcm_.subscribe(ch::RobotRegex(ch::kind::kStatus), &FleetServerNode::OnStatus, this)->setQueueCapacity(kQueueCapacity);
   lcm_.subscribe(ch::kSimClock, &FleetServerNode::OnClock, this);
 }
 
@@ -206,6 +211,7 @@ void FleetServerNode::OnTaskCommand(const lcm::ReceiveBuffer* rbuf, const std::s
 }
 
 void FleetServerNode::OnStatus(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  events_.Increment("status_received");  // every STATUS handled; the scale benchmark compares it to what was sent
   try {
     const auto id = ch::RobotIdFromChannel(ch::kind::kStatus, channel);
     auto s = bridge::Decode<robot_status_t>(rbuf, channel);
@@ -240,8 +246,7 @@ void FleetServerNode::OnStatus(const lcm::ReceiveBuffer* rbuf, const std::string
 }
 
 double FleetServerNode::PathCost(const geometry::Pose2& from, const geometry::Pose2& to) {
-  const auto plan = planner_.Plan(from.translation(), to.translation());
-  return plan.ok() ? plan.path.cost_m : std::numeric_limits<double>::infinity();
+  return dispatch_costs_.Cost(from.translation(), to.translation());
 }
 
 void FleetServerNode::FollowReports(int64_t utime) {
