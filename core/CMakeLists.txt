@@ -10,3 +10,6 @@ sf_library(NAME sonarfleet_bridge
   DIRS bridge
   DEPS sonarfleet_core sonarfleet_lcmtypes)
 target_compile_definitions(sonarfleet_bridge PRIVATE SONARFLEET_VERSION="${PROJECT_VERSION}")
+# Every executable that links the bridge subscribes through the application-layer message
+# drop of core/bridge/process_support.cc (off unless SONARFLEET_DROP_PERCENT is set).
+target_link_options(sonarfleet_bridge INTERFACE "LINKER:--wrap=lcm_subscribe")

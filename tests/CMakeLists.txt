@@ -41,10 +41,13 @@ set_tests_properties(cli.carmen2lcm PROPERTIES TIMEOUT 180)
 # classroom run (8 robots, 40 tasks) is `scripts/eval fleet-classroom`.
 add_test(NAME multiprocess.fleet_classroom
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fleet_classroom_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} 4 12)
-add_test(NAME multiprocess.fleet_kill_agent
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fleet_faults_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} kill-agent)
-add_test(NAME multiprocess.fleet_kill_server
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fleet_faults_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} kill-server)
+# The fault tests run one network namespace per robot host plus one for the server and the
+# simulator, joined by a bridge (tests/fleet_run.sh --hosts, scripts/lib/netns.sh).
+foreach(fault kill-agent kill-server link-cut drop20)
+  string(REPLACE "-" "_" fault_name ${fault})
+  add_test(NAME multiprocess.fleet_${fault_name}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fleet_faults_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} ${fault} --hosts)
+endforeach()
 add_test(NAME multiprocess.fleet_bad_input
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fleet_bad_input_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
 # DISABLED until traffic (issue 5, item 3) exists: with 4 robots two of them meet head-on,
@@ -52,4 +55,4 @@ add_test(NAME multiprocess.fleet_bad_input
 # tests/fleet_classroom_test.sh build/bin . 4 12 by hand.
 set_tests_properties(multiprocess.fleet_classroom PROPERTIES DISABLED TRUE)
 set_tests_properties(multiprocess.fleet_classroom multiprocess.fleet_kill_agent multiprocess.fleet_kill_server
-  multiprocess.fleet_bad_input PROPERTIES LABELS multiprocess TIMEOUT 300 RUN_SERIAL TRUE)
+  multiprocess.fleet_link_cut multiprocess.fleet_drop20 multiprocess.fleet_bad_input PROPERTIES LABELS multiprocess TIMEOUT 300 RUN_SERIAL TRUE)

@@ -1,29 +1,55 @@
 #!/usr/bin/env bash
-# multiprocess.fleet_kill_agent / multiprocess.fleet_kill_server (tests/fleet_run.sh --fault):
+# multiprocess.fleet_kill_agent / fleet_kill_server / fleet_link_cut / fleet_drop20
+# (tests/fleet_run.sh --fault, every process on its own host namespace with --hosts):
 # Two robots, four tasks (few enough that traffic between robots, not handled yet, does not
-# decide the outcome; see docs/fleet-tests.md), at most 4x real time so that the fault,
-# injected on the wall clock (the test polls the database every second), lands mid-task.
-#   kill-agent: the agent of the first robot to work on a task is killed with -9 mid-task;
-#     its task must be re-dispatched and done by another robot, and every task done.
+# decide the outcome; see docs/fleet-tests.md), at most 4x real time. The victim is fixed
+# (r0, the first robot) and the fault is triggered on the fleet's state in the database.
+#   kill-agent: r0's agent is killed with -9 once its task is active; the task must be
+#     re-dispatched and done by another robot, and every task done.
 #   kill-server: fleet-server is killed with -9 after the first task is done and restarted on
 #     the same SQLite --db: every submitted task must still be known, and all done.
+#   link-cut: r0's link is cut once its task is active and restored once the server has
+#     marked it silent and re-queued the task: the server must have done both, seen r0 again
+#     (healthy after silent), r0 must finish a task after the restore, and every task be done.
+#   drop20: every process drops 20 % of what it receives (the simulated bodies' channels are
+#     exempt): every task done, and the processes' own counts show a 15-25 % drop.
+# usage: tests/fleet_faults_test.sh BIN ROOT FAULT [--hosts]
 set -euo pipefail
-bin="$1"; root="$2"; fault="$3"
+bin="$1"; root="$2"; fault="$3"; shift 3
 json="$("$root/tests/fleet_run.sh" "$bin" "$root" --robots 2 --tasks 4 --seed 4 --fault "$fault" \
-  --speed 4 --max-sim-s 900 --max-wall-s 150 | tail -n1)"
+  --speed 4 --max-sim-s 900 --max-wall-s 150 "$@" | tail -n1)"
 echo "$json"
 python3 - "$json" <<'PY'
 import json, sys
 r = json.loads(sys.argv[1])
 want = [("tasks_known", r["tasks"]), ("tasks_done", r["tasks"])]
 fails = [f"{k} = {r[k]}, want {v}" for k, v in want if r[k] != v]
-if r["fault"] == "kill-agent":
-    if not r["victim_task"]:
-        fails.append("no agent was killed (no task became active)")
-    elif not r["victim_task_done_by"]:
+if r["fault"] in ("kill-agent", "link-cut"):
+    if r["victim"] != "r0" or not r["victim_task"]:
+        fails.append(f"no fault on r0 (victim '{r['victim']}', task '{r['victim_task']}': r0's task never became active)")
+if r["fault"] == "kill-agent" and r["victim_task"]:
+    if not r["victim_task_done_by"]:
         fails.append(f"the killed robot's task {r['victim_task']} was not done")
     elif r["victim_task_done_by"] == r["victim"]:
         fails.append(f"{r['victim_task']} done by the killed robot {r['victim']}")
+if r["fault"] == "link-cut":
+    if r["victim_silent_requeues"] < 1:
+        fails.append("the server never re-queued r0's task as 'robot r0 is silent'")
+    if r["victim_rejoined"] < 1:
+        fails.append("the server never saw r0 again after the link came back")
+    if r["victim_done_after_restore"] < 1:
+        fails.append("r0 finished no task after the link came back")
+if r["fault"] == "drop20":
+    # Processes: each agent, the server, the simulator and fleetctl at least once.
+    if r["drop_processes"] < r["robots"] + 3:
+        fails.append(f"{r['drop_processes']} processes reported drops, want >= {r['robots'] + 3}")
+    # 1000+ droppable messages: Binomial(n, 0.2) has sd <= 1.3 % there, the band is > 3.8 sd.
+    if r["drop_received"] < 500:
+        fails.append(f"only {r['drop_received']} droppable messages received, want >= 500")
+    else:
+        pct = 100.0 * r["drop_dropped"] / r["drop_received"]
+        if not 15.0 <= pct <= 25.0:
+            fails.append(f"{pct:.1f} % of messages dropped, want 15-25 %")
 for f in fails: print("FAIL:", f)
 sys.exit(1 if fails else 0)
 PY
