@@ -164,7 +164,7 @@ while kill -0 "$sim" 2>/dev/null && [ $((SECONDS - t0)) -lt "$max_wall_s" ]; do
         echo "{\"victim\": \"$victim\", \"task\": \"$task\", \"restore_seq\": $restore_seq}" >"$tmp/fault.json"
       fi;;
   esac
-  sleep 0.25
+  sleep 0.1
 done
 echo "$((SECONDS - t0))" >"$tmp/wall_s"
 kill -TERM "$sim" 2>/dev/null; wait "$sim" 2>/dev/null || true

@@ -105,7 +105,7 @@ void EnsureConfiguredLocked(DropState& d) {
   auto options = MessageDropOptionsFromEnvironment();
   if (!options) {
     std::fprintf(stderr, "%s: %s\n", program_invocation_short_name, options.error().c_str());
-    std::exit(2);
+    std::_Exit(2);  // at start-up (the first subscription), under the lock: nothing to flush or run
   }
   ConfigureLocked(d, *options);
 }
