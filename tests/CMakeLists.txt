@@ -48,6 +48,8 @@ foreach(fault kill-agent kill-server link-cut drop20)
   add_test(NAME multiprocess.fleet_${fault_name}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fleet_faults_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} ${fault} --hosts)
 endforeach()
+set_tests_properties(multiprocess.fleet_link_cut multiprocess.fleet_drop20 PROPERTIES
+  LABELS multiprocess TIMEOUT 300 RUN_SERIAL TRUE)
 add_test(NAME multiprocess.fleet_bad_input
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fleet_bad_input_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
 # DISABLED until traffic (issue 5, item 3) exists: with 4 robots two of them meet head-on,
@@ -55,4 +57,4 @@ add_test(NAME multiprocess.fleet_bad_input
 # tests/fleet_classroom_test.sh build/bin . 4 12 by hand.
 set_tests_properties(multiprocess.fleet_classroom PROPERTIES DISABLED TRUE)
 set_tests_properties(multiprocess.fleet_classroom multiprocess.fleet_kill_agent multiprocess.fleet_kill_server
-  multiprocess.fleet_link_cut multiprocess.fleet_drop20 multiprocess.fleet_bad_input PROPERTIES LABELS multiprocess TIMEOUT 300 RUN_SERIAL TRUE)
+  multiprocess.fleet_bad_input PROPERTIES LABELS multiprocess TIMEOUT 300 RUN_SERIAL TRUE)

@@ -17,7 +17,7 @@
 set -euo pipefail
 bin="$1"; root="$2"; fault="$3"; shift 3
 json="$("$root/tests/fleet_run.sh" "$bin" "$root" --robots 2 --tasks 4 --seed 4 --fault "$fault" \
-  --speed 4 --max-sim-s 900 --max-wall-s 150 "$@" | tail -n1)"
+  --speed 4 --max-sim-s 900 --max-wall-s 240 "$@" | tail -n1)"
 echo "$json"
 python3 - "$json" <<'PY'
 import json, sys

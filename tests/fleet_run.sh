@@ -93,18 +93,18 @@ fi
 set +e  # from here on a failed step (a kill of a process that already died) is not the end
 db="$tmp/fleet.db"; q() { sqlite3 -cmd ".timeout 2000" "$db" "$1" 2>/dev/null || echo 0; }
 (on srv lcm-logger -q -c "SIM_EVENT|TASK_STATUS" "$tmp/events.lcmlog") &
-logger=$!; pids+=($logger)
+logger=$!; pids+=("$logger")
 for id in $ids; do
   drop_k=$((drop_k + 1))
   (on "$id" "$bin/fleet-agent" --robot "$id" --map "$tmp/map.yaml" --seed "$seed" --fleet-key "$tmp/keys.yaml") \
     2>"$tmp/agent-$id.log" &
-  pids+=($!); eval "agent_${id//-/_}=$!"
+  pids+=("$!"); eval "agent_${id//-/_}=$!"
 done
 start_server() {
   drop_k=$((drop_k + 1))
   (on srv "$bin/fleet-server" --map "$tmp/map.yaml" --fleet-key "$tmp/keys.yaml" --db "$db" --report-period 5) \
     2>>"$tmp/fleet-server.log" &
-  server=$!; pids+=($server)
+  server=$!; pids+=("$server")
 }
 start_server
 n=0; attempts=3; [ "$fault" = drop20 ] && attempts=6  # a dropped submit or answer is retried
@@ -121,13 +121,13 @@ done <"$tmp/targets.txt"
 drop_k=$((drop_k + 1))
 (on srv "$bin/fleet-sim" --world "$world" --robots "$robots" --lockstep --speed "$speed" --duration "$max_sim_s" \
   --seed "$seed" --quiet --summary "$tmp/summary.txt") 2>"$tmp/fleet-sim.log" &
-sim=$!; pids+=($sim)
+sim=$!; pids+=("$sim")
 
 # The victim's body standing still in the simulator (it answers the lockstep clock), on HOST.
 stand_in=""
 stand_still() {
   (on "$1" "$bin/sim-wander" --robot "$victim" --world "$world" --seed "$seed" --still) 2>>"$tmp/wander-$victim.log" &
-  stand_in=$!; pids+=($stand_in)
+  stand_in=$!; pids+=("$stand_in")
 }
 victim_task() { q "select id from tasks where state = 'active' and robot_id = '$victim' limit 1"; }
 stage=0; t0=$SECONDS

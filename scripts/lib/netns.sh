@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # scripts/lib/netns.sh: one private network namespace per host, joined by a bridge.
 # Source it (bash). A "net" is a name prefix NET unique to the run (netns_new_name gives one);
 # it owns the namespaces NET-sw (the switch: bridge br0) and NET-<host> for every host, each
