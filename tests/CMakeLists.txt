@@ -48,8 +48,10 @@ foreach(fault kill-agent kill-server link-cut drop20)
   add_test(NAME multiprocess.fleet_${fault_name}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fleet_faults_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} ${fault} --hosts)
 endforeach()
+add_test(NAME multiprocess.netns_hosts COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/netns_hosts_test.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(multiprocess.fleet_link_cut multiprocess.fleet_drop20 PROPERTIES
   LABELS multiprocess TIMEOUT 300 RUN_SERIAL TRUE)
+set_tests_properties(multiprocess.netns_hosts PROPERTIES LABELS multiprocess TIMEOUT 180)
 add_test(NAME multiprocess.fleet_bad_input
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fleet_bad_input_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
 # DISABLED until traffic (issue 5, item 3) exists: with 4 robots two of them meet head-on,
