@@ -2,7 +2,7 @@
 # multiprocess.fleet_kill_agent / fleet_kill_server / fleet_link_cut / fleet_drop20
 # (tests/fleet_run.sh --fault, every process on its own host namespace with --hosts):
 # Two robots, four tasks (few enough that traffic between robots, not handled yet, does not
-# decide the outcome; see docs/fleet-tests.md), at most 4x real time. The victim is fixed
+# decide the outcome; see docs/fleet-tests.md), at most 4x real time (kill-agent 2x). The victim is fixed
 # (r0, the first robot) and the fault is triggered on the fleet's state in the database.
 #   kill-agent: r0's agent is killed with -9 once its task is active; the task must be
 #     re-dispatched and done by another robot, and every task done.
@@ -16,8 +16,12 @@
 # usage: tests/fleet_faults_test.sh BIN ROOT FAULT [--hosts]
 set -euo pipefail
 bin="$1"; root="$2"; fault="$3"; shift 3
+# kill-agent at 2x: the victim's body stops where the kill (polled on the wall clock) caught
+# it, and at 4x it had gone up to 1 m further on a loaded machine, once into the survivor's
+# path ("path blocked by obstacles the map does not show", the task failed).
+speed=4; [ "$fault" = kill-agent ] && speed=2
 json="$("$root/tests/fleet_run.sh" "$bin" "$root" --robots 2 --tasks 4 --seed 4 --fault "$fault" \
-  --speed 4 --max-sim-s 900 --max-wall-s 240 "$@" | tail -n1)"
+  --speed "$speed" --max-sim-s 900 --max-wall-s 240 "$@" | tail -n1)"
 echo "$json"
 python3 - "$json" <<'PY'
 import json, sys
