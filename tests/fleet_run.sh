@@ -147,6 +147,13 @@ while kill -0 "$sim" 2>/dev/null && [ $((SECONDS - t0)) -lt "$max_wall_s" ]; do
         kill -9 "$server"; wait "$server" 2>/dev/null || true; sleep 1
         echo "fleet-server: (killed with -9, restarting)" >>"$tmp/fleet-server.log"
         start_server; stage=1; echo "{\"killed_server\": true}" >"$tmp/fault.json"
+        # No reads while the new server opens the database: TaskStore sets no busy timeout, and
+        # one poll holding a read lock then made the restart fail ("database is locked").
+        for _ in $(seq 600); do
+          [ "$(grep -c "tasks loaded" "$tmp/fleet-server.log")" -ge 2 ] && break
+          kill -0 "$server" 2>/dev/null || break
+          sleep 0.1
+        done
       fi;;
     link-cut:0)
       task="$(victim_task)"
