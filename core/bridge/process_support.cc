@@ -177,8 +177,20 @@ MessageDropCounts GetMessageDropCounts() {
 // The link-time wrap of lcm_subscribe (core/CMakeLists.txt). With no drop configured a
 // subscription is liblcm's own; otherwise its handler runs behind FilterMessage. The
 // Subscriber is never freed: LCM may still call a handler that is being unsubscribed.
+// Every subscription also gets a queue of kSubscriptionQueueCapacity messages: liblcm's
+// default of 30 silently drops whatever arrives while a process is busy for a moment (a
+// 300 ms stall lost 29 % of 200 robots' STATUS; an agent building its sonar tables, or
+// a lockstep run on a loaded machine, lost sensor messages and with them determinism).
 extern "C" lcm_subscription_t* __real_lcm_subscribe(lcm_t* lcm, const char* channel, lcm_msg_handler_t handler,
                                                    void* userdata);
+namespace {
+constexpr int kSubscriptionQueueCapacity = 10000;
+lcm_subscription_t* WithQueue(lcm_subscription_t* subscription) {
+  if (subscription) lcm_subscription_set_queue_capacity(subscription, kSubscriptionQueueCapacity);
+  return subscription;
+}
+}  // namespace
+
 extern "C" lcm_subscription_t* __wrap_lcm_subscribe(lcm_t* lcm, const char* channel, lcm_msg_handler_t handler,
                                                    void* userdata) {
   using namespace sonarfleet::bridge;
@@ -186,7 +198,7 @@ extern "C" lcm_subscription_t* __wrap_lcm_subscribe(lcm_t* lcm, const char* chan
     DropState& d = Drop();
     std::lock_guard<std::mutex> lock(d.mu);
     EnsureConfiguredLocked(d);
-    if (!(d.options.percent > 0)) return __real_lcm_subscribe(lcm, channel, handler, userdata);
+    if (!(d.options.percent > 0)) return WithQueue(__real_lcm_subscribe(lcm, channel, handler, userdata));
   }
-  return __real_lcm_subscribe(lcm, channel, &FilterMessage, new Subscriber{handler, userdata});
+  return WithQueue(__real_lcm_subscribe(lcm, channel, &FilterMessage, new Subscriber{handler, userdata}));
 }
