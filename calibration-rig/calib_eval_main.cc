@@ -1,15 +1,14 @@
-// calib-eval [--seed S] [--world NAME] [--reference slam|truth] [--ref-noise-m M] [--ref-noise-deg D] [--guess-m M]
+// calib-eval [--seed S] [--world NAME] [--reference slam|truth] [--no-wall-refinement] [--ref-noise-m M] [--ref-noise-deg D] [--guess-m M]
 //   [--guess-deg D] [--write-log OUT.lcmlog] [--write-trajectory OUT.txt] [--out CALIB.yaml]
 //   (scripts/eval calib-sim)
 // In-process simulation of the laser reference robot in maps/calibration-eval.world.yaml:
 // TRUE wheel radii and baseline 5 % off nominal and all 8 sonars mounted off (up to 3 cm,
 // 5 deg). It drives the scripted calibration manoeuvre, then calibrates the kinematics and
 // the 8 sonars from guesses 30 cm / 15 deg off their true mounts (random directions,
-// seeded). The reference trajectory is, by default, the simulator's ground truth at the laser
-// scan times plus white scan-matching noise (1 cm / 0.3 deg by default, seeded);
-// --reference slam uses the laser SLAM front end's (core/slam, nominal odometry as the
-// prior), as `calibration-rig slam` computes it. With it the kinematic fit does not work
-// yet (under investigation, see docs/calibration.md). --write-log / --write-trajectory keep the run
+// seeded). The reference trajectory is, by default, the laser SLAM front end's (core/slam,
+// nominal odometry as the prior, refined on the room's walls: rig::SlamReference);
+// --reference truth uses the simulator's ground truth at the laser scan times plus white
+// scan-matching noise (1 cm / 0.3 deg by default, seeded). --write-log / --write-trajectory keep the run
 // for `calibration-rig calibrate`. Progress on stderr, ONE JSON object on the last line.
 #include <cmath>
 #include <cstdio>
@@ -33,7 +32,7 @@ constexpr double kDeg = M_PI / 180.0;
 }  // namespace
 
 int main(int argc, char** argv) {
-  Flags flags(argc, argv);
+  Flags flags(argc, argv, {"no-wall-refinement"});
   const uint64_t seed = static_cast<uint64_t>(flags.Int("seed", 1));
   const double ref_noise_m = flags.Double("ref-noise-m", 0.01);
   const double ref_noise_rad = flags.Double("ref-noise-deg", 0.3) * kDeg;
@@ -43,34 +42,71 @@ int main(int argc, char** argv) {
   const std::string log_out = flags.String("write-log", "");
   const std::string trajectory_out = flags.String("write-trajectory", "");
   const std::string calibration_out = flags.String("out", "");
-  const std::string reference_kind = flags.String("reference", "truth");
+  const std::string reference_kind = flags.String("reference", "slam");
+  const bool refine_on_walls = !flags.Bool("no-wall-refinement");
   if (const std::string e = flags.Errors(); !e.empty()) {
     std::fprintf(stderr, "calib-eval: %s\n", e.c_str());
+    return 2;
+  }
+  if (reference_kind != "slam" && reference_kind != "truth") {
+    std::fprintf(stderr, "calib-eval: --reference must be slam or truth, not '%s'\n", reference_kind.c_str());
     return 2;
   }
   sim::CalibrationSimOptions so;
   so.world = world_name;
   so.seed = seed;
-  so.reference_noise_m = ref_noise_m;
-  so.reference_noise_rad = ref_noise_rad;
+  // With the SLAM reference the simulator's reference is the exact truth it is scored on.
+  so.reference_noise_m = reference_kind == "slam" ? 0.0 : ref_noise_m;
+  so.reference_noise_rad = reference_kind == "slam" ? 0.0 : ref_noise_rad;
   so.progress = true;
   auto run = sim::RunCalibrationSim(so);
   if (!run) {
     std::fprintf(stderr, "calib-eval: %s\n", run.error().c_str());
     return 1;
   }
-  if (reference_kind != "slam" && reference_kind != "truth") {
-    std::fprintf(stderr, "calib-eval: --reference must be slam or truth, not '%s'\n", reference_kind.c_str());
-    return 2;
-  }
   const sim::WorldRobot& ref = run->robot;
   std::string reference_text;
+  double reference_cpu_s = 0.0, reference_scale_err_pct = NAN, reference_rpe100_m = NAN;
+  // How far the reference is from the truth after a rigid alignment (its scale error is
+  // what the kinematic fit cannot remove).
+  const std::vector<calibration::TimedPose> truth_reference = run->input.reference;
   if (reference_kind == "slam") {
     rig::SlamReferenceStats st;
-    run->input.reference = rig::SlamReference(run->input.scans, run->odometry, {}, &st);
-    std::fprintf(stderr, "reference: laser SLAM over %d scans (%d degenerate, %d poor, %d failed)\n", st.scans,
-                 st.degenerate, st.poor, st.failed);
-    reference_text = "laser SLAM front end (core/slam), nominal odometry as the prior";
+    rig::SlamReferenceOptions ro;
+    ro.refine_on_walls = refine_on_walls;
+    const std::clock_t r0 = std::clock();
+    run->input.reference = rig::SlamReference(run->input.scans, run->odometry, ro, &st);
+    reference_cpu_s = double(std::clock() - r0) / CLOCKS_PER_SEC;
+    std::fprintf(stderr,
+                 "reference: laser SLAM over %d scans (%d degenerate, %d poor, %d failed), %s (%d walls, %d poses "
+                 "kept, mean correction %.4f m), %.2f s CPU\n",
+                 st.scans, st.degenerate, st.poor, st.failed, refine_on_walls ? "refined on the walls" : "not refined",
+                 st.walls.walls, st.walls.kept, st.walls.mean_correction_m, reference_cpu_s);
+    // Scale: path length over 10 s windows against the truth's (a uniform scale error of the
+    // reference is a uniform error of both wheel radii and the baseline).
+    double ds = 0.0, dt = 0.0, rpe = 0.0;
+    int pairs = 0;
+    for (size_t i = 0, j = 0; i < run->input.reference.size(); ++i) {
+      while (j < truth_reference.size() && truth_reference[j].utime < run->input.reference[i].utime) ++j;
+      if (j >= truth_reference.size()) break;
+      const size_t k = i + 100;
+      if (k >= run->input.reference.size() || j + (k - i) >= truth_reference.size()) break;
+      const auto& tj = truth_reference[j];
+      const auto& tk = truth_reference[j + (k - i)];
+      if (tj.utime != run->input.reference[i].utime || tk.utime != run->input.reference[k].utime) continue;
+      const geometry::Pose2 e = geometry::Between(run->input.reference[i].pose, run->input.reference[k].pose);
+      const geometry::Pose2 t = geometry::Between(tj.pose, tk.pose);
+      ds += e.translation().norm();
+      dt += t.translation().norm();
+      rpe += (e.translation() - t.translation()).norm();
+      ++pairs;
+    }
+    reference_scale_err_pct = dt > 0 ? 100.0 * (ds / dt - 1.0) : NAN;
+    reference_rpe100_m = pairs > 0 ? rpe / pairs : NAN;
+    std::fprintf(stderr, "reference vs truth over 10 s (100 scans): scale %+.3f %%, mean translation error %.4f m\n",
+                 reference_scale_err_pct, reference_rpe100_m);
+    reference_text = refine_on_walls ? "laser SLAM front end (core/slam), nominal odometry as the prior, refined on the walls"
+                                     : "laser SLAM front end (core/slam), nominal odometry as the prior, not refined";
   } else {
     char b[160];
     std::snprintf(b, sizeof(b), "ground truth at the laser scan times + white noise %.3f m / %.2f deg (seeded), not SLAM",
@@ -184,9 +220,10 @@ int main(int argc, char** argv) {
       "\"sonar_ang_err_deg_max\": %s, \"solve_cpu_s\": %s, \"sonars_failed\": %d, \"sonar_std_pos_m_max\": %s, "
       "\"sonar_std_ang_deg_max\": %s, \"sim_s\": %s, \"seed\": %llu, \"world\": \"%s\", "
       "\"guess\": \"%.2f m / %.1f deg off the true mounts\", "
-      "\"reference\": \"%s\"}\n",
+      "\"reference_cpu_s\": %s, \"reference_scale_err_pct\": %s, \"reference_rpe100_m\": %s, \"reference\": \"%s\"}\n",
       num(wheel_err_pct).c_str(), num(baseline_err_pct).c_str(), num(pos_max).c_str(), num(ang_max).c_str(),
       num(cpu_s).c_str(), failed, num(std_pos_max).c_str(), num(std_ang_max).c_str(), num(run->sim_s).c_str(),
-      static_cast<unsigned long long>(seed), world_name.c_str(), guess_m, guess_rad / kDeg, reference_text.c_str());
+      static_cast<unsigned long long>(seed), world_name.c_str(), guess_m, guess_rad / kDeg, num(reference_cpu_s).c_str(),
+      num(reference_scale_err_pct).c_str(), num(reference_rpe100_m).c_str(), reference_text.c_str());
   return failed == 0 && r.kinematics ? 0 : 1;
 }

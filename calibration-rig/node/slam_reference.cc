@@ -4,13 +4,19 @@
 
 namespace sonarfleet::rig {
 
+slam::SlamFrontEndOptions CalibrationSlamOptions() {
+  slam::SlamFrontEndOptions o;
+  o.matcher.observed_endpoints_only = true;
+  o.matcher.prior_translation_weight = 2000.0;
+  return o;
+}
+
 std::vector<calibration::TimedPose> SlamReference(const std::vector<sensors::LaserScan>& scans,
                                                   const std::vector<sensors::OdometryMeasurement>& odometry,
-                                                  const slam::SlamFrontEndOptions& options,
-                                                  SlamReferenceStats* stats) {
+                                                  const SlamReferenceOptions& options, SlamReferenceStats* stats) {
   std::vector<calibration::TimedPose> out;
   if (odometry.empty()) return out;
-  slam::SlamFrontEnd slam(options);
+  slam::SlamFrontEnd slam(options.slam);
   size_t k = 0;  // odometry[k].utime <= scan time < odometry[k + 1].utime
   for (const auto& scan : scans) {
     if (scan.utime < odometry.front().utime) continue;
@@ -31,6 +37,7 @@ std::vector<calibration::TimedPose> SlamReference(const std::vector<sensors::Las
     stats->poor += u->poor;
     out.push_back({scan.utime, {u->pose.x, u->pose.y, geometry::NormalizeAngle(u->pose.theta)}});
   }
+  if (options.refine_on_walls) out = calibration::RefineTrajectoryOnWalls(scans, out, options.walls, &stats->walls);
   return out;
 }
 

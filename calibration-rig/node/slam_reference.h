@@ -1,23 +1,39 @@
 #pragma once
 // The reference trajectory the calibrations need, from the laser SLAM front end: one pose
 // per laser scan, with the raw odometry (nominal kinematics) interpolated at the scan's
-// time as the prior. This is what `calibration-rig slam --trajectory` writes, in memory.
+// time as the prior, then refined on the room's walls (calibration::RefineTrajectoryOnWalls).
+// This is what `calibration-rig slam --trajectory` writes, in memory.
 #include <vector>
 
 #include "core/calibration/encoder_track.h"
+#include "core/calibration/wall_refinement.h"
 #include "core/slam/slam_front_end.h"
 #include "core/sensors/measurements.h"
 
 namespace sonarfleet::rig {
 
+// The front end's options for the calibration run: 10 Hz scans with odometry good to a
+// millimetre per step, in a room whose walls the 4 m laser sees to its range limit.
+// Endpoints on never-observed map are left out and the odometry prior is 100x firmer than
+// Hector's: with the defaults the front end lost 1.2 m in the first 6 s (docs/calibration.md).
+slam::SlamFrontEndOptions CalibrationSlamOptions();
+
+struct SlamReferenceOptions {
+  slam::SlamFrontEndOptions slam = CalibrationSlamOptions();
+  // The grid matcher comes out 0.3-0.7 % too large on the 5 cm grid; the refinement on the
+  // walls brings that under 0.2 %.
+  bool refine_on_walls = true;
+  calibration::WallRefinementOptions walls;
+};
+
 struct SlamReferenceStats {
   int scans = 0, degenerate = 0, poor = 0, failed = 0;
+  calibration::WallRefinementStats walls;
 };
 
 // `odometry` in time order; scans before the first odometry sample are skipped.
 std::vector<calibration::TimedPose> SlamReference(const std::vector<sensors::LaserScan>& scans,
                                                   const std::vector<sensors::OdometryMeasurement>& odometry,
-                                                  const slam::SlamFrontEndOptions& options,
-                                                  SlamReferenceStats* stats);
+                                                  const SlamReferenceOptions& options, SlamReferenceStats* stats);
 
 }  // namespace sonarfleet::rig

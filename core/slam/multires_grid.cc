@@ -38,6 +38,11 @@ double GridLevel::Value(const Eigen::Vector2d& p, Eigen::Vector2d* gradient) con
   return ay * (ax * m11 + (1 - ax) * m01) + (1 - ay) * (ax * m10 + (1 - ax) * m00);
 }
 
+bool GridLevel::ObservedAt(const Eigen::Vector2d& p) const {
+  const Eigen::Vector2d g = (p - origin_m_) / resolution_m_;
+  return Observed(static_cast<int>(std::floor(g.x())), static_cast<int>(std::floor(g.y())));
+}
+
 bool GridLevel::EnsureContains(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
   const double r = resolution_m_;
   const Eigen::Vector2d top = origin_m_ + Eigen::Vector2d(width_, height_) * r;

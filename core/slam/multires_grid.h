@@ -48,6 +48,12 @@ class GridLevel {
   float Probability(int cx, int cy) const {
     return Contains(cx, cy) ? probability_[static_cast<size_t>(cy) * width_ + cx] : 0.5f;
   }
+  // True when a scan has ever updated the cell (free or occupied); false outside the grid.
+  bool Observed(int cx, int cy) const {
+    return Contains(cx, cy) && marks_[static_cast<size_t>(cy) * width_ + cx] != 0;
+  }
+  // True when the cell containing p has been observed.
+  bool ObservedAt(const Eigen::Vector2d& p) const;
   float LogOdds(int cx, int cy) const {
     return Contains(cx, cy) ? log_odds_[static_cast<size_t>(cy) * width_ + cx] : 0.f;
   }

@@ -106,3 +106,22 @@ TEST(MultiResolutionGrid, RefusesToGrowBeyondTheMaximumExtent) {
 
 }  // namespace
 }  // namespace sonarfleet::slam
+
+namespace sonarfleet::slam {
+namespace {
+
+TEST(MultiResolutionGrid, ObservedAtTellsSeenFromNeverSeenCells) {
+  MultiResolutionGrid map;
+  // One beam along x to a wall point at 2 m: the ray and the endpoint are observed, the
+  // cells beyond the endpoint and beside the ray are not.
+  ASSERT_TRUE(map.Integrate(geometry::Pose2(), Eigen::Vector2d::Zero(), {Eigen::Vector2d(2.0, 0.0)}));
+  const GridLevel& fine = map.level(0);
+  EXPECT_TRUE(fine.ObservedAt({1.0, 0.0}));
+  EXPECT_TRUE(fine.ObservedAt({2.0, 0.0}));
+  EXPECT_FALSE(fine.ObservedAt({2.3, 0.0}));
+  EXPECT_FALSE(fine.ObservedAt({1.0, 0.5}));
+  EXPECT_FALSE(fine.ObservedAt({500.0, 0.0}));  // outside the grid
+}
+
+}  // namespace
+}  // namespace sonarfleet::slam

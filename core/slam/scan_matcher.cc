@@ -196,13 +196,24 @@ ScanMatch ScanMatcher::Match(const MultiResolutionGrid& map, const std::vector<E
     result.degenerate = result.poor = true;
     return result;
   }
+  // The endpoints matched on each level: those on observed map at the prior (see
+  // observed_endpoints_only), the whole scan when too few are.
+  std::vector<std::vector<Eigen::Vector2d>> matched(map.num_levels());
+  for (int k = 0; k < map.num_levels(); ++k) {
+    if (options_.observed_endpoints_only) {
+      for (const auto& p : points)
+        if (map.level(k).ObservedAt(prior * p)) matched[k].push_back(p);
+    }
+    if (static_cast<int>(matched[k].size()) < options_.min_points) matched[k] = points;
+  }
   std::vector<Candidate> candidates;
   if (options_.search_linear_window_m > 0 || options_.search_angular_window_rad > 0) {
+    const int level = std::clamp(options_.search_level, 0, map.num_levels() - 1);
+    const std::vector<Eigen::Vector2d>& source = matched[level];
     std::vector<Eigen::Vector2d> sparse;
     const size_t keep = std::max(1, options_.max_search_points);
-    const double stride = std::max(1.0, static_cast<double>(points.size()) / keep);
-    for (double i = 0; i < points.size(); i += stride) sparse.push_back(points[static_cast<size_t>(i)]);
-    const int level = std::clamp(options_.search_level, 0, map.num_levels() - 1);
+    const double stride = std::max(1.0, static_cast<double>(source.size()) / keep);
+    for (double i = 0; i < source.size(); i += stride) sparse.push_back(source[static_cast<size_t>(i)]);
     candidates = Search(map.level(level), sparse, prior);
   }
   candidates.push_back({prior, 0.0});
@@ -219,7 +230,7 @@ ScanMatch ScanMatcher::Match(const MultiResolutionGrid& map, const std::vector<E
   std::vector<Refined> refined;
   for (const auto& cand : candidates) {
     Refined r{cand.pose, cand.score, 0, false};
-    r.iterations = Refine(map.level(coarsest), points, prior, &r.pose, &r.converged);
+    r.iterations = Refine(map.level(coarsest), matched[coarsest], prior, &r.pose, &r.converged);
     bool duplicate = false;
     for (const auto& o : refined)
       duplicate = duplicate || (std::hypot(o.pose.x - r.pose.x, o.pose.y - r.pose.y) < 0.01 &&
@@ -230,15 +241,18 @@ ScanMatch ScanMatcher::Match(const MultiResolutionGrid& map, const std::vector<E
   for (auto& r : refined) {
     for (int k = coarsest - 1; k >= 0; --k) {
       bool converged = false;
-      r.iterations += Refine(map.level(k), points, prior, &r.pose, &converged);
+      r.iterations += Refine(map.level(k), matched[k], prior, &r.pose, &converged);
       r.converged = r.converged && converged;
     }
-    double sum = 0, all_levels = 0;
-    for (const auto& p : points) sum += map.level(0).Value(r.pose * p);
-    for (int k = 1; k < map.num_levels(); ++k)
-      for (const auto& p : points) all_levels += map.level(k).Value(r.pose * p);
-    const double score = sum / points.size();
-    const double ranked = (sum + all_levels) / (points.size() * map.num_levels()) - PriorPenalty(r.pose, prior);
+    double score = 0, ranked = 0;
+    for (int k = 0; k < map.num_levels(); ++k) {
+      double sum = 0;
+      for (const auto& p : matched[k]) sum += map.level(k).Value(r.pose * p);
+      const double mean = sum / static_cast<double>(matched[k].size());
+      if (k == 0) score = mean;
+      ranked += mean / map.num_levels();
+    }
+    ranked -= PriorPenalty(r.pose, prior);
     if (ranked > best_score) {
       best_score = ranked;
       result.pose = r.pose;
@@ -249,7 +263,7 @@ ScanMatch ScanMatcher::Match(const MultiResolutionGrid& map, const std::vector<E
     }
   }
 
-  const NormalEquations ne = Linearize(map.level(0), points, result.pose);
+  const NormalEquations ne = Linearize(map.level(0), matched[0], result.pose);
   result.hessian = ne.h;
   const Eigen::Matrix3d w =
       Eigen::Vector3d(options_.prior_translation_weight, options_.prior_translation_weight,
@@ -271,7 +285,7 @@ ScanMatch ScanMatcher::Match(const MultiResolutionGrid& map, const std::vector<E
     info = project * info * project;
   }
   info += w;
-  const double dof = std::max(1, result.num_points - 3);
+  const double dof = std::max(1, static_cast<int>(matched[0].size()) - 3);
   if (info.determinant() > 1e-12) result.covariance = (ne.cost / dof) * info.inverse();
   else result.covariance = Eigen::Matrix3d::Identity() * 1e6;
   result.poor = result.score < options_.poor_match_score;

@@ -48,6 +48,14 @@ struct ScanMatcherOptions {
   // keeps an unconstrained direction at the prior instead of drifting; 0 disables it.
   double prior_translation_weight = 20.0;
   double prior_rotation_weight = 20.0;
+  // Endpoints that land, at the prior, where the map has never been observed (beyond the
+  // end of a wall the laser saw only up to its maximum range) carry no information but are
+  // pulled onto the known part of the map by its gradient: a robot driving along walls seen
+  // to their range limit is held back every scan (measured on the calibration run: 1.2 m
+  // lost in 6 s, docs/calibration.md). Such endpoints are left out of the match, per level,
+  // unless fewer than min_points would remain.
+  bool observed_endpoints_only = false;  // on for the calibration run (rig::SlamReferenceOptions); on the
+                                         // real logs it cost 1-3 mm of 1-scan RPE (docs/calibration.md)
   // Quality flags.
   int min_points = 20;
   double degenerate_eigenvalue_ratio = 0.04;  // lambda_min / lambda_max of sum n n^T

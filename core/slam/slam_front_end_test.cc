@@ -194,3 +194,52 @@ TEST(SlamFrontEnd, IntelFirst150ScansBeatOdometry) {
 
 }  // namespace
 }  // namespace sonarfleet::slam
+
+namespace sonarfleet::slam {
+namespace {
+
+// The calibration run's failure (docs/calibration.md): the robot starts in a 6 x 5 m room
+// 1.2 m from the back wall and drives forward along the long walls with a 4 m, 240 deg
+// laser (the URG-04LX). The far wall is out of range, so the side walls are known only up
+// to where the first scan saw them; each new scan sees them a little further and the
+// gradient at the end of the known wall pulls those endpoints back onto it. With every
+// endpoint matched and Hector's weak prior the front end stays behind (it lost 1.2 m in 6 s
+// of the run); leaving out the endpoints that land on never-observed map, with the firmer
+// prior that 10 Hz odometry deserves (rig::SlamReferenceOptions), it follows the motion.
+double ForwardDriveError(bool rig_options) {
+  const auto scene = testing::SceneWithWalls({testing::Wall(-1.2, -2.5, 4.8, -2.5), testing::Wall(4.8, -2.5, 4.8, 2.5),
+                                              testing::Wall(4.8, 2.5, -1.2, 2.5), testing::Wall(-1.2, 2.5, -1.2, -2.5)});
+  sensors::LaserModelOptions laser = testing::TestLaser(4.0);
+  laser.angle_min_rad = -120 * kDeg;
+  laser.angle_increment_rad = 0.36 * kDeg;
+  laser.num_beams = 667;
+  std::mt19937_64 rng(5);
+  SlamFrontEndOptions o;
+  if (rig_options) {
+    o.matcher.observed_endpoints_only = true;
+    o.matcher.prior_translation_weight = 2000;
+  }
+  SlamFrontEnd slam(o);
+  double worst = 0;
+  for (int k = 0; k <= 40; ++k) {  // 3 cm per scan (0.3 m/s at 10 Hz), 1.2 m in all
+    const Pose2 truth(0.03 * k, 0, 0);
+    auto up = slam.AddScan(testing::ScanAt(scene, truth, laser, rng), truth);  // exact odometry
+    EXPECT_TRUE(up);
+    if (!up) return 1e9;
+    worst = std::max(worst, std::abs(up->pose.x - truth.x));
+  }
+  return worst;
+}
+
+TEST(SlamFrontEnd, FollowsAForwardDriveAlongWallsSeenToTheirRangeLimit) {
+  const double error = ForwardDriveError(true);
+  // The back corners (and later the far wall) fix x: a match error of about a cell at most.
+  EXPECT_LT(error, 0.05);
+  const double hector = ForwardDriveError(false);
+  EXPECT_GT(hector, 0.3);  // the failure this reproduces: it is still there with the defaults
+  std::printf("worst x error along the drive: %.3f m with the rig's options, %.3f m with the defaults\n", error,
+              hector);
+}
+
+}  // namespace
+}  // namespace sonarfleet::slam
