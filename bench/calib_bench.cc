@@ -16,7 +16,7 @@ namespace {
 
 struct Setup {
   sim::CalibrationSim run;
-  std::vector<calibration::TimedPose> odometry;
+  std::vector<geometry::StampedPose> odometry;
   calibration::SonarDataset data;
   std::vector<geometry::Pose2> guesses;
 };

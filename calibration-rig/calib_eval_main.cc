@@ -21,7 +21,7 @@
 #include "core/calibration/robot_calibration.h"
 #include "core/common/flags.h"
 #include "core/io/calibration_io.h"
-#include "core/io/reference_trajectory_io.h"
+#include "core/io/trajectory_io.h"
 
 using namespace sonarfleet;
 
@@ -69,7 +69,7 @@ int main(int argc, char** argv) {
   double reference_cpu_s = 0.0, reference_scale_err_pct = NAN, reference_rpe100_m = NAN;
   // How far the reference is from the truth after a rigid alignment (its scale error is
   // what the kinematic fit cannot remove).
-  const std::vector<calibration::TimedPose> truth_reference = run->input.reference;
+  const std::vector<geometry::StampedPose> truth_reference = run->input.reference;
   if (reference_kind == "slam") {
     rig::SlamReferenceStats st;
     rig::SlamReferenceOptions ro;
@@ -128,7 +128,7 @@ int main(int argc, char** argv) {
     char comment[160];
     std::snprintf(comment, sizeof(comment), "calib-eval seed %llu: %s", static_cast<unsigned long long>(seed),
                   reference_text.c_str());
-    if (const Status st = io::SaveReferenceTrajectory(trajectory_out, input.reference, comment); !st.ok()) {
+    if (const Status st = io::SaveTrajectory(trajectory_out, input.reference, comment); !st.ok()) {
       std::fprintf(stderr, "calib-eval: %s\n", st.error().c_str());
       return 1;
     }

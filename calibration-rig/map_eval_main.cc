@@ -1,21 +1,31 @@
-// map-eval [--worlds office,classroom] [--seed S] [--spacing M] [--passes 1|2] [--out-dir DIR]
+// map-eval [--worlds office,classroom] [--poses chain|truth] [--no-wall-refinement] [--seed S] [--spacing M] [--passes 1|2] [--out-dir DIR]
 //          [--max-sim-s S] [--occupied L] [--free L] [--free-at-echo W] [--arc-half-thickness M]
 //          [--arc-on-free W] [--no-echo-clearing M]   (the mapper's options, for experiments)
 // Sonar mapping with known poses in simulation (issue 3 item 5): the laser reference robot
 // drives a covering route through each world; its sonar scans are mapped with the cone
-// model (core/mapping/sonar_mapper.h) and its laser scans by ray casting, both with the
-// simulator's TRUE poses (the SLAM trajectory replaces them once it exists), and both maps
-// are compared with the world's ground truth as a sonar sees it. Writes per world
+// model (core/mapping/sonar_mapper.h) and its laser scans by ray casting, and both maps
+// are compared with the world's ground truth as a sonar sees it. --poses chain (default) is
+// the rig's whole pipeline: the robot (wheels 5 % off, sonars mounted off: the
+// calibration-eval world's robot) is first calibrated in the calibration room on the laser
+// SLAM trajectory (calib-eval's run), then drives the route; its encoder ticks are dead
+// reckoned with the CALIBRATED kinematics as the SLAM prior, the laser SLAM trajectory
+// (started at the robot's known start pose) places the scans, and the sonars are mapped with
+// the CALIBRATED mounts. --poses truth maps with the simulator's true poses and a perfect
+// robot model instead. Writes per world
 // DIR/<world>-sonar-map.{yaml,pgm} and DIR/<world>-maps.png (sonar | laser | ground truth)
 // and prints, as the last stdout line, one JSON object keyed by world name
 // (scripts/eval sonar-map).
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "calibration-rig/node/slam_reference.h"
+#include "core/calibration/robot_calibration.h"
 #include "core/common/flags.h"
 #include "core/common/split.h"
 #include "core/io/map_io.h"
@@ -24,13 +34,14 @@
 #include "core/mapping/map_comparison.h"
 #include "core/mapping/map_figure.h"
 #include "core/mapping/sonar_mapper.h"
+#include "sim/engine/calibration_run.h"
 #include "sim/engine/coverage_run.h"
 
 using namespace sonarfleet;
 
 namespace {
 
-std::vector<Eigen::Vector2d> Positions(const std::vector<mapping::StampedPose>& poses, double spacing_m) {
+std::vector<Eigen::Vector2d> Positions(const std::vector<geometry::StampedPose>& poses, double spacing_m) {
   std::vector<Eigen::Vector2d> out;
   for (const auto& p : poses)
     if (out.empty() || (p.pose.translation() - out.back()).norm() >= spacing_m) out.push_back(p.pose.translation());
@@ -46,13 +57,15 @@ std::string Fmt(const char* format, double v) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  Flags flags(argc, argv);
+  Flags flags(argc, argv, {"no-wall-refinement"});
   const auto worlds = Split(flags.String("worlds", "office,classroom"));
   const uint64_t seed = static_cast<uint64_t>(flags.Int("seed", 1));
   const double spacing = flags.Double("spacing", 1.5);
   const int passes = static_cast<int>(flags.Int("passes", 1));
   const std::string out_dir = flags.String("out-dir", "sonar-map");
   const std::string model_name = flags.String("model", "reference");
+  const std::string poses = flags.String("poses", "chain");
+  const bool refine_on_walls = !flags.Bool("no-wall-refinement");
   const double max_sim_s = flags.Double("max-sim-s", sim::CoverageRunOptions().max_sim_time_s);
   mapping::SonarMapperOptions so;
   so.occupied_log_odds = flags.Double("occupied", so.occupied_log_odds);
@@ -64,6 +77,10 @@ int main(int argc, char** argv) {
   so.no_echo_clearing_range_m = flags.Double("no-echo-clearing", so.no_echo_clearing_range_m);
   if (const std::string e = flags.Errors(); !e.empty()) {
     std::fprintf(stderr, "map-eval: %s\n", e.c_str());
+    return 2;
+  }
+  if (poses != "chain" && poses != "truth") {
+    std::fprintf(stderr, "map-eval: --poses must be chain or truth, not '%s'\n", poses.c_str());
     return 2;
   }
   if (passes < 1 || passes > 2 || !(spacing > 0.5)) {
@@ -81,7 +98,66 @@ int main(int argc, char** argv) {
   }
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
-  std::fprintf(stderr, "map-eval: mapping with the simulator's TRUE poses (not a SLAM trajectory yet)\n");
+  const bool chain = poses == "chain";
+  // The chained pipeline's first stage: calibrate the robot in the calibration room.
+  sim::WorldRobot robot;  // the robot that drives the route: nominal + true models
+  robot::RobotModel mapping_model = *model;  // what the mapper believes: calibrated in the chain
+  std::string calibration_json = "null";
+  if (chain) {
+    sim::CalibrationSimOptions co;
+    co.seed = seed;
+    co.reference_noise_m = co.reference_noise_rad = 0.0;
+    auto cal_run = sim::RunCalibrationSim(co);
+    if (!cal_run) {
+      std::fprintf(stderr, "map-eval: %s\n", cal_run.error().c_str());
+      return 1;
+    }
+    rig::SlamReferenceStats rs;
+    cal_run->input.reference = rig::SlamReference(cal_run->input.scans, cal_run->odometry, {}, &rs);
+    const auto result = calibration::CalibrateRobot(cal_run->robot.nominal, {}, cal_run->input, {});
+    const auto record = calibration::ToRecord(result, cal_run->robot.id, cal_run->robot.nominal.name,
+                                              cal_run->input.reference.back().utime, "map-eval chain");
+    auto calibrated = io::ApplyCalibration(cal_run->robot.nominal, record);
+    if (!calibrated || !result.kinematics) {
+      std::fprintf(stderr, "map-eval: the calibration failed: %s\n",
+                   !result.kinematics ? result.kinematics_error.c_str() : calibrated.error().c_str());
+      return 1;
+    }
+    mapping_model = *calibrated;
+    robot = cal_run->robot;
+    int sonars_calibrated = 0;
+    double pos_max = 0.0, ang_max = 0.0;
+    for (size_t i = 0; i < result.sonars.size(); ++i) {
+      if (!result.sonars[i].calibration) continue;
+      ++sonars_calibrated;
+      const geometry::Pose2& c = result.sonars[i].calibration->pose;
+      const geometry::Pose2& t = robot.truth.sonar.mounts[i].pose;
+      pos_max = std::max(pos_max, (c.translation() - t.translation()).norm());
+      ang_max = std::max(ang_max, std::abs(geometry::NormalizeAngle(c.theta - t.theta)) * 180.0 / M_PI);
+    }
+    const auto& k = mapping_model.kinematics;
+    const auto& tk = robot.truth.kinematics;
+    const double wheel_pct = 100.0 * std::max(std::abs(k.wheel_radius_left_m / tk.wheel_radius_left_m - 1.0),
+                                              std::abs(k.wheel_radius_right_m / tk.wheel_radius_right_m - 1.0));
+    const double baseline_pct = 100.0 * std::abs(k.baseline_m / tk.baseline_m - 1.0);
+    std::fprintf(stderr,
+                 "map-eval: calibrated in the calibration room on the SLAM trajectory: wheel radii %.3f %% / baseline "
+                 "%.3f %% off the truth, %d/%zu sonars within %.4f m / %.3f deg\n",
+                 wheel_pct, baseline_pct, sonars_calibrated, result.sonars.size(), pos_max, ang_max);
+    char b[256];
+    std::snprintf(b, sizeof(b),
+                  "{\"wheel_radius_err_pct_max\": %.4f, \"baseline_err_pct\": %.4f, \"sonars_calibrated\": %d, "
+                  "\"sonar_pos_err_m_max\": %.4f, \"sonar_ang_err_deg_max\": %.3f}",
+                  wheel_pct, baseline_pct, sonars_calibrated, pos_max, ang_max);
+    calibration_json = b;
+  } else {
+    robot.nominal = robot.truth = *model;
+  }
+  robot.id = "ref";
+  robot.model_name = model_name;
+  std::fprintf(stderr, "map-eval: mapping with %s\n",
+               chain ? "the laser SLAM trajectory and the calibrated model (SLAM -> calibrate -> map)"
+                     : "the simulator's TRUE poses and a perfect robot model");
   std::string json = "{";
   for (const std::string& name : worlds) {
     auto world = sim::LoadWorld(sim::ResolveWorldPath(name), {sim::DefaultRobotsDir()});
@@ -89,10 +165,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "map-eval: %s\n", world.error().c_str());
       return 1;
     }
-    sim::WorldRobot ref;
-    ref.id = "ref";
-    ref.model_name = model_name;
-    ref.nominal = ref.truth = *model;
+    sim::WorldRobot ref = robot;
     ref.start = world->robots.empty() ? geometry::Pose2() : world->robots[0].start;
     sim::CoverageRunOptions co;
     co.seed = seed;
@@ -104,13 +177,52 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%-10s drove %.0f m in %.0f s of sim time (%.1f s CPU): %d/%d goals reached, %d collisions, %zu sonar scans, %zu laser scans\n",
                  name.c_str(), run.distance_m, run.sim_time_s, drive_s, run.goals_reached, run.goals, run.collisions,
                  run.sonar.size(), run.laser.size());
-    const mapping::Trajectory trajectory(run.truth);
+    std::vector<geometry::StampedPose> slam_poses;
+    double slam_ate_m = NAN, slam_cpu_s = 0.0;
+    if (chain) {
+      // The calibrated odometry: the encoder ticks dead reckoned with the calibrated kinematics.
+      std::vector<calibration::EncoderSample> ticks;
+      for (const auto& m : run.odometry) ticks.push_back({m.utime, m.left_ticks, m.right_ticks});
+      const auto dead_reckoned = calibration::IntegrateEncoders(ticks, mapping_model.kinematics);
+      std::vector<sensors::OdometryMeasurement> odometry = run.odometry;
+      for (size_t i = 0; i < odometry.size(); ++i) odometry[i].pose = dead_reckoned[i].pose;
+      rig::SlamReferenceOptions ro;
+      ro.refine_on_walls = refine_on_walls;
+      rig::SlamReferenceStats rs;
+      const std::clock_t c0 = std::clock();
+      const auto slam = rig::SlamReference(run.laser, odometry, ro, &rs);
+      slam_cpu_s = double(std::clock() - c0) / CLOCKS_PER_SEC;
+      // The map frame is the building's: the rig starts at a known pose.
+      const mapping::Trajectory truth_trajectory(run.truth);
+      const auto start = slam.empty() ? std::nullopt : truth_trajectory.At(slam.front().utime);
+      if (!start) {
+        std::fprintf(stderr, "map-eval: %s: no SLAM trajectory\n", name.c_str());
+        return 1;
+      }
+      const geometry::Pose2 world_from_slam = *start * slam.front().pose.Inverse();
+      double se = 0.0;
+      int n = 0;
+      for (const auto& p : slam) {
+        const geometry::Pose2 w = world_from_slam * p.pose;
+        if (!slam_poses.empty() && p.utime <= slam_poses.back().utime) continue;
+        slam_poses.push_back({p.utime, geometry::Pose2(w.x, w.y, geometry::NormalizeAngle(w.theta))});
+        if (const auto t = truth_trajectory.At(p.utime)) {
+          se += (t->translation() - w.translation()).squaredNorm();
+          ++n;
+        }
+      }
+      slam_ate_m = n > 0 ? std::sqrt(se / n) : NAN;
+      std::fprintf(stderr, "%-10s laser SLAM: %d scans (%d degenerate, %d poor, %d failed), %d walls, %.1f s CPU, position RMSE vs truth %.3f m (from the start pose, no alignment)\n",
+                   name.c_str(), rs.scans, rs.degenerate, rs.poor, rs.failed, rs.walls.walls, slam_cpu_s, slam_ate_m);
+    }
+    const mapping::Trajectory trajectory(chain ? slam_poses : run.truth);
     const grid::GridGeometry& geometry = world->map.geometry();
 
     const auto t_map = std::chrono::steady_clock::now();
-    const auto sonar = mapping::BuildSonarMap(geometry, *model, so, run.sonar, trajectory, passes);
+    const auto sonar = mapping::BuildSonarMap(geometry, mapping_model, so, run.sonar, trajectory, passes);
     const double map_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_map).count();
-    const auto one_pass = passes == 1 ? nullptr : mapping::BuildSonarMap(geometry, *model, so, run.sonar, trajectory, 1);
+    const auto one_pass =
+        passes == 1 ? nullptr : mapping::BuildSonarMap(geometry, mapping_model, so, run.sonar, trajectory, 1);
     mapping::LaserMapper laser(geometry, {});
     for (const auto& scan : run.laser) laser.Integrate(scan, trajectory);
 
@@ -164,16 +276,19 @@ int main(int argc, char** argv) {
     else
       std::fprintf(stderr, "map-eval: %s\n", saved.error().c_str());
 
-    char buf[1024];
+    char buf[2048];
     std::snprintf(buf, sizeof(buf),
                   "%s\"%s\": {\"sonar_f1\": %.4f, \"laser_f1\": %.4f, \"free_agreement\": %.4f, "
                   "\"sonar_precision\": %.4f, \"sonar_recall\": %.4f, \"sonar_f1_one_pass\": %.4f, \"sonar_f1_line_of_sight\": %.4f, "
-                  "\"laser_f1_laser_truth\": %.4f, \"laser_free_agreement\": %.4f, \"poses\": \"simulator truth\", "
+                  "\"laser_f1_laser_truth\": %.4f, \"laser_free_agreement\": %.4f, \"poses\": \"%s\", "
+                  "\"slam_position_rmse_m\": %s, \"slam_cpu_s\": %.1f, "
                   "\"route_m\": %.1f, \"sim_s\": %.1f, \"goals_reached\": %d, \"goals\": %d, \"sonar_scans\": %zu, "
-                  "\"sonar_map_cpu_s\": %.2f, \"passes\": %d}",
+                  "\"sonar_map_cpu_s\": %.2f, \"passes\": %d, \"calibration\": %s}",
                   json.size() > 1 ? ", " : "", name.c_str(), s->f1, l->f1, s->free_agreement, s->precision, s->recall,
-                  s1->f1, ss->f1, ll->f1, l->free_agreement, run.distance_m, run.sim_time_s, run.goals_reached, run.goals,
-                  run.sonar.size(), map_s, passes);
+                  s1->f1, ss->f1, ll->f1, l->free_agreement,
+                  chain ? "laser SLAM + calibrated model (chain)" : "simulator truth",
+                  std::isfinite(slam_ate_m) ? Fmt("%.4f", slam_ate_m).c_str() : "null", slam_cpu_s, run.distance_m, run.sim_time_s, run.goals_reached, run.goals,
+                  run.sonar.size(), map_s, passes, calibration_json.c_str());
     json += buf;
   }
   std::printf("%s}\n", json.c_str());

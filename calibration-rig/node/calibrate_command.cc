@@ -14,7 +14,7 @@
 #include "core/common/flags.h"
 #include "core/common/robot_id.h"
 #include "core/io/calibration_io.h"
-#include "core/io/reference_trajectory_io.h"
+#include "core/io/trajectory_io.h"
 #include "core/io/robot_model_io.h"
 #include "sim/engine/world.h"
 
@@ -207,7 +207,7 @@ int RunCalibrate(int argc, char** argv) {
       model_name.find('/') != std::string::npos ? model_name : sim::DefaultRobotsDir() + "/" + model_name + ".yaml";
   auto model = io::LoadRobotModel(model_path);
   if (!model) return fail(model.error());
-  auto reference = io::LoadReferenceTrajectory(trajectory_path);
+  auto reference = io::LoadTrajectory(trajectory_path);
   if (!reference) return fail(reference.error());
   auto log = ReadCalibrationLog(log_path, robot_id);
   if (!log) return fail(log.error());
@@ -231,7 +231,7 @@ int RunCalibrate(int argc, char** argv) {
   // How far the reference trajectory is from the ground truth (simulation only).
   double reference_rms_m = NAN;
   if (!log->ground_truth.empty()) {
-    std::vector<calibration::TimedPose> gt;
+    std::vector<geometry::StampedPose> gt;
     for (const auto& g : log->ground_truth) gt.push_back({g.utime, g.pose});
     double ss = 0.0;
     int n = 0;

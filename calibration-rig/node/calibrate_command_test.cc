@@ -15,7 +15,7 @@
 #include "core/bridge/channels.h"
 #include "core/common/testing/scratch_dir.h"
 #include "core/io/calibration_io.h"
-#include "core/io/reference_trajectory_io.h"
+#include "core/io/trajectory_io.h"
 
 namespace sonarfleet::rig {
 namespace {
@@ -48,7 +48,7 @@ TEST(CalibrateCommandTest, CalibratesARecordedSimulatedRun) {
   ASSERT_TRUE(run->manoeuvre_done);
   const std::string log = dir.Path("run.lcmlog"), trajectory = dir.Path("trajectory.txt");
   ASSERT_TRUE(WriteCalibrationLog(log, *run).ok());
-  ASSERT_TRUE(io::SaveReferenceTrajectory(trajectory, run->input.reference, "test").ok());
+  ASSERT_TRUE(io::SaveTrajectory(trajectory, run->input.reference, "test").ok());
   const std::string out = dir.Path("ref.calibration.yaml"), report = dir.Path("report.json");
   ASSERT_EQ(RunCli({"--log", log, "--trajectory", trajectory, "--robot", "ref", "--model", "reference", "--out", out,
                  "--report", report, "--world", "calibration-eval"}),

@@ -11,10 +11,10 @@ slam::SlamFrontEndOptions CalibrationSlamOptions() {
   return o;
 }
 
-std::vector<calibration::TimedPose> SlamReference(const std::vector<sensors::LaserScan>& scans,
+std::vector<geometry::StampedPose> SlamReference(const std::vector<sensors::LaserScan>& scans,
                                                   const std::vector<sensors::OdometryMeasurement>& odometry,
                                                   const SlamReferenceOptions& options, SlamReferenceStats* stats) {
-  std::vector<calibration::TimedPose> out;
+  std::vector<geometry::StampedPose> out;
   if (odometry.empty()) return out;
   slam::SlamFrontEnd slam(options.slam);
   size_t k = 0;  // odometry[k].utime <= scan time < odometry[k + 1].utime

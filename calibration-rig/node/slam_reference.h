@@ -32,7 +32,7 @@ struct SlamReferenceStats {
 };
 
 // `odometry` in time order; scans before the first odometry sample are skipped.
-std::vector<calibration::TimedPose> SlamReference(const std::vector<sensors::LaserScan>& scans,
+std::vector<geometry::StampedPose> SlamReference(const std::vector<sensors::LaserScan>& scans,
                                                   const std::vector<sensors::OdometryMeasurement>& odometry,
                                                   const SlamReferenceOptions& options, SlamReferenceStats* stats);
 

@@ -15,9 +15,9 @@ size_t LowerBound(const std::vector<T>& v, int64_t t) {
 
 }  // namespace
 
-std::vector<TimedPose> IntegrateEncoders(const std::vector<EncoderSample>& samples,
+std::vector<geometry::StampedPose> IntegrateEncoders(const std::vector<EncoderSample>& samples,
                                          const kinematics::DiffDriveParams& params) {
-  std::vector<TimedPose> out;
+  std::vector<geometry::StampedPose> out;
   out.reserve(samples.size());
   const double rad_per_tick = 2.0 * M_PI / params.ticks_per_revolution;
   geometry::Pose2 pose;
@@ -32,14 +32,14 @@ std::vector<TimedPose> IntegrateEncoders(const std::vector<EncoderSample>& sampl
   return out;
 }
 
-std::optional<geometry::Pose2> InterpolatePose(const std::vector<TimedPose>& track, int64_t utime,
+std::optional<geometry::Pose2> InterpolatePose(const std::vector<geometry::StampedPose>& track, int64_t utime,
                                                int64_t max_gap_us) {
   const size_t i = LowerBound(track, utime);
   if (i == track.size()) return std::nullopt;
   if (track[i].utime == utime) return track[i].pose;
   if (i == 0) return std::nullopt;
-  const TimedPose& a = track[i - 1];
-  const TimedPose& b = track[i];
+  const geometry::StampedPose& a = track[i - 1];
+  const geometry::StampedPose& b = track[i];
   if (b.utime - a.utime > max_gap_us) return std::nullopt;
   return geometry::Interpolate(a.pose, b.pose, double(utime - a.utime) / double(b.utime - a.utime));
 }

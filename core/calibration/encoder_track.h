@@ -7,14 +7,10 @@
 #include <vector>
 
 #include "core/geometry/pose2.h"
+#include "core/geometry/stamped_pose.h"
 #include "core/kinematics/diff_drive.h"
 
 namespace sonarfleet::calibration {
-
-struct TimedPose {
-  int64_t utime = 0;
-  geometry::Pose2 pose;
-};
 
 struct EncoderSample {
   int64_t utime = 0;
@@ -24,13 +20,13 @@ struct EncoderSample {
 
 // Dead reckoning from the encoder samples (in time order) with `params`, starting at
 // the identity. One pose per sample.
-std::vector<TimedPose> IntegrateEncoders(const std::vector<EncoderSample>& samples,
+std::vector<geometry::StampedPose> IntegrateEncoders(const std::vector<EncoderSample>& samples,
                                          const kinematics::DiffDriveParams& params);
 
 // Pose at `utime` interpolated on SE(2) between the two samples around it (`track` in
 // time order). nullopt outside the track or when the two samples are more than
 // max_gap_us apart.
-std::optional<geometry::Pose2> InterpolatePose(const std::vector<TimedPose>& track, int64_t utime,
+std::optional<geometry::Pose2> InterpolatePose(const std::vector<geometry::StampedPose>& track, int64_t utime,
                                                int64_t max_gap_us);
 
 // Cumulative ticks at `utime`, linearly interpolated (as doubles); nullopt outside the

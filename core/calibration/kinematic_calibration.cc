@@ -51,7 +51,7 @@ std::string Fmt(const char* f, double a, double b) {
 
 }  // namespace
 
-Result<KinematicCalibration> CalibrateKinematics(const std::vector<TimedPose>& reference,
+Result<KinematicCalibration> CalibrateKinematics(const std::vector<geometry::StampedPose>& reference,
                                                  const std::vector<EncoderSample>& encoders,
                                                  const kinematics::DiffDriveParams& nominal,
                                                  const KinematicCalibrationOptions& o) {

@@ -47,7 +47,7 @@ struct KinematicCalibration {
 // `encoders`: cumulative ticks in time order; `nominal` gives ticks_per_revolution and
 // the starting point. Fails with the reason when there are too few usable segments or
 // the motion cannot constrain a parameter (no turning, no driving).
-Result<KinematicCalibration> CalibrateKinematics(const std::vector<TimedPose>& reference,
+Result<KinematicCalibration> CalibrateKinematics(const std::vector<geometry::StampedPose>& reference,
                                                  const std::vector<EncoderSample>& encoders,
                                                  const kinematics::DiffDriveParams& nominal,
                                                  const KinematicCalibrationOptions& options);

@@ -18,7 +18,7 @@ kinematics::DiffDriveParams Nominal() {
 }
 
 struct Data {
-  std::vector<TimedPose> reference;
+  std::vector<geometry::StampedPose> reference;
   std::vector<EncoderSample> encoders;
 };
 

@@ -20,7 +20,7 @@ RobotCalibrationResult CalibrateRobot(const robot::RobotModel& nominal, const st
     out.kinematics_error = k.error();
   }
   const kinematics::DiffDriveParams params = out.kinematics ? out.kinematics->params : nominal.kinematics;
-  const std::vector<TimedPose> odometry = IntegrateEncoders(input.encoders, params);
+  const std::vector<geometry::StampedPose> odometry = IntegrateEncoders(input.encoders, params);
   const SonarDataset data = BuildSonarObservations(input.scans, input.sonar, input.reference, odometry,
                                                    options.observations);
   out.num_scans = data.num_scans;

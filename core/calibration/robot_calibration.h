@@ -19,7 +19,7 @@
 namespace sonarfleet::calibration {
 
 struct CalibrationInput {
-  std::vector<TimedPose> reference;     // base poses in a fixed frame, time order
+  std::vector<geometry::StampedPose> reference;     // base poses in a fixed frame, time order
   std::vector<EncoderSample> encoders;  // time order
   std::vector<sensors::LaserScan> scans;
   std::vector<sensors::SonarScan> sonar;

@@ -49,7 +49,7 @@ std::vector<SonarObservation> Observe(const Rig& rig, const std::vector<Eigen::V
   const sensors::SonarModelOptions sonar;
   std::vector<sensors::LaserScan> scans;
   std::vector<sensors::SonarScan> rings;
-  std::vector<TimedPose> poses;
+  std::vector<geometry::StampedPose> poses;
   int64_t utime = 0;
   for (const Eigen::Vector2d& st : stations) {
     for (double a = 0.0; a < turn_deg; a += step_deg) {

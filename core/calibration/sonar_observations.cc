@@ -36,7 +36,7 @@ bool SeenFaceOn(const Line2& line_in_laser, double margin_m) {
 
 SonarDataset BuildSonarObservations(const std::vector<sensors::LaserScan>& scans,
                                     const std::vector<sensors::SonarScan>& sonar,
-                                    const std::vector<TimedPose>& reference, const std::vector<TimedPose>& odometry,
+                                    const std::vector<geometry::StampedPose>& reference, const std::vector<geometry::StampedPose>& odometry,
                                     const SonarObservationOptions& o) {
   SonarDataset out;
   const auto gap_us = static_cast<int64_t>(o.max_gap_s * 1e6);

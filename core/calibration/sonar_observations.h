@@ -42,7 +42,7 @@ struct SonarDataset {
 // between a scan and a reading. Every scan carries its laser mount.
 SonarDataset BuildSonarObservations(const std::vector<sensors::LaserScan>& scans,
                                     const std::vector<sensors::SonarScan>& sonar,
-                                    const std::vector<TimedPose>& reference, const std::vector<TimedPose>& odometry,
+                                    const std::vector<geometry::StampedPose>& reference, const std::vector<geometry::StampedPose>& odometry,
                                     const SonarObservationOptions& options);
 
 }  // namespace sonarfleet::calibration

@@ -21,7 +21,7 @@ TEST(SonarObservationsTest, LinesMovedToTheFiringInstantAndWallsBehindFromTheMap
   // reading 25 ms after each scan.
   std::vector<sensors::LaserScan> scans;
   std::vector<sensors::SonarScan> sonar;
-  std::vector<TimedPose> poses;
+  std::vector<geometry::StampedPose> poses;
   for (int k = 0; k <= 70; ++k) {
     const int64_t t = k * 100000;
     scans.push_back(Scan({0.0, 0.0, 0.1 * k}, t));

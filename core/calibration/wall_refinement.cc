@@ -8,11 +8,22 @@ namespace sonarfleet::calibration {
 
 namespace {
 
-// Nearest wall to q within the gate and inside its extent (+ margin); nullptr if none.
-const Line2* NearestWall(const std::vector<Line2>& walls, const Eigen::Vector2d& q, const WallRefinementOptions& o) {
+// Distance from q to the segment of a wall.
+double SegmentDistance(const Line2& w, const Eigen::Vector2d& q) {
+  const Eigen::Vector2d d = w.b - w.a;
+  const double len2 = d.squaredNorm();
+  const double t = len2 > 0 ? std::clamp((q - w.a).dot(d) / len2, 0.0, 1.0) : 0.0;
+  return (w.a + t * d - q).norm();
+}
+
+// Nearest of the `candidates` walls to q within the gate and inside its extent (+ margin);
+// nullptr if none.
+const Line2* NearestWall(const std::vector<Line2>& walls, const std::vector<int>& candidates, const Eigen::Vector2d& q,
+                         const WallRefinementOptions& o) {
   const Line2* best = nullptr;
   double best_d = o.max_point_distance_m;
-  for (const Line2& w : walls) {
+  for (const int index : candidates) {
+    const Line2& w = walls[index];
     const double dist = std::abs(w.normal.dot(q) - w.offset_m);
     if (dist > best_d) continue;
     const Eigen::Vector2d dir = w.b - w.a;
@@ -28,11 +39,11 @@ const Line2* NearestWall(const std::vector<Line2>& walls, const Eigen::Vector2d&
 
 }  // namespace
 
-std::vector<TimedPose> RefineTrajectoryOnWalls(const std::vector<sensors::LaserScan>& scans,
-                                               const std::vector<TimedPose>& trajectory,
+std::vector<geometry::StampedPose> RefineTrajectoryOnWalls(const std::vector<sensors::LaserScan>& scans,
+                                               const std::vector<geometry::StampedPose>& trajectory,
                                                const WallRefinementOptions& o, WallRefinementStats* stats) {
   WallRefinementStats st;
-  std::vector<TimedPose> out = trajectory;
+  std::vector<geometry::StampedPose> out = trajectory;
   if (trajectory.empty()) {
     if (stats != nullptr) *stats = st;
     return out;
@@ -46,11 +57,12 @@ std::vector<TimedPose> RefineTrajectoryOnWalls(const std::vector<sensors::LaserS
     std::vector<Eigen::Vector2d> points;  // base frame
     std::vector<Line2> lines;             // base frame
     geometry::Pose2 input, pose;          // anchor frame
+    double reach_m = 0.0;                 // farthest point from the base
   };
   std::vector<Item> items;
   for (const auto& scan : scans) {
     const auto it = std::lower_bound(trajectory.begin(), trajectory.end(), scan.utime,
-                                     [](const TimedPose& p, int64_t t) { return p.utime < t; });
+                                     [](const geometry::StampedPose& p, int64_t t) { return p.utime < t; });
     if (it == trajectory.end() || it->utime != scan.utime) continue;
     Item item;
     item.pose_index = static_cast<size_t>(it - trajectory.begin());
@@ -58,6 +70,7 @@ std::vector<TimedPose> RefineTrajectoryOnWalls(const std::vector<sensors::LaserS
     for (const Line2& l : ExtractLines(laser_points, o.lines)) item.lines.push_back(TransformLine(l, scan.mount));
     for (size_t i = 0; i < laser_points.size(); i += static_cast<size_t>(std::max(1, o.point_stride)))
       item.points.push_back(scan.mount * laser_points[i]);
+    for (const auto& p : item.points) item.reach_m = std::max(item.reach_m, p.norm());
     item.input = item.pose = anchor_inv * it->pose;
     items.push_back(std::move(item));
   }
@@ -91,21 +104,28 @@ std::vector<TimedPose> RefineTrajectoryOnWalls(const std::vector<sensors::LaserS
       walls[w].normal = Eigen::Vector2d(std::cos(phi[w]), std::sin(phi[w]));
       walls[w].offset_m = off[w];
     }
-    // Associations at the current estimate.
+    // Associations at the current estimate, among the walls within the scan's reach (a
+    // building has hundreds of walls, a scan sees a few).
     std::vector<std::vector<std::pair<int, int>>> assoc(items.size());  // (point, wall)
     for (size_t i = 0; i < items.size(); ++i) {
+      std::vector<int> near;
+      for (int w = 0; w < nw; ++w)
+        if (SegmentDistance(walls[w], items[i].pose.translation()) <= items[i].reach_m + o.extent_margin_m)
+          near.push_back(w);
       for (size_t j = 0; j < items[i].points.size(); ++j) {
-        const Line2* w = NearestWall(walls, items[i].pose * items[i].points[j], o);
+        const Line2* w = NearestWall(walls, near, items[i].pose * items[i].points[j], o);
         if (w != nullptr) assoc[i].emplace_back(static_cast<int>(j), static_cast<int>(w - walls.data()));
       }
     }
     for (int it = 0; it < o.iterations; ++it) {
       Eigen::MatrixXd s_ww = Eigen::MatrixXd::Zero(2 * nw, 2 * nw);
       Eigen::VectorXd g_w = Eigen::VectorXd::Zero(2 * nw);
+      // Per scan: its pose block and its coupling to the (few) walls it sees, compactly.
       struct Block {
         Eigen::Matrix3d hpp;
         Eigen::Vector3d gp;
-        Eigen::MatrixXd hpw;  // 3 x 2W
+        std::vector<int> walls;  // wall indices seen, in the column order of hpw
+        Eigen::MatrixXd hpw;     // 3 x 2 * walls.size()
         bool used = false;
       };
       std::vector<Block> blocks(items.size());
@@ -114,12 +134,15 @@ std::vector<TimedPose> RefineTrajectoryOnWalls(const std::vector<sensors::LaserS
         bl.used = static_cast<int>(assoc[i].size()) >= o.min_points;
         if (!bl.used) continue;
         const Item& item = items[i];
+        for (const auto& [j, w] : assoc[i])
+          if (std::find(bl.walls.begin(), bl.walls.end(), w) == bl.walls.end()) bl.walls.push_back(w);
         bl.hpp = prior_info;
         bl.gp = prior_info * Eigen::Vector3d(item.pose.x - item.input.x, item.pose.y - item.input.y,
                                              geometry::NormalizeAngle(item.pose.theta - item.input.theta));
-        bl.hpw = Eigen::MatrixXd::Zero(3, 2 * nw);
+        bl.hpw = Eigen::MatrixXd::Zero(3, 2 * bl.walls.size());
         const double c = std::cos(item.pose.theta), s = std::sin(item.pose.theta);
         for (const auto& [j, w] : assoc[i]) {
+          const int col = 2 * static_cast<int>(std::find(bl.walls.begin(), bl.walls.end(), w) - bl.walls.begin());
           const Eigen::Vector2d& p = item.points[j];
           const Eigen::Vector2d q = item.pose * p;
           const Eigen::Vector2d n(std::cos(phi[w]), std::sin(phi[w]));
@@ -128,13 +151,19 @@ std::vector<TimedPose> RefineTrajectoryOnWalls(const std::vector<sensors::LaserS
           const Eigen::Vector2d jw(Eigen::Vector2d(-n.y(), n.x()).dot(q), -1.0);
           bl.hpp += wp * jp * jp.transpose();
           bl.gp += wp * jp * r;
-          bl.hpw.block<3, 2>(0, 2 * w) += wp * jp * jw.transpose();
+          bl.hpw.block<3, 2>(0, col) += wp * jp * jw.transpose();
           s_ww.block<2, 2>(2 * w, 2 * w) += wp * jw * jw.transpose();
           g_w.segment<2>(2 * w) += wp * jw * r;
         }
         const Eigen::Matrix3d inv = bl.hpp.inverse();
-        s_ww -= bl.hpw.transpose() * inv * bl.hpw;
-        g_w -= bl.hpw.transpose() * inv * bl.gp;
+        const Eigen::MatrixXd reduce = bl.hpw.transpose() * inv;  // 2m x 3
+        const Eigen::MatrixXd s_local = reduce * bl.hpw;
+        const Eigen::VectorXd g_local = reduce * bl.gp;
+        for (size_t a = 0; a < bl.walls.size(); ++a) {
+          g_w.segment<2>(2 * bl.walls[a]) -= g_local.segment<2>(2 * a);
+          for (size_t b = 0; b < bl.walls.size(); ++b)
+            s_ww.block<2, 2>(2 * bl.walls[a], 2 * bl.walls[b]) -= s_local.block<2, 2>(2 * a, 2 * b);
+        }
       }
       // A wall nothing is associated with stays where it is.
       for (int k = 0; k < 2 * nw; ++k) s_ww(k, k) += 1e-6;
@@ -147,7 +176,9 @@ std::vector<TimedPose> RefineTrajectoryOnWalls(const std::vector<sensors::LaserS
       }
       for (size_t i = 0; i < items.size(); ++i) {
         if (!blocks[i].used) continue;
-        const Eigen::Vector3d dp = blocks[i].hpp.ldlt().solve(-blocks[i].gp - blocks[i].hpw * dw);
+        Eigen::VectorXd dw_local(2 * blocks[i].walls.size());
+        for (size_t a = 0; a < blocks[i].walls.size(); ++a) dw_local.segment<2>(2 * a) = dw.segment<2>(2 * blocks[i].walls[a]);
+        const Eigen::Vector3d dp = blocks[i].hpp.ldlt().solve(-blocks[i].gp - blocks[i].hpw * dw_local);
         Item& item = items[i];
         item.pose = geometry::Pose2(item.pose.x + dp.x(), item.pose.y + dp.y(),
                                     geometry::NormalizeAngle(item.pose.theta + dp.z()));

@@ -40,8 +40,8 @@ struct WallRefinementStats {
 // `scans` and `trajectory` in time order; a scan gets the trajectory pose with its exact
 // utime (scans without one are ignored). Returns the trajectory with every pose that could
 // be aligned replaced (same times, same frame).
-std::vector<TimedPose> RefineTrajectoryOnWalls(const std::vector<sensors::LaserScan>& scans,
-                                               const std::vector<TimedPose>& trajectory,
+std::vector<geometry::StampedPose> RefineTrajectoryOnWalls(const std::vector<sensors::LaserScan>& scans,
+                                               const std::vector<geometry::StampedPose>& trajectory,
                                                const WallRefinementOptions& options, WallRefinementStats* stats);
 
 }  // namespace sonarfleet::calibration

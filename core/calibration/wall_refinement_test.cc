@@ -19,7 +19,7 @@ constexpr double kDeg = M_PI / 180.0;
 // bring the scale back within the laser's own accuracy.
 struct RoomRun {
   std::vector<sensors::LaserScan> scans;
-  std::vector<TimedPose> truth, input;
+  std::vector<geometry::StampedPose> truth, input;
 };
 
 RoomRun MakeRun(double stretch) {
@@ -70,7 +70,7 @@ RoomRun MakeRun(double stretch) {
 }
 
 // Path length over windows of 20 poses, estimate / truth.
-double Scale(const std::vector<TimedPose>& est, const std::vector<TimedPose>& truth) {
+double Scale(const std::vector<geometry::StampedPose>& est, const std::vector<geometry::StampedPose>& truth) {
   double de = 0, dt = 0;
   for (size_t i = 0; i + 20 < est.size(); ++i) {
     de += (est[i + 20].pose.translation() - est[i].pose.translation()).norm();
@@ -83,7 +83,7 @@ TEST(WallRefinement, RemovesAScaleErrorOfTheTrajectory) {
   const RoomRun run = MakeRun(1.01);
   ASSERT_NEAR(Scale(run.input, run.truth), 1.01, 0.002);
   WallRefinementStats st;
-  const std::vector<TimedPose> out = RefineTrajectoryOnWalls(run.scans, run.input, {}, &st);
+  const std::vector<geometry::StampedPose> out = RefineTrajectoryOnWalls(run.scans, run.input, {}, &st);
   ASSERT_EQ(out.size(), run.input.size());
   EXPECT_EQ(st.scans, 160);
   EXPECT_EQ(st.walls, 4);
@@ -98,7 +98,7 @@ TEST(WallRefinement, KeepsPosesWithoutScansOrWallsAndHandlesEmptyInput) {
   EXPECT_TRUE(RefineTrajectoryOnWalls({}, {}, {}, &st).empty());
   const RoomRun run = MakeRun(1.0);
   // No scan has a pose at its time: nothing is refined, the trajectory comes back as it was.
-  std::vector<TimedPose> shifted = run.input;
+  std::vector<geometry::StampedPose> shifted = run.input;
   for (auto& p : shifted) p.utime += 1;
   const auto out = RefineTrajectoryOnWalls(run.scans, shifted, {}, &st);
   EXPECT_EQ(st.scans, 0);

@@ -2,6 +2,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -21,9 +22,9 @@ bool ParseNumber(const std::string& s, double* out) {
 
 }  // namespace
 
-Result<std::vector<mapping::StampedPose>> ParseTrajectory(const std::string& text, const std::string& source) {
-  using R = Result<std::vector<mapping::StampedPose>>;
-  std::vector<mapping::StampedPose> poses;
+Result<std::vector<geometry::StampedPose>> ParseTrajectory(const std::string& text, const std::string& source) {
+  using R = Result<std::vector<geometry::StampedPose>>;
+  std::vector<geometry::StampedPose> poses;
   std::istringstream in(text);
   int line_no = 0;
   for (std::string line; std::getline(in, line);) {
@@ -42,7 +43,7 @@ Result<std::vector<mapping::StampedPose>> ParseTrajectory(const std::string& tex
       if (!std::isfinite(v[k])) return R::Failure(where + kNames[k] + " is not finite");
     }
     if (v[0] < 0 || v[0] > 9.2e12) return R::Failure(where + "timestamp " + tokens[0] + " s is out of range");
-    mapping::StampedPose p;
+    geometry::StampedPose p;
     p.utime = std::llround(v[0] * 1e6);
     p.pose = {v[1], v[2], geometry::NormalizeAngle(v[3])};
     if (!poses.empty() && p.utime <= poses.back().utime)
@@ -52,8 +53,8 @@ Result<std::vector<mapping::StampedPose>> ParseTrajectory(const std::string& tex
   return poses;
 }
 
-Result<std::vector<mapping::StampedPose>> LoadTrajectory(const std::string& path) {
-  using R = Result<std::vector<mapping::StampedPose>>;
+Result<std::vector<geometry::StampedPose>> LoadTrajectory(const std::string& path) {
+  using R = Result<std::vector<geometry::StampedPose>>;
   std::ifstream in(path);
   if (!in) return R::Failure(path + ": cannot open trajectory file");
   std::stringstream buffer;
@@ -61,6 +62,17 @@ Result<std::vector<mapping::StampedPose>> LoadTrajectory(const std::string& path
   auto poses = ParseTrajectory(buffer.str(), path);
   if (poses && poses->empty()) return R::Failure(path + ": no poses in the trajectory file");
   return poses;
+}
+
+Status SaveTrajectory(const std::string& path, const std::vector<geometry::StampedPose>& poses,
+                      const std::string& comment) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) return Status::Failure(path + ": cannot write trajectory");
+  std::fprintf(f, "# timestamp_s x_m y_m theta_rad  (%s)\n", comment.c_str());
+  for (const auto& p : poses) std::fprintf(f, "%.6f %.5f %.5f %.6f\n", p.utime * 1e-6, p.pose.x, p.pose.y, p.pose.theta);
+  const bool ok = std::ferror(f) == 0;
+  if (std::fclose(f) != 0 || !ok) return Status::Failure(path + ": write failed");
+  return OkStatus();
 }
 
 }  // namespace sonarfleet::io

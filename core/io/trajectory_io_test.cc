@@ -57,5 +57,21 @@ TEST(TrajectoryIoTest, LoadsFilesAndNamesMissingOrEmptyOnes) {
   EXPECT_NE(missing.error().find("missing.txt: cannot open"), std::string::npos);
 }
 
+TEST(TrajectoryIoTest, SaveAndLoadRoundTrip) {
+  testing_support::ScratchDir dir("trajectory_io_round_trip");
+  const std::vector<geometry::StampedPose> poses = {{1700000000100000, {1.0, 2.0, 0.5}},
+                                                    {1700000000200000, {1.1, 2.05, -3.0}}};
+  const std::string path = dir.Path("t.txt");
+  ASSERT_TRUE(SaveTrajectory(path, poses, "test").ok());
+  const auto r = LoadTrajectory(path);
+  ASSERT_TRUE(r.ok()) << r.error();
+  ASSERT_EQ(r->size(), 2u);
+  EXPECT_EQ((*r)[0].utime, 1700000000100000);
+  EXPECT_EQ((*r)[1].utime, 1700000000200000);
+  EXPECT_NEAR((*r)[1].pose.theta, -3.0, 1e-6);
+  EXPECT_NEAR((*r)[1].pose.y, 2.05, 1e-5);
+  EXPECT_FALSE(SaveTrajectory(dir.Path("no/such/dir/t.txt"), poses, "test").ok());
+}
+
 }  // namespace
 }  // namespace sonarfleet::io

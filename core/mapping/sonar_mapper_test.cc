@@ -187,7 +187,7 @@ TEST(SonarMapperTest, SecondPassUsesTheFirstPassWalls) {
   // their arcs behind it (nothing ever clears there), the second pass knows the wall from
   // the start and does not.
   std::vector<sensors::SonarScan> scans;
-  std::vector<StampedPose> poses;
+  std::vector<geometry::StampedPose> poses;
   int64_t t = 0;
   auto add = [&](const geometry::Pose2& p, double range, sensors::SonarStatus status) {
     poses.push_back({t, p});

@@ -5,7 +5,7 @@
 
 namespace sonarfleet::mapping {
 
-Trajectory::Trajectory(std::vector<StampedPose> poses, const TrajectoryOptions& options)
+Trajectory::Trajectory(std::vector<geometry::StampedPose> poses, const TrajectoryOptions& options)
     : poses_(std::move(poses)), options_(options) {
   for (size_t i = 1; i < poses_.size(); ++i) assert(poses_[i].utime > poses_[i - 1].utime);
 }
@@ -23,7 +23,7 @@ std::optional<geometry::Pose2> Trajectory::At(int64_t utime) const {
   }
   // First pose strictly after utime; its predecessor is at or before it.
   const auto next = std::upper_bound(poses_.begin(), poses_.end(), utime,
-                                     [](int64_t t, const StampedPose& p) { return t < p.utime; });
+                                     [](int64_t t, const geometry::StampedPose& p) { return t < p.utime; });
   const auto prev = next - 1;
   const int64_t span = next->utime - prev->utime;
   if (span > static_cast<int64_t>(options_.max_gap_s * 1e6)) return std::nullopt;

@@ -7,13 +7,10 @@
 #include <vector>
 
 #include "core/geometry/pose2.h"
+#include "core/geometry/stamped_pose.h"
 
 namespace sonarfleet::mapping {
 
-struct StampedPose {
-  int64_t utime = 0;     // microseconds
-  geometry::Pose2 pose;  // base frame in the map frame
-};
 
 struct TrajectoryOptions {
   // A time between two poses further apart than this is a gap: no pose there
@@ -28,20 +25,20 @@ class Trajectory {
  public:
   Trajectory() = default;
   // `poses` must be in strictly increasing time (asserted).
-  explicit Trajectory(std::vector<StampedPose> poses, const TrajectoryOptions& options = {});
+  explicit Trajectory(std::vector<geometry::StampedPose> poses, const TrajectoryOptions& options = {});
 
   // The pose at `utime`, interpolated between its neighbours; nullopt outside the
   // trajectory or inside a gap.
   std::optional<geometry::Pose2> At(int64_t utime) const;
 
-  const std::vector<StampedPose>& poses() const { return poses_; }
+  const std::vector<geometry::StampedPose>& poses() const { return poses_; }
   bool empty() const { return poses_.empty(); }
   size_t size() const { return poses_.size(); }
   // Total path length (m) of the positions.
   double LengthM() const;
 
  private:
-  std::vector<StampedPose> poses_;
+  std::vector<geometry::StampedPose> poses_;
   TrajectoryOptions options_;
 };
 

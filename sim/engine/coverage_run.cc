@@ -77,7 +77,10 @@ CoverageRunResult RunCoverage(const World& world, const WorldRobot& robot, const
       driver.OnSonar(scan);
       r.sonar.push_back(std::move(scan));
     }
-    for (const auto& [i, odom] : out.odometry) driver.OnOdometry(odom);
+    for (const auto& [i, odom] : out.odometry) {
+      driver.OnOdometry(odom);
+      r.odometry.push_back(odom);
+    }
     for (auto& [i, scan] : out.laser) r.laser.push_back(std::move(scan));
     for (const auto& [i, gt] : out.ground_truth)
       if (r.truth.empty() || gt.utime > r.truth.back().utime) r.truth.push_back({gt.utime, gt.pose});

@@ -25,7 +25,8 @@ struct CoverageRunOptions {
 struct CoverageRunResult {
   std::vector<sensors::SonarScan> sonar;
   std::vector<sensors::LaserScan> laser;
-  std::vector<mapping::StampedPose> truth;  // 50 Hz
+  std::vector<geometry::StampedPose> truth;  // 50 Hz
+  std::vector<sensors::OdometryMeasurement> odometry;  // encoder ticks + nominal dead reckoning
   int goals = 0, goals_reached = 0, goals_failed = 0, collisions = 0;
   double distance_m = 0.0, sim_time_s = 0.0;
 };
