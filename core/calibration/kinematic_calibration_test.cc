@@ -97,6 +97,36 @@ TEST(KinematicCalibrationTest, RecoversParametersFivePercentOffWithinTheirUncert
   EXPECT_NEAR(r->residual_rms_rad, 0.3 * M_PI / 180.0, 0.001);
 }
 
+// What the laser SLAM front end once did on the calibration run (docs/calibration.md): the
+// reference stands still for 6 s while the robot drives, then goes on shifted by what it
+// missed. The segments spanning it must be rejected as outliers, not taken for the truth.
+TEST(KinematicCalibrationTest, ASegmentWhereTheReferenceStuckIsRejected) {
+  kinematics::DiffDriveParams truth = Nominal();
+  truth.wheel_radius_left_m *= 1.05;
+  truth.wheel_radius_right_m *= 0.95;
+  truth.baseline_m *= 1.05;
+  Data d = Drive(truth, Manoeuvre(), 0.01, 0.3 * M_PI / 180.0, 7);
+  const int64_t t0 = d.reference.front().utime + 2000000, t1 = t0 + 6000000;  // the first straight
+  const auto at = [&](int64_t t) {
+    for (const auto& p : d.reference)
+      if (p.utime >= t) return p.pose;
+    return d.reference.back().pose;
+  };
+  const geometry::Pose2 stuck = at(t0);
+  const Eigen::Vector2d missed = at(t1).translation() - stuck.translation();
+  ASSERT_GT(missed.norm(), 1.0);
+  for (auto& p : d.reference) {
+    if (p.utime >= t0 && p.utime < t1) p.pose = geometry::Pose2(stuck.x, stuck.y, p.pose.theta);
+    if (p.utime >= t1) p.pose = geometry::Pose2(p.pose.x - missed.x(), p.pose.y - missed.y(), p.pose.theta);
+  }
+  const auto r = CalibrateKinematics(d.reference, d.encoders, Nominal(), {});
+  ASSERT_TRUE(r.ok()) << r.error();
+  EXPECT_GE(r->num_rejected_outlier, 1);
+  EXPECT_NEAR(r->params.wheel_radius_left_m, truth.wheel_radius_left_m, 0.003 * truth.wheel_radius_left_m);
+  EXPECT_NEAR(r->params.wheel_radius_right_m, truth.wheel_radius_right_m, 0.003 * truth.wheel_radius_right_m);
+  EXPECT_NEAR(r->params.baseline_m, truth.baseline_m, 0.003 * truth.baseline_m);
+}
+
 TEST(KinematicCalibrationTest, NoiseFreeReferenceGivesTheTruthExactly) {
   kinematics::DiffDriveParams truth = Nominal();
   truth.wheel_radius_left_m *= 1.02;
