@@ -1,0 +1,255 @@
+#include "core/fleet/traffic_planner.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "core/common/testing/test_grids.h"
+
+namespace sonarfleet::fleet {
+namespace {
+
+struct Rect {
+  double x0, y0, x1, y1;
+};
+
+// Everything occupied but the free rectangles (metres), 5 cm cells.
+grid::OccupancyGrid Rooms(double w_m, double h_m, const std::vector<Rect>& free) {
+  grid::OccupancyGrid g = testing_support::FreeGrid(static_cast<int>(w_m / 0.05), static_cast<int>(h_m / 0.05));
+  for (int cy = 0; cy < g.geometry().height; ++cy)
+    for (int cx = 0; cx < g.geometry().width; ++cx) {
+      const Eigen::Vector2d p = g.geometry().CellCenter(cx, cy);
+      bool f = false;
+      for (const Rect& r : free) f |= p.x() > r.x0 && p.x() < r.x1 && p.y() > r.y0 && p.y() < r.y1;
+      g.SetProbability(cx, cy, f ? 0.01 : 0.99);
+    }
+  return g;
+}
+
+TrafficRequest Go(const std::string& id, Eigen::Vector2d from, std::optional<Eigen::Vector2d> to, int priority = 0,
+                  int64_t since = 0) {
+  TrafficRequest r;
+  r.robot_id = id;
+  r.position = from;
+  r.goal = to;
+  r.priority = priority;
+  r.since_utime = since;
+  return r;
+}
+
+// a and b from and to the given points (a is the older request).
+std::vector<TrafficRequest> Pair(Eigen::Vector2d a_from, Eigen::Vector2d a_to, Eigen::Vector2d b_from,
+                                 Eigen::Vector2d b_to) {
+  return {Go("a", a_from, a_to, 0, 1), Go("b", b_from, b_to, 0, 2)};
+}
+
+int NodeAtStep(const RobotPlan& r, size_t t) { return r.nodes.empty() ? -1 : r.nodes[std::min(t, r.nodes.size() - 1)]; }
+
+// No two robots on one node at a step, none swap nodes between two steps.
+void ExpectConflictFree(const TrafficPlan& plan) {
+  size_t len = 0;
+  for (const auto& r : plan.robots) len = std::max(len, r.nodes.size());
+  for (size_t t = 0; t <= len; ++t)
+    for (size_t a = 0; a < plan.robots.size(); ++a)
+      for (size_t b = a + 1; b < plan.robots.size(); ++b) {
+        const auto& ra = plan.robots[a];
+        const auto& rb = plan.robots[b];
+        ASSERT_NE(NodeAtStep(ra, t), NodeAtStep(rb, t)) << ra.robot_id << " and " << rb.robot_id << " at step " << t;
+        if (t > 0) {
+          const bool swap = NodeAtStep(ra, t) == NodeAtStep(rb, t - 1) && NodeAtStep(rb, t) == NodeAtStep(ra, t - 1);
+          ASSERT_FALSE(swap) << ra.robot_id << " and " << rb.robot_id << " swap at step " << t;
+        }
+      }
+}
+
+// Executes the plan with robots that are late at random (each step a robot moves on with
+// probability p when its next waypoint is allowed): nobody may ever share a node with
+// another, and everyone must get to the end of its route (no deadlock).
+void ExpectArrives(const TrafficGraph& graph, const TrafficPlan& plan, size_t i, const Eigen::Vector2d& goal) {
+  ASSERT_FALSE(plan.robots[i].nodes.empty());
+  EXPECT_EQ(plan.robots[i].nodes.back(), graph.NodeAt(goal)) << plan.robots[i].robot_id;
+}
+
+// A map, its costmap and the traffic graph on it.
+struct Scene {
+  explicit Scene(const grid::OccupancyGrid& map) : costmap(map), graph(costmap, options) {}
+  planning::Costmap costmap;
+  TrafficOptions options;
+  TrafficGraph graph;
+};
+
+// Two rooms and a 0.7 m wide corridor (one robot) between them.
+const std::vector<Rect> kCorridor = {{0.1, 0.1, 4, 2.9}, {4, 1.15, 6, 1.85}, {6, 0.1, 9.9, 2.9}};
+
+void ExpectRobustExecution(const Scene& scene, const TrafficPlan& plan, uint64_t seed) {
+  const TrafficGraph& graph = scene.graph;
+  TrafficExecution ex(graph, plan, scene.options);
+  std::mt19937_64 rng(seed);
+  std::bernoulli_distribution move_on(0.4);
+  std::vector<int> at(ex.num_robots());
+  for (size_t i = 0; i < ex.num_robots(); ++i) at[i] = plan.robots[i].nodes.empty() ? -1 : plan.robots[i].nodes[0];
+  for (int tick = 0; tick < 5000; ++tick) {
+    bool all_done = true;
+    for (size_t i = 0; i < ex.num_robots(); ++i) {
+      const int k = ex.progress(i);
+      if (k >= static_cast<int>(ex.route(i).size())) continue;
+      all_done = false;
+      if (k < ex.Allowed(i) && move_on(rng)) {
+        at[i] = ex.route(i)[k].node;
+        ex.Observe(i, graph.Position(at[i]));
+      }
+    }
+    for (size_t a = 0; a < at.size(); ++a)
+      for (size_t b = a + 1; b < at.size(); ++b)
+        ASSERT_TRUE(at[a] < 0 || at[a] != at[b]) << plan.robots[a].robot_id << " meets " << plan.robots[b].robot_id
+                                                 << " at tick " << tick;
+    if (all_done) return;
+  }
+  FAIL() << "deadlock: someone never reached the end of its route";
+}
+
+// Plans, checks that the plan is conflict-free and that every robot planned gets to its goal.
+TrafficPlan PlanAndCheck(const Scene& scene, const std::vector<TrafficRequest>& req) {
+  const TrafficPlan plan = PlanTraffic(scene.graph, req, 0, scene.options);
+  ExpectConflictFree(plan);
+  for (size_t i = 0; i < req.size(); ++i)
+    if (plan.robots[i].outcome == PlanOutcome::kPlanned) ExpectArrives(scene.graph, plan, i, *req[i].goal);
+  return plan;
+}
+
+TEST(TrafficGraph, NodesOnFreeCellsAndEdgesOnlyWhereTheRobotFits) {
+  // A 4 x 3 m room and a 0.7 m wide corridor (one robot) to a second room.
+  const Scene sc(Rooms(10, 3, kCorridor));
+  const TrafficGraph& g = sc.graph;
+  ASSERT_GT(g.num_nodes(), 30);
+  for (int n = 0; n < g.num_nodes(); ++n) {
+    const Eigen::Vector2i c = sc.costmap.geometry().WorldToCell(g.Position(n));
+    EXPECT_TRUE(sc.costmap.IsTraversable(c.x(), c.y())) << "node " << n;
+  }
+  // The corridor (y = 1.5) runs along the edge between two rows of squares: both rows get
+  // a node, so close together that they are one resource.
+  for (double x = 4.25; x < 5.9; x += 0.5) {
+    const int below = g.NodeAt({x, 1.45}), above = g.NodeAt({x, 1.55});
+    ASSERT_GE(below, 0) << x;
+    ASSERT_GE(above, 0) << x;
+    EXPECT_NE(below, above);
+    EXPECT_NEAR(g.Position(below).y(), 1.5, 0.2);
+    EXPECT_TRUE(g.InConflict(below, above)) << "corridor nodes at x = " << x;
+    EXPECT_FALSE(g.InConflict(below, g.NodeAt({x + 0.5, 1.45})));
+  }
+  EXPECT_EQ(g.NodeAt({5, 0.2}), -1) << "inside the wall, no node within a square";
+}
+
+TEST(TrafficPlanner, CrossingRobotsNeverMeet) {
+  const Scene sc(Rooms(8, 8, {{0.1, 0.1, 7.9, 7.9}}));
+  const TrafficGraph& g = sc.graph;
+  const auto req = Pair({0.75, 3.75}, {7.25, 3.75}, {3.75, 0.75}, {3.75, 7.25});
+  const TrafficPlan plan = PlanAndCheck(sc, req);
+  EXPECT_EQ(plan.robots[0].nodes.size(), 14u) << "the older request goes straight: 13 cells";
+  // The other one loses at most two steps (a wait or a side step) to let it pass.
+  EXPECT_LE(plan.robots[1].nodes.size(), 14u + 2);
+  ExpectRobustExecution(sc, plan, 1);
+}
+
+TEST(TrafficPlanner, HeadOnInACorridorOneRobotWide) {
+  const Scene sc(Rooms(10, 3, kCorridor));
+  const TrafficGraph& g = sc.graph;
+  const auto req = Pair({1.25, 1.5}, {8.75, 1.5}, {8.75, 1.25}, {1.25, 1.25});
+  const TrafficPlan plan = PlanTraffic(g, req, 0, sc.options);
+  EXPECT_EQ(plan.robots[0].outcome, PlanOutcome::kPlanned);
+  EXPECT_EQ(plan.robots[1].outcome, PlanOutcome::kPlanned);
+  ExpectConflictFree(plan);
+  ExpectArrives(g, plan, 0, *req[0].goal);
+  ExpectArrives(g, plan, 1, *req[1].goal);
+  // b must wait in its room while a is in the corridor (4 nodes): it arrives later than
+  // its own shortest path (16 steps) by at least the corridor's length.
+  EXPECT_GE(plan.robots[1].nodes.size(), 16u + 4);
+  for (int seed = 1; seed <= 5; ++seed) ExpectRobustExecution(sc, plan, seed);
+}
+
+TEST(TrafficPlanner, SixRobotsSwapEndsThroughTheCorridor) {
+  const Scene sc(Rooms(10, 3, kCorridor));
+  const TrafficGraph& g = sc.graph;
+  std::vector<TrafficRequest> req;
+  for (int i = 0; i < 3; ++i) {
+    const double y = 0.75 + i * 0.75;
+    req.push_back(Go("w" + std::to_string(i), {0.75, y}, Eigen::Vector2d(9.25, y), 0, i));
+    req.push_back(Go("e" + std::to_string(i), {9.25, y}, Eigen::Vector2d(0.75, y), 0, 10 + i));
+  }
+  const TrafficPlan plan = PlanAndCheck(sc, req);
+  for (size_t i = 0; i < req.size(); ++i) {
+    EXPECT_EQ(plan.robots[i].outcome, PlanOutcome::kPlanned) << req[i].robot_id;
+    ExpectArrives(g, plan, i, *req[i].goal);
+  }
+  for (int seed = 1; seed <= 5; ++seed) ExpectRobustExecution(sc, plan, seed);
+}
+
+TEST(TrafficPlanner, TwoNeighboursSwapPlacesWithoutPassingThroughEachOther) {
+  const Scene sc(Rooms(4, 4, {{0.1, 0.1, 3.9, 3.9}}));
+  const TrafficGraph& g = sc.graph;
+  const auto req = Pair({1.75, 1.75}, {2.25, 1.75}, {2.25, 1.75}, {1.75, 1.75});
+  const TrafficPlan plan = PlanAndCheck(sc, req);
+  EXPECT_GT(plan.robots[1].nodes.size(), 2u) << "b steps aside";
+  ExpectRobustExecution(sc, plan, 3);
+}
+
+TEST(TrafficPlanner, AnIdleRobotParkedOnAnothersGoalMovesAside) {
+  const Scene sc(Rooms(10, 3, kCorridor));
+  const TrafficGraph& g = sc.graph;
+  const Eigen::Vector2d goal(8.75, 1.5);
+  const std::vector<TrafficRequest> req = {Go("a", {1.25, 1.5}, goal), Go("parked", goal, std::nullopt)};
+  const TrafficPlan plan = PlanTraffic(g, req, 0, sc.options);
+  EXPECT_EQ(plan.robots[0].outcome, PlanOutcome::kPlanned);
+  EXPECT_EQ(plan.robots[1].outcome, PlanOutcome::kYielding);
+  ExpectConflictFree(plan);
+  ExpectArrives(g, plan, 0, goal);
+  EXPECT_NE(plan.robots[1].nodes.back(), g.NodeAt(goal));
+  ExpectRobustExecution(sc, plan, 4);
+}
+
+TEST(TrafficPlanner, AnIdleRobotInTheCorridorClearsIt) {
+  const Scene sc(Rooms(10, 3, kCorridor));
+  const TrafficGraph& g = sc.graph;
+  const std::vector<TrafficRequest> req = {Go("a", {1.25, 1.5}, Eigen::Vector2d(8.75, 1.5)),
+                                           Go("parked", {5.25, 1.5}, std::nullopt)};
+  const TrafficPlan plan = PlanTraffic(g, req, 0, sc.options);
+  EXPECT_EQ(plan.robots[1].outcome, PlanOutcome::kYielding);
+  ExpectConflictFree(plan);
+  ExpectArrives(g, plan, 0, *req[0].goal);
+  ExpectRobustExecution(sc, plan, 5);
+}
+
+TEST(TrafficPlanner, AnUnreachableGoalHoldsAndOthersPlanAround) {
+  // Two rooms without a connection.
+  const Scene sc(Rooms(10, 3, {{0.1, 0.1, 4, 2.9}, {6, 0.1, 9.9, 2.9}}));
+  const TrafficGraph& g = sc.graph;
+  const std::vector<TrafficRequest> req = {Go("stranded", {1.25, 1.25}, Eigen::Vector2d(8.75, 1.5), 5),
+                                           Go("b", {0.75, 1.25}, Eigen::Vector2d(2.25, 1.25))};
+  const TrafficPlan plan = PlanTraffic(g, req, 0, sc.options);
+  EXPECT_EQ(plan.robots[0].outcome, PlanOutcome::kHolding);
+  EXPECT_EQ(plan.robots[1].outcome, PlanOutcome::kPlanned);
+  ExpectConflictFree(plan);
+  ExpectArrives(g, plan, 1, *req[1].goal);
+}
+
+TEST(TrafficExecution, ProgressDeviationAndGates) {
+  const Scene sc(Rooms(10, 3, kCorridor));
+  const TrafficGraph& g = sc.graph;
+  const auto req = Pair({1.25, 1.5}, {8.75, 2.25}, {9.25, 0.6}, {1.25, 2.25});
+  TrafficExecution ex(g, PlanTraffic(g, req, 1000, sc.options), sc.options);
+  EXPECT_EQ(ex.route(0).front().utime, 1000 + static_cast<int64_t>(sc.options.step_s * 1e6));
+  EXPECT_EQ(ex.Allowed(0), static_cast<int>(ex.route(0).size())) << "a goes first: nothing to wait for";
+  // b may not enter the corridor before a has gone through it.
+  const int b_allowed = ex.Allowed(1);
+  ASSERT_LT(b_allowed, static_cast<int>(ex.route(1).size()));
+  ASSERT_GT(b_allowed, 0);
+  EXPECT_GT(ex.route(1)[b_allowed - 1].position.x(), 6.0) << "b waits in its room";
+  EXPECT_LT(ex.route(1)[b_allowed].position.x(), 6.0) << "at the corridor's mouth";
+  for (size_t k = 0; k < ex.route(0).size(); ++k) EXPECT_TRUE(ex.Observe(0, ex.route(0)[k].position));
+  EXPECT_EQ(ex.progress(0), static_cast<int>(ex.route(0).size()));
+  EXPECT_EQ(ex.Allowed(1), static_cast<int>(ex.route(1).size())) << "a has arrived: the way is clear";
+  EXPECT_FALSE(ex.Observe(1, {9.25, 2.6})) << "2 m off its route";
+}
+
+}  // namespace
+}  // namespace sonarfleet::fleet
