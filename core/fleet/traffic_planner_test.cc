@@ -9,22 +9,7 @@
 namespace sonarfleet::fleet {
 namespace {
 
-struct Rect {
-  double x0, y0, x1, y1;
-};
-
-// Everything occupied but the free rectangles (metres), 5 cm cells.
-grid::OccupancyGrid Rooms(double w_m, double h_m, const std::vector<Rect>& free) {
-  grid::OccupancyGrid g = testing_support::FreeGrid(static_cast<int>(w_m / 0.05), static_cast<int>(h_m / 0.05));
-  for (int cy = 0; cy < g.geometry().height; ++cy)
-    for (int cx = 0; cx < g.geometry().width; ++cx) {
-      const Eigen::Vector2d p = g.geometry().CellCenter(cx, cy);
-      bool f = false;
-      for (const Rect& r : free) f |= p.x() > r.x0 && p.x() < r.x1 && p.y() > r.y0 && p.y() < r.y1;
-      g.SetProbability(cx, cy, f ? 0.01 : 0.99);
-    }
-  return g;
-}
+using testing_support::RectRooms;
 
 TrafficRequest Go(const std::string& id, Eigen::Vector2d from, std::optional<Eigen::Vector2d> to, int priority = 0,
                   int64_t since = 0) {
@@ -78,8 +63,6 @@ struct Scene {
   TrafficGraph graph;
 };
 
-// Two rooms and a 0.7 m wide corridor (one robot) between them.
-const std::vector<Rect> kCorridor = {{0.1, 0.1, 4, 2.9}, {4, 1.15, 6, 1.85}, {6, 0.1, 9.9, 2.9}};
 
 void ExpectRobustExecution(const Scene& scene, const TrafficPlan& plan, uint64_t seed) {
   const TrafficGraph& graph = scene.graph;
@@ -119,7 +102,7 @@ TrafficPlan PlanAndCheck(const Scene& scene, const std::vector<TrafficRequest>& 
 
 TEST(TrafficGraph, NodesOnFreeCellsAndEdgesOnlyWhereTheRobotFits) {
   // A 4 x 3 m room and a 0.7 m wide corridor (one robot) to a second room.
-  const Scene sc(Rooms(10, 3, kCorridor));
+  const Scene sc(testing_support::TwoRoomsAndACorridor());
   const TrafficGraph& g = sc.graph;
   ASSERT_GT(g.num_nodes(), 30);
   for (int n = 0; n < g.num_nodes(); ++n) {
@@ -141,7 +124,7 @@ TEST(TrafficGraph, NodesOnFreeCellsAndEdgesOnlyWhereTheRobotFits) {
 }
 
 TEST(TrafficPlanner, CrossingRobotsNeverMeet) {
-  const Scene sc(Rooms(8, 8, {{0.1, 0.1, 7.9, 7.9}}));
+  const Scene sc(RectRooms(8, 8, {{0.1, 0.1, 7.9, 7.9}}));
   const TrafficGraph& g = sc.graph;
   const auto req = Pair({0.75, 3.75}, {7.25, 3.75}, {3.75, 0.75}, {3.75, 7.25});
   const TrafficPlan plan = PlanAndCheck(sc, req);
@@ -152,7 +135,7 @@ TEST(TrafficPlanner, CrossingRobotsNeverMeet) {
 }
 
 TEST(TrafficPlanner, HeadOnInACorridorOneRobotWide) {
-  const Scene sc(Rooms(10, 3, kCorridor));
+  const Scene sc(testing_support::TwoRoomsAndACorridor());
   const TrafficGraph& g = sc.graph;
   const auto req = Pair({1.25, 1.5}, {8.75, 1.5}, {8.75, 1.25}, {1.25, 1.25});
   const TrafficPlan plan = PlanTraffic(g, req, 0, sc.options);
@@ -168,7 +151,7 @@ TEST(TrafficPlanner, HeadOnInACorridorOneRobotWide) {
 }
 
 TEST(TrafficPlanner, SixRobotsSwapEndsThroughTheCorridor) {
-  const Scene sc(Rooms(10, 3, kCorridor));
+  const Scene sc(testing_support::TwoRoomsAndACorridor());
   const TrafficGraph& g = sc.graph;
   std::vector<TrafficRequest> req;
   for (int i = 0; i < 3; ++i) {
@@ -185,7 +168,7 @@ TEST(TrafficPlanner, SixRobotsSwapEndsThroughTheCorridor) {
 }
 
 TEST(TrafficPlanner, TwoNeighboursSwapPlacesWithoutPassingThroughEachOther) {
-  const Scene sc(Rooms(4, 4, {{0.1, 0.1, 3.9, 3.9}}));
+  const Scene sc(RectRooms(4, 4, {{0.1, 0.1, 3.9, 3.9}}));
   const TrafficGraph& g = sc.graph;
   const auto req = Pair({1.75, 1.75}, {2.25, 1.75}, {2.25, 1.75}, {1.75, 1.75});
   const TrafficPlan plan = PlanAndCheck(sc, req);
@@ -194,7 +177,7 @@ TEST(TrafficPlanner, TwoNeighboursSwapPlacesWithoutPassingThroughEachOther) {
 }
 
 TEST(TrafficPlanner, AnIdleRobotParkedOnAnothersGoalMovesAside) {
-  const Scene sc(Rooms(10, 3, kCorridor));
+  const Scene sc(testing_support::TwoRoomsAndACorridor());
   const TrafficGraph& g = sc.graph;
   const Eigen::Vector2d goal(8.75, 1.5);
   const std::vector<TrafficRequest> req = {Go("a", {1.25, 1.5}, goal), Go("parked", goal, std::nullopt)};
@@ -208,7 +191,7 @@ TEST(TrafficPlanner, AnIdleRobotParkedOnAnothersGoalMovesAside) {
 }
 
 TEST(TrafficPlanner, AnIdleRobotInTheCorridorClearsIt) {
-  const Scene sc(Rooms(10, 3, kCorridor));
+  const Scene sc(testing_support::TwoRoomsAndACorridor());
   const TrafficGraph& g = sc.graph;
   const std::vector<TrafficRequest> req = {Go("a", {1.25, 1.5}, Eigen::Vector2d(8.75, 1.5)),
                                            Go("parked", {5.25, 1.5}, std::nullopt)};
@@ -221,7 +204,7 @@ TEST(TrafficPlanner, AnIdleRobotInTheCorridorClearsIt) {
 
 TEST(TrafficPlanner, AnUnreachableGoalHoldsAndOthersPlanAround) {
   // Two rooms without a connection.
-  const Scene sc(Rooms(10, 3, {{0.1, 0.1, 4, 2.9}, {6, 0.1, 9.9, 2.9}}));
+  const Scene sc(RectRooms(10, 3, {{0.1, 0.1, 4, 2.9}, {6, 0.1, 9.9, 2.9}}));
   const TrafficGraph& g = sc.graph;
   const std::vector<TrafficRequest> req = {Go("stranded", {1.25, 1.25}, Eigen::Vector2d(8.75, 1.5), 5),
                                            Go("b", {0.75, 1.25}, Eigen::Vector2d(2.25, 1.25))};
@@ -233,7 +216,7 @@ TEST(TrafficPlanner, AnUnreachableGoalHoldsAndOthersPlanAround) {
 }
 
 TEST(TrafficExecution, ProgressDeviationAndGates) {
-  const Scene sc(Rooms(10, 3, kCorridor));
+  const Scene sc(testing_support::TwoRoomsAndACorridor());
   const TrafficGraph& g = sc.graph;
   const auto req = Pair({1.25, 1.5}, {8.75, 2.25}, {9.25, 0.6}, {1.25, 2.25});
   TrafficExecution ex(g, PlanTraffic(g, req, 1000, sc.options), sc.options);

@@ -67,6 +67,7 @@ FleetServerNode::FleetServerNode(lcm::LCM& lcm, const grid::OccupancyGrid& map, 
     signer_ = std::make_unique<bridge::Signer>(*key, signer_start_seq);
   map_service_ = std::make_unique<MapService>(lcm_, signer_.get(), options_.map_service);
   map_service_->SetMap(map, 1, options_.map_description);
+  traffic_ = std::make_unique<TrafficService>(costmap_, options_.traffic);
   if (store_) {
     if (auto s = store_->Load(&book_); !s) {
       std::fprintf(stderr, "fleet-server: %s\n", s.error().c_str());
@@ -268,7 +269,8 @@ void FleetServerNode::FollowReports(int64_t utime) {
       continue;
     }
     const double d = (r.view.pose.translation() - t->spec.target.translation()).norm();
-    if (r.progress_task != t->spec.id || d < r.best_distance_m - options_.progress_m) {
+    // Waiting for another robot to pass is not a jam.
+    if (r.progress_task != t->spec.id || d < r.best_distance_m - options_.progress_m || traffic_->Waiting(id)) {
       r.progress_task = t->spec.id;
       r.best_distance_m = d;
       r.best_utime = utime;
@@ -319,6 +321,27 @@ void FleetServerNode::Dispatch(int64_t utime) {
   }
 }
 
+void FleetServerNode::UpdateTraffic(int64_t utime) {
+  std::vector<TrafficRobot> robots;
+  for (const auto& [id, r] : robots_) {
+    TrafficRobot tr;
+    tr.id = id;
+    tr.position = r.view.pose.translation();
+    if (const fleet::TaskRecord* t = book_.TaskOf(id); t && t->state != TaskState::kPaused) {
+      tr.goal = t->spec.target.translation();
+      tr.task_id = t->spec.id;
+      tr.priority = t->spec.priority;
+      tr.since_utime = t->submit_utime;
+    }
+    robots.push_back(tr);
+  }
+  const Counters before = traffic_->counters();
+  traffic_->Update(utime, robots);
+  // The traffic counters show in the server's events (traffic_replans, traffic_yields, ...).
+  for (const auto& [name, value] : traffic_->counters().all())
+    if (const int64_t by = value - before.Get(name); by != 0) events_.Increment("traffic_" + name, by);
+}
+
 void FleetServerNode::PublishTaskStatus(const fleet::TaskRecord& t, int64_t utime) {
   task_status_t s{};
   s.utime = utime;
@@ -348,7 +371,7 @@ void FleetServerNode::PublishDirectives(int64_t utime) {
     d.robot_id = id;
     d.mode = robot_directive_t::MODE_IDLE;
     d.map_version = map_service_->version();
-    d.num_waypoints = 0;
+    traffic_->Fill(id, &d);
     if (const fleet::TaskRecord* t = book_.TaskOf(id)) {
       d.mode = t->state == TaskState::kPaused ? robot_directive_t::MODE_PAUSE : robot_directive_t::MODE_RUN;
       d.has_task = true;
@@ -368,6 +391,7 @@ void FleetServerNode::Tick(int64_t utime) {
   const size_t before = book_.history().size();
   FollowReports(utime);
   Dispatch(utime);
+  UpdateTraffic(utime);
   if (book_.history().size() != before) Save();
   // Every change at once, then all unfinished tasks at 1 Hz.
   for (const auto& [id, t] : book_.tasks()) {

@@ -22,6 +22,7 @@
 #include "core/planning/costmap.h"
 #include "core/planning/heuristic.h"
 #include "fleet-server/node/map_service.h"
+#include "fleet-server/node/traffic_service.h"
 
 namespace sonarfleet::server {
 
@@ -41,6 +42,7 @@ struct FleetServerOptions {
   security::Keyring keys;  // needs a "server" key to sign directives
   security::ReplayGuardOptions replay;
   MapServiceOptions map_service;
+  TrafficServiceOptions traffic;
   std::string map_description = "the server's --map";
 };
 
@@ -58,6 +60,7 @@ class FleetServerNode {
   const Counters& events() const { return events_; }
   const fleet::TaskBook& tasks() const { return book_; }
   const MapService& map_service() const { return *map_service_; }
+  const TrafficService& traffic() const { return *traffic_; }
 
  private:
   struct Robot {
@@ -77,6 +80,7 @@ class FleetServerNode {
   void OnClock(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void FollowReports(int64_t utime);
   void Dispatch(int64_t utime);
+  void UpdateTraffic(int64_t utime);
   double PathCost(const geometry::Pose2& from, const geometry::Pose2& to);
   void PublishDirectives(int64_t utime);
   void PublishTaskStatus(const fleet::TaskRecord& t, int64_t utime);
@@ -95,6 +99,7 @@ class FleetServerNode {
   bridge::Verifier verifier_;
   std::unique_ptr<bridge::Signer> signer_;
   std::unique_ptr<MapService> map_service_;  // serves `map` as version 1
+  std::unique_ptr<TrafficService> traffic_;
   std::map<std::string, Robot> robots_;
   std::map<std::string, std::string> published_state_;
   Counters rejected_, events_;

@@ -1,5 +1,7 @@
 #pragma once
 // Small occupancy grids for unit tests.
+#include <vector>
+
 #include "core/grid/occupancy_grid.h"
 
 namespace sonarfleet::testing_support {
@@ -24,6 +26,29 @@ inline grid::OccupancyGrid WalledRoom(int w, int h, int wall_cells = 2, double r
       if (cx < wall_cells || cy < wall_cells || cx >= w - wall_cells || cy >= h - wall_cells)
         grid.SetProbability(cx, cy, 0.99);
   return grid;
+}
+
+// Occupied everywhere but the free axis-aligned rectangles {x0, y0, x1, y1} (metres), a
+// w_m x h_m grid of 5 cm cells: rooms and corridors for traffic tests.
+struct FreeRect {
+  double x0, y0, x1, y1;
+};
+inline grid::OccupancyGrid RectRooms(double w_m, double h_m, const std::vector<FreeRect>& free) {
+  grid::OccupancyGrid g = FreeGrid(static_cast<int>(w_m / 0.05), static_cast<int>(h_m / 0.05));
+  for (int cy = 0; cy < g.geometry().height; ++cy)
+    for (int cx = 0; cx < g.geometry().width; ++cx) {
+      const Eigen::Vector2d p = g.geometry().CellCenter(cx, cy);
+      bool f = false;
+      for (const FreeRect& r : free) f |= p.x() > r.x0 && p.x() < r.x1 && p.y() > r.y0 && p.y() < r.y1;
+      g.SetProbability(cx, cy, f ? 0.01 : 0.99);
+    }
+  return g;
+}
+
+// Two rooms (4 x 2.8 m and 3.9 x 2.8 m) joined by a 2 m long, 0.7 m wide corridor (one
+// robot wide) along y = 1.5, in a 10 x 3 m grid.
+inline grid::OccupancyGrid TwoRoomsAndACorridor() {
+  return RectRooms(10, 3, {{0.1, 0.1, 4, 2.9}, {4, 1.15, 6, 1.85}, {6, 0.1, 9.9, 2.9}});
 }
 
 // An L-shaped 8 x 6 m room with a pillar (no symmetry), 5 cm cells: for localization tests.

@@ -1,0 +1,136 @@
+#include "fleet-server/node/traffic_service.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace sonarfleet::server {
+
+namespace {
+
+std::string GoalKey(const TrafficRobot& r) {
+  if (!r.goal) return "";
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "@%.2f,%.2f", r.goal->x(), r.goal->y());
+  return r.task_id + buf;
+}
+
+}  // namespace
+
+TrafficService::TrafficService(const planning::Costmap& costmap, const TrafficServiceOptions& options)
+    : options_(options), graph_(costmap, options.traffic) {}
+
+bool TrafficService::NeedsReplan(int64_t utime, const std::vector<TrafficRobot>& robots) {
+  if (last_replan_utime_ < 0 || robots.size() != index_.size()) return true;
+  bool holding = false;
+  for (const TrafficRobot& r : robots) {
+    auto it = index_.find(r.id);
+    if (it == index_.end() || planned_for_[r.id] != GoalKey(r)) return true;
+    const size_t i = it->second;
+    const fleet::RobotPlan& p = plan_.robots[i];
+    if (p.outcome == fleet::PlanOutcome::kPlanned || p.outcome == fleet::PlanOutcome::kYielding) {
+      if (!execution_.Observe(i, r.position)) deviated_ = true;
+    } else if (!p.nodes.empty() && !graph_.InConflict(graph_.NodeAt(r.position), p.nodes.front())) {
+      deviated_ = true;  // an idle robot moved (it localized, or was pushed)
+    }
+    holding |= p.outcome == fleet::PlanOutcome::kHolding;
+  }
+  const double since_s = (utime - last_replan_utime_) * 1e-6;
+  if (utime < last_replan_utime_) return true;  // the clock changed (wall to sim time)
+  if (deviated_ && since_s >= options_.min_replan_interval_s) {
+    counters_.Increment("replans_deviation");
+    return true;
+  }
+  if (holding && since_s >= options_.holding_replan_s) {
+    counters_.Increment("replans_holding");
+    return true;
+  }
+  return false;
+}
+
+void TrafficService::Update(int64_t utime, const std::vector<TrafficRobot>& robots) {
+  if (!options_.enabled) return;
+  if (NeedsReplan(utime, robots)) Replan(utime, robots);
+}
+
+void TrafficService::Replan(int64_t utime, const std::vector<TrafficRobot>& robots) {
+  std::vector<fleet::TrafficRequest> requests;
+  index_.clear();
+  planned_for_.clear();
+  for (const TrafficRobot& r : robots) {
+    fleet::TrafficRequest q;
+    q.robot_id = r.id;
+    q.position = r.position;
+    q.goal = r.goal;
+    q.priority = r.priority;
+    q.since_utime = r.since_utime;
+    index_[r.id] = requests.size();
+    planned_for_[r.id] = GoalKey(r);
+    requests.push_back(q);
+  }
+  plan_ = fleet::PlanTraffic(graph_, requests, utime, options_.traffic);
+  execution_ = fleet::TrafficExecution(graph_, plan_, options_.traffic);
+  for (size_t i = 0; i < robots.size(); ++i) execution_.Observe(i, robots[i].position);
+  last_replan_utime_ = utime;
+  deviated_ = false;
+  counters_.Increment("replans");
+  if (plan_.priority_rounds > 1) counters_.Increment("priority_swaps", plan_.priority_rounds - 1);
+  for (const auto& p : plan_.robots) {
+    if (p.outcome == fleet::PlanOutcome::kHolding) counters_.Increment("holding");
+    if (p.outcome == fleet::PlanOutcome::kYielding) counters_.Increment("yields");
+  }
+}
+
+fleet::PlanOutcome TrafficService::OutcomeOf(const std::string& id) const {
+  auto it = index_.find(id);
+  return it == index_.end() ? fleet::PlanOutcome::kIdle : plan_.robots[it->second].outcome;
+}
+
+bool TrafficService::Waiting(const std::string& id) const {
+  auto it = index_.find(id);
+  if (!options_.enabled || it == index_.end()) return false;
+  const size_t i = it->second;
+  const fleet::PlanOutcome o = plan_.robots[i].outcome;
+  if (o == fleet::PlanOutcome::kHolding) return true;
+  if (o != fleet::PlanOutcome::kPlanned && o != fleet::PlanOutcome::kYielding) return false;
+  const int k = execution_.progress(i);
+  return k < static_cast<int>(execution_.route(i).size()) && execution_.Allowed(i) <= k;
+}
+
+void TrafficService::Fill(const std::string& id, robot_directive_t* d) const {
+  d->num_waypoints = 0;
+  d->waypoints.clear();
+  d->reservation_utime.clear();
+  auto it = index_.find(id);
+  if (!options_.enabled || it == index_.end()) return;
+  const size_t i = it->second;
+  const fleet::RobotPlan& p = plan_.robots[i];
+  if (p.outcome == fleet::PlanOutcome::kIdle || p.nodes.empty()) return;
+  auto add = [&](const Eigen::Vector2d& at, const Eigen::Vector2d& from, int64_t reservation) {
+    pose2d_t w{};
+    w.x_m = at.x();
+    w.y_m = at.y();
+    w.theta_rad = (at - from).norm() > 1e-6 ? std::atan2(at.y() - from.y(), at.x() - from.x()) : 0.0;
+    d->waypoints.push_back(w);
+    d->reservation_utime.push_back(reservation);
+  };
+  const Eigen::Vector2d start = graph_.Position(p.nodes.front());
+  const auto& route = execution_.route(i);
+  if (p.outcome == fleet::PlanOutcome::kHolding) {
+    add(start, start, kBlockedUtime);  // stay before it: where it is
+  } else if (route.empty()) {
+    add(start, start, 0);
+  } else {
+    const int allowed = execution_.Allowed(i);
+    const int from = std::max(0, execution_.progress(i) - 1);
+    for (int k = from; k < static_cast<int>(route.size()) &&
+                       static_cast<int>(d->waypoints.size()) < robot_directive_t::MAX_NUM_WAYPOINTS;
+         ++k) {
+      const Eigen::Vector2d prev = k == 0 ? start : route[k - 1].position;
+      add(route[k].position, prev, k < allowed ? route[k].utime : kBlockedUtime);
+    }
+  }
+  d->num_waypoints = static_cast<int32_t>(d->waypoints.size());
+}
+
+}  // namespace sonarfleet::server

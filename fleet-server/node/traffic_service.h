@@ -1,0 +1,72 @@
+#pragma once
+// The fleet server's traffic glue: keeps one fleet::TrafficPlan for all robots, re-plans
+// it when a goal changes (task assigned, done, requeued), a robot leaves its route, an idle
+// robot moves, or someone holds (found no plan), and writes each robot's part into its
+// directive: the waypoints it has yet to enter and, for each, the time from which it may
+// enter it (the plan's time, or kBlockedUtime while another robot planned there before it
+// has not left: core/fleet/traffic_planner.h).
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <sonarfleet/robot_directive_t.hpp>
+
+#include "core/common/counters.h"
+#include "core/fleet/traffic_planner.h"
+#include "core/planning/costmap.h"
+
+namespace sonarfleet::server {
+
+struct TrafficServiceOptions {
+  bool enabled = true;  // false: num_waypoints = 0, robots plan alone (as before traffic)
+  fleet::TrafficOptions traffic;
+  double min_replan_interval_s = 2.0;  // deviations re-plan at most this often
+  double holding_replan_s = 5.0;       // someone found no plan: try again this often
+};
+
+// The reservation time of a waypoint a robot may not enter yet (until a later directive).
+inline constexpr int64_t kBlockedUtime = INT64_MAX;
+
+struct TrafficRobot {
+  std::string id;
+  Eigen::Vector2d position = Eigen::Vector2d::Zero();  // map frame, as reported
+  std::optional<Eigen::Vector2d> goal;                  // its task's target; none: idle
+  std::string task_id;
+  int priority = 0;
+  int64_t since_utime = 0;  // submission time of its task
+};
+
+class TrafficService {
+ public:
+  TrafficService(const planning::Costmap& costmap, const TrafficServiceOptions& options);
+
+  // Every robot the server knows, at utime: follows progress, re-plans when needed.
+  void Update(int64_t utime, const std::vector<TrafficRobot>& robots);
+  // Fills num_waypoints, waypoints and reservation_utime of robot `id`'s directive (nothing
+  // when traffic is off or the robot is not in the plan).
+  void Fill(const std::string& id, robot_directive_t* directive) const;
+  // True while robot `id` waits for traffic: its next waypoint is not free yet, or it
+  // found no plan (the no-progress rule must not count that time against it).
+  bool Waiting(const std::string& id) const;
+  // The plan outcome for a robot (kIdle when unknown).
+  fleet::PlanOutcome OutcomeOf(const std::string& id) const;
+  const Counters& counters() const { return counters_; }
+  const fleet::TrafficGraph& graph() const { return graph_; }
+
+ private:
+  bool NeedsReplan(int64_t utime, const std::vector<TrafficRobot>& robots);
+  void Replan(int64_t utime, const std::vector<TrafficRobot>& robots);
+
+  TrafficServiceOptions options_;
+  fleet::TrafficGraph graph_;
+  fleet::TrafficPlan plan_;
+  fleet::TrafficExecution execution_;
+  std::map<std::string, size_t> index_;           // robot id -> index in plan_
+  std::map<std::string, std::string> planned_for_;  // robot id -> "task@x,y" it was planned with
+  int64_t last_replan_utime_ = -1;
+  bool deviated_ = false;
+  Counters counters_;
+};
+
+}  // namespace sonarfleet::server

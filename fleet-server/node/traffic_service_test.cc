@@ -1,0 +1,126 @@
+#include "fleet-server/node/traffic_service.h"
+
+#include <gtest/gtest.h>
+
+#include "core/common/testing/test_grids.h"
+
+namespace sonarfleet::server {
+namespace {
+
+constexpr int64_t kS = 1'000'000;
+
+TrafficRobot Robot(const std::string& id, Eigen::Vector2d at, std::optional<Eigen::Vector2d> goal,
+                   int64_t since = 0) {
+  TrafficRobot r;
+  r.id = id;
+  r.position = at;
+  r.goal = goal;
+  r.task_id = goal ? "t-" + id : "";
+  r.since_utime = since;
+  return r;
+}
+
+// Index of the first waypoint the robot may not enter yet (num_waypoints when none).
+int FirstBlocked(const robot_directive_t& d) {
+  for (int i = 0; i < d.num_waypoints; ++i)
+    if (d.reservation_utime[i] == kBlockedUtime) return i;
+  return d.num_waypoints;
+}
+
+class TrafficServiceTest : public ::testing::Test {
+ protected:
+  TrafficServiceTest() : costmap_(testing_support::TwoRoomsAndACorridor()), service_(costmap_, {}) {}
+  robot_directive_t Directive(const std::string& id) {
+    robot_directive_t d{};
+    service_.Fill(id, &d);
+    EXPECT_EQ(d.waypoints.size(), static_cast<size_t>(d.num_waypoints));
+    EXPECT_EQ(d.reservation_utime.size(), static_cast<size_t>(d.num_waypoints));
+    return d;
+  }
+  planning::Costmap costmap_;
+  TrafficService service_;
+};
+
+TEST_F(TrafficServiceTest, HeadOnTheYoungerTaskWaitsOutsideTheCorridorUntilTheOtherHasPassed) {
+  std::vector<TrafficRobot> robots = {Robot("a", {1.25, 1.5}, Eigen::Vector2d(8.75, 2.25), 1),
+                                      Robot("b", {9.25, 0.6}, Eigen::Vector2d(1.25, 2.25), 2)};
+  service_.Update(10 * kS, robots);
+  const robot_directive_t a = Directive("a"), b = Directive("b");
+  ASSERT_GT(a.num_waypoints, 10);
+  EXPECT_EQ(FirstBlocked(a), a.num_waypoints) << "a goes first";
+  EXPECT_NEAR(a.waypoints.back().x_m, 8.75, 0.3);
+  EXPECT_GT(a.reservation_utime[1], a.reservation_utime[0]) << "planned times grow along the route";
+  EXPECT_GE(a.reservation_utime[0], 10 * kS);
+  const int blocked = FirstBlocked(b);
+  ASSERT_GT(blocked, 0);
+  ASSERT_LT(blocked, b.num_waypoints);
+  EXPECT_GT(b.waypoints[blocked - 1].x_m, 6.0) << "b waits in its room";
+  EXPECT_FALSE(service_.Waiting("a"));
+  // a drives its route (reported at every waypoint): b may go on once a is out.
+  int64_t t = 10 * kS;
+  for (const auto& w : a.waypoints) {
+    robots[0].position = {w.x_m, w.y_m};
+    service_.Update(t += kS, robots);
+  }
+  EXPECT_EQ(service_.counters().Get("replans"), 1) << "following the plan needs no re-plan";
+  EXPECT_EQ(FirstBlocked(Directive("b")), Directive("b").num_waypoints);
+}
+
+TEST_F(TrafficServiceTest, ReplansWhenAGoalChangesOrARobotLeavesItsRoute) {
+  std::vector<TrafficRobot> robots = {Robot("a", {1.25, 1.5}, Eigen::Vector2d(8.75, 2.25))};
+  service_.Update(0, robots);
+  EXPECT_EQ(service_.counters().Get("replans"), 1);
+  service_.Update(kS, robots);
+  EXPECT_EQ(service_.counters().Get("replans"), 1) << "nothing changed";
+  robots[0].goal = Eigen::Vector2d(2.25, 2.25);
+  service_.Update(2 * kS, robots);
+  EXPECT_EQ(service_.counters().Get("replans"), 2) << "a new goal";
+  robots[0].position = {3.25, 0.6};  // pushed 1 m off its route
+  service_.Update(3 * kS, robots);
+  EXPECT_EQ(service_.counters().Get("replans"), 2) << "not sooner than min_replan_interval_s";
+  service_.Update(5 * kS, robots);
+  EXPECT_EQ(service_.counters().Get("replans"), 3);
+  EXPECT_EQ(service_.counters().Get("replans_deviation"), 1);
+  robots[0].goal.reset();
+  service_.Update(6 * kS, robots);
+  EXPECT_EQ(Directive("a").num_waypoints, 0) << "idle: no route";
+}
+
+TEST_F(TrafficServiceTest, AnIdleRobotOnTheGoalGetsARouteOutOfTheWay) {
+  const std::vector<TrafficRobot> robots = {Robot("a", {1.25, 1.5}, Eigen::Vector2d(8.75, 1.75)),
+                                            Robot("parked", {8.75, 1.75}, std::nullopt)};
+  service_.Update(0, robots);
+  EXPECT_EQ(service_.OutcomeOf("parked"), fleet::PlanOutcome::kYielding);
+  const robot_directive_t p = Directive("parked");
+  ASSERT_GT(p.num_waypoints, 0);
+  EXPECT_GT((Eigen::Vector2d(p.waypoints.back().x_m, p.waypoints.back().y_m) - Eigen::Vector2d(8.75, 1.75)).norm(),
+            0.45);
+  EXPECT_EQ(service_.counters().Get("yields"), 1);
+}
+
+TEST_F(TrafficServiceTest, ARobotWithoutAPlanHoldsWhereItIs) {
+  planning::Costmap split(testing_support::RectRooms(10, 3, {{0.1, 0.1, 4, 2.9}, {6, 0.1, 9.9, 2.9}}));
+  TrafficService service(split, {});
+  service.Update(0, {Robot("a", {1.25, 1.25}, Eigen::Vector2d(8.75, 1.5))});
+  EXPECT_EQ(service.OutcomeOf("a"), fleet::PlanOutcome::kHolding);
+  EXPECT_TRUE(service.Waiting("a"));
+  robot_directive_t d{};
+  service.Fill("a", &d);
+  ASSERT_EQ(d.num_waypoints, 1);
+  EXPECT_EQ(d.reservation_utime[0], kBlockedUtime);
+  EXPECT_NEAR(d.waypoints[0].x_m, 1.25, 0.3);
+}
+
+TEST(TrafficServiceOff, FillsNothing) {
+  planning::Costmap costmap(testing_support::TwoRoomsAndACorridor());
+  TrafficServiceOptions o;
+  o.enabled = false;
+  TrafficService service(costmap, o);
+  service.Update(0, {Robot("a", {1.25, 1.5}, Eigen::Vector2d(8.75, 1.5))});
+  robot_directive_t d{};
+  service.Fill("a", &d);
+  EXPECT_EQ(d.num_waypoints, 0);
+}
+
+}  // namespace
+}  // namespace sonarfleet::server
