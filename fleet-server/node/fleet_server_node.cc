@@ -325,7 +325,7 @@ void FleetServerNode::UpdateTraffic(int64_t utime) {
   std::vector<TrafficRobot> robots;
   for (const auto& [id, r] : robots_) {
     TrafficRobot tr;
-    tr.id = id;
+    tr.robot_id = id;
     tr.position = r.view.pose.translation();
     if (const fleet::TaskRecord* t = book_.TaskOf(id); t && t->state != TaskState::kPaused) {
       tr.goal = t->spec.target.translation();

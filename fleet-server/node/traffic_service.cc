@@ -24,8 +24,8 @@ bool TrafficService::NeedsReplan(int64_t utime, const std::vector<TrafficRobot>&
   if (last_replan_utime_ < 0 || robots.size() != index_.size()) return true;
   bool holding = false;
   for (const TrafficRobot& r : robots) {
-    auto it = index_.find(r.id);
-    if (it == index_.end() || planned_for_[r.id] != GoalKey(r)) return true;
+    auto it = index_.find(r.robot_id);
+    if (it == index_.end() || planned_for_[r.robot_id] != GoalKey(r)) return true;
     const size_t i = it->second;
     const fleet::RobotPlan& p = plan_.robots[i];
     if (p.outcome == fleet::PlanOutcome::kPlanned || p.outcome == fleet::PlanOutcome::kYielding) {
@@ -58,15 +58,9 @@ void TrafficService::Replan(int64_t utime, const std::vector<TrafficRobot>& robo
   index_.clear();
   planned_for_.clear();
   for (const TrafficRobot& r : robots) {
-    fleet::TrafficRequest q;
-    q.robot_id = r.id;
-    q.position = r.position;
-    q.goal = r.goal;
-    q.priority = r.priority;
-    q.since_utime = r.since_utime;
-    index_[r.id] = requests.size();
-    planned_for_[r.id] = GoalKey(r);
-    requests.push_back(q);
+    index_[r.robot_id] = requests.size();
+    planned_for_[r.robot_id] = GoalKey(r);
+    requests.push_back(r);
   }
   plan_ = fleet::PlanTraffic(graph_, requests, utime, options_.traffic);
   execution_ = fleet::TrafficExecution(graph_, plan_, options_.traffic);

@@ -28,13 +28,10 @@ struct TrafficServiceOptions {
 // The reservation time of a waypoint a robot may not enter yet (until a later directive).
 inline constexpr int64_t kBlockedUtime = INT64_MAX;
 
-struct TrafficRobot {
-  std::string id;
-  Eigen::Vector2d position = Eigen::Vector2d::Zero();  // map frame, as reported
-  std::optional<Eigen::Vector2d> goal;                  // its task's target; none: idle
+// A robot as the planner sees it (position as reported, its task's target as goal; no
+// goal: idle), and the task it was planned for.
+struct TrafficRobot : fleet::TrafficRequest {
   std::string task_id;
-  int priority = 0;
-  int64_t since_utime = 0;  // submission time of its task
 };
 
 class TrafficService {

@@ -12,7 +12,7 @@ constexpr int64_t kS = 1'000'000;
 TrafficRobot Robot(const std::string& id, Eigen::Vector2d at, std::optional<Eigen::Vector2d> goal,
                    int64_t since = 0) {
   TrafficRobot r;
-  r.id = id;
+  r.robot_id = id;
   r.position = at;
   r.goal = goal;
   r.task_id = goal ? "t-" + id : "";
