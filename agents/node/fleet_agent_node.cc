@@ -23,6 +23,17 @@ using navigation::NavState;
 
 namespace {
 
+constexpr char kYieldGoalId[] = "(yield)";  // an idle robot moving out of another's way
+
+// True when `tail` is the end of `all` (the server drops waypoints the robot has entered).
+bool IsSuffix(const std::vector<Eigen::Vector2d>& tail, const std::vector<Eigen::Vector2d>& all) {
+  if (tail.size() > all.size()) return false;
+  const size_t off = all.size() - tail.size();
+  for (size_t i = 0; i < tail.size(); ++i)
+    if ((tail[i] - all[off + i]).norm() > 0.01) return false;
+  return true;
+}
+
 int8_t ToLcm(localization::MclState s) {
   switch (s) {
     case localization::MclState::kUninitialized: return robot_status_t::LOC_INITIALIZING;
@@ -160,6 +171,10 @@ void FleetAgentNode::OnDirective(const lcm::ReceiveBuffer* rbuf, const std::stri
       rejected_.Increment(security::AuthVerdictCounter(v));
       return;
     }
+    if (!TakeRoute(*d)) {
+      rejected_.Increment("bad_waypoints");
+      return;
+    }
     switch (d->mode) {
       case robot_directive_t::MODE_RUN: {
         stopped_ = false;
@@ -191,12 +206,30 @@ void FleetAgentNode::OnDirective(const lcm::ReceiveBuffer* rbuf, const std::stri
           return;
         }
         task_id_ = t.task_id;
+        route_applied_ = false;  // the new goal has no route yet
         error_code_ = robot_status_t::ERROR_NONE;
         error_detail_.clear();
         break;
       }
       case robot_directive_t::MODE_PAUSE: navigator_.SetPaused(true); break;
       case robot_directive_t::MODE_IDLE:
+        if (!route_.empty()) {
+          // No task, but a route: it is in another robot's way and moves aside.
+          navigator_.SetPaused(false);
+          task_id_.clear();
+          stopped_ = false;
+          options_.patrol.clear();
+          const Eigen::Vector2d end = route_.back();
+          const auto& g = navigator_.goal();
+          const bool have = g && g->id == kYieldGoalId && (g->pose.translation() - end).norm() < 0.01;
+          const bool there = (localizer_.estimate().pose.translation() - end).norm() < 0.3;
+          navigation::Goal goal;
+          goal.id = kYieldGoalId;
+          goal.pose = {end.x(), end.y(), 0.0};
+          if (!have && !there && navigator_.SetGoal(goal) == navigation::NavFailure::kNone) route_applied_ = false;
+          break;
+        }
+        [[fallthrough]];
       case robot_directive_t::MODE_STOP:
         navigator_.SetPaused(false);
         navigator_.CancelGoal();
@@ -209,6 +242,40 @@ void FleetAgentNode::OnDirective(const lcm::ReceiveBuffer* rbuf, const std::stri
   } catch (const std::exception& e) {
     rejected_.Increment("exception");
   }
+}
+
+bool FleetAgentNode::TakeRoute(const robot_directive_t& d) {
+  const size_t n = static_cast<size_t>(std::max(0, d.num_waypoints));
+  if (d.num_waypoints < 0 || d.num_waypoints > robot_directive_t::MAX_NUM_WAYPOINTS || d.waypoints.size() != n ||
+      d.reservation_utime.size() != n)
+    return false;
+  std::vector<Eigen::Vector2d> route;
+  for (const pose2d_t& w : d.waypoints) {
+    if (!std::isfinite(w.x_m) || !std::isfinite(w.y_m)) return false;
+    route.emplace_back(w.x_m, w.y_m);
+  }
+  route_ = std::move(route);
+  route_utime_ = d.reservation_utime;
+  return true;
+}
+
+void FleetAgentNode::ApplyRoute(int64_t utime) {
+  if (route_.empty() || !navigator_.goal()) {
+    if (navigator_.has_route()) navigator_.ClearRoute();
+    route_applied_ = false;
+    return;
+  }
+  // Enter waypoints[i] only from reservation_utime[i] on: wait at the one before.
+  size_t allowed = 0;
+  while (allowed < route_.size() && route_utime_[allowed] <= utime) ++allowed;
+  std::vector<Eigen::Vector2d> via(route_.begin(), route_.begin() + allowed);
+  const bool hold = allowed < route_.size();
+  // Waypoints entered drop off the front: the same route, nothing to re-plan.
+  if (route_applied_ && navigator_.has_route() && hold == applied_hold_ && IsSuffix(via, applied_via_)) return;
+  navigator_.SetRoute(via, hold);
+  applied_via_ = std::move(via);
+  applied_hold_ = hold;
+  route_applied_ = true;
 }
 
 void FleetAgentNode::StartNextPatrolGoal() {
@@ -227,6 +294,7 @@ void FleetAgentNode::Tick(int64_t utime) {
   last_tick_utime_ = utime;
   localizer_.Update(utime);
   if (!navigator_.goal() && task_id_.empty()) StartNextPatrolGoal();
+  ApplyRoute(utime);
   const navigation::NavOutput out =
       navigator_.Step(utime, localizer_.estimate(), measured_twist_, std::clamp(dt, 0.001, 0.5));
   command_ = stopped_ ? kinematics::Twist{} : out.twist;

@@ -17,6 +17,10 @@
 #include "core/localization/sonar_localizer.h"
 #include "core/navigation/navigator.h"
 
+namespace sonarfleet {
+class robot_directive_t;
+}
+
 namespace sonarfleet::agents {
 
 struct FleetAgentOptions {
@@ -51,6 +55,7 @@ class FleetAgentNode {
   const localization::MclEstimate& estimate() const { return localizer_.estimate(); }
   navigation::NavState nav_state() const { return nav_state_; }
   int goals_reached() const { return goals_reached_; }
+  const navigation::Navigator& navigator() const { return navigator_; }
 
  private:
   void OnOdometry(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
@@ -62,6 +67,11 @@ class FleetAgentNode {
   void PublishParticles(int64_t utime);
   void PublishPath(int64_t utime);
   void StartNextPatrolGoal();
+  // Traffic: keeps the directive's reserved route (num_waypoints = 0: none, plan freely).
+  bool TakeRoute(const robot_directive_t& d);
+  // Gives the navigator the part of the route the robot may enter at utime (waits at the
+  // waypoint before the first reservation still in the future).
+  void ApplyRoute(int64_t utime);
 
   lcm::LCM& lcm_;
   robot::RobotModel model_;
@@ -87,6 +97,11 @@ class FleetAgentNode {
   std::string finished_task_id_;  // a directive repeating a finished task does not restart it
   bool finished_ok_ = false;      // how it ended (status reports it until the next task)
   bool stopped_ = false;
+  // The reserved route of the newest directive and what the navigator was last given.
+  std::vector<Eigen::Vector2d> route_;
+  std::vector<int64_t> route_utime_;
+  std::vector<Eigen::Vector2d> applied_via_;
+  bool applied_hold_ = false, route_applied_ = false;
   size_t patrol_index_ = 0;
   int goals_reached_ = 0;
   int64_t next_status_utime_ = 0, next_particles_utime_ = 0;

@@ -17,6 +17,7 @@ namespace sonarfleet::agents {
 namespace {
 
 namespace ch = bridge::channels;
+constexpr int64_t kS = 1'000'000;
 
 struct Listener {
   std::vector<robot_status_t> status;
@@ -45,6 +46,15 @@ class FleetAgentNodeTest : public ::testing::Test {
     bridge::Sign(&d, *options_.fleet_keys.Find(1), ++seq_, d.utime);
     return d;
   }
+  // Signed at utime, published on memq_, and handled.
+  void Send(robot_directive_t d, int64_t utime) {
+    d.utime = utime;
+    d = Signed(d);
+    memq_.publish(ch::Directive("r0"), &d);
+    while (memq_.handleTimeout(0) > 0) {
+    }
+  }
+  lcm::LCM memq_{"memq://"};
   int64_t seq_ = 100;
   robot::RobotModel model_;
   grid::OccupancyGrid map_;
@@ -192,6 +202,78 @@ TEST_F(FleetAgentNodeTest, KeepsReportingStatusWhenTheSimulatorClockTakesOver) {
   EXPECT_EQ(listener.status.front().utime, 1'000'000);
   // 10 Hz over 0.5 s of sim time.
   EXPECT_NEAR(static_cast<double>(listener.status.size()), 0.5 / options_.status_period_s + 1, 1.0);
+}
+
+void AddWaypoint(robot_directive_t* d, double x, double y, int64_t reservation_utime) {
+  pose2d_t w{};
+  w.x_m = x;
+  w.y_m = y;
+  d->waypoints.push_back(w);
+  d->reservation_utime.push_back(reservation_utime);
+  d->num_waypoints = static_cast<int32_t>(d->waypoints.size());
+}
+
+// Traffic: the robot may enter waypoints[i] only from reservation_utime[i] on, so the
+// navigator gets the route up to the waypoint before the first one still reserved for later.
+TEST_F(FleetAgentNodeTest, FollowsTheReservedRouteEnteringNoWaypointBeforeItsTime) {
+  FleetAgentNode node(memq_, model_, map_, table_, options_);
+  node.Tick(1 * kS);
+  robot_directive_t d = Directive("r0", robot_directive_t::MODE_RUN, 4.5, 5.0, "t1");
+  AddWaypoint(&d, 2.5, 5.0, 0);
+  AddWaypoint(&d, 3.0, 5.0, 3 * kS);
+  AddWaypoint(&d, 3.5, 5.0, INT64_MAX);  // another robot has not left it yet
+  Send(d, 1 * kS);
+  node.Tick(1 * kS + 50'000);
+  const navigation::Navigator& nav = node.navigator();
+  ASSERT_TRUE(nav.has_route());
+  ASSERT_EQ(nav.route().size(), 1u);
+  EXPECT_TRUE(nav.hold_at_end()) << "waits at (2.5, 5) until 3 s";
+  node.Tick(3 * kS);
+  ASSERT_EQ(nav.route().size(), 2u);
+  EXPECT_DOUBLE_EQ(nav.route().back().x(), 3.0);
+  EXPECT_TRUE(nav.hold_at_end());
+  // The server drops the waypoint entered and frees the last one: the whole route.
+  robot_directive_t next = Directive("r0", robot_directive_t::MODE_RUN, 4.5, 5.0, "t1");
+  AddWaypoint(&next, 3.0, 5.0, 3 * kS);
+  AddWaypoint(&next, 3.5, 5.0, 4 * kS);
+  Send(next, 3 * kS + 100'000);
+  node.Tick(4 * kS);
+  ASSERT_EQ(nav.route().size(), 2u);
+  EXPECT_FALSE(nav.hold_at_end()) << "on to the task's target";
+  ASSERT_TRUE(nav.goal().has_value());
+  EXPECT_EQ(nav.goal()->id, "t1");
+  // No waypoints: plan freely, as without traffic.
+  Send(Directive("r0", robot_directive_t::MODE_RUN, 4.5, 5.0, "t1"), 4 * kS + 100'000);
+  node.Tick(4 * kS + 150'000);
+  EXPECT_FALSE(nav.has_route());
+  EXPECT_EQ(node.rejected().Get("bad_waypoints"), 0);
+}
+
+TEST_F(FleetAgentNodeTest, AnIdleRobotWithARouteMovesAsideAndMalformedRoutesAreRejected) {
+  FleetAgentNode node(memq_, model_, map_, table_, options_);
+  node.Tick(1 * kS);
+  robot_directive_t aside = Directive("r0", robot_directive_t::MODE_IDLE, 0, 0, "");
+  AddWaypoint(&aside, 2.5, 5.0, 0);
+  AddWaypoint(&aside, 2.5, 5.5, 0);
+  Send(aside, 1 * kS);
+  node.Tick(1 * kS + 50'000);
+  const navigation::Navigator& nav = node.navigator();
+  ASSERT_TRUE(nav.goal().has_value()) << "a goal at the route's end";
+  EXPECT_DOUBLE_EQ(nav.goal()->pose.y, 5.5);
+  EXPECT_TRUE(nav.has_route());
+  EXPECT_FALSE(nav.hold_at_end());
+  // Idle without a route: stand still, as before.
+  Send(Directive("r0", robot_directive_t::MODE_IDLE, 0, 0, ""), 1 * kS + 100'000);
+  EXPECT_FALSE(nav.goal().has_value());
+
+  robot_directive_t too_many = Directive("r0", robot_directive_t::MODE_RUN, 4.5, 5.0, "t2");
+  for (int i = 0; i <= robot_directive_t::MAX_NUM_WAYPOINTS; ++i) AddWaypoint(&too_many, 2.5, 5.0, 0);
+  Send(too_many, 1 * kS + 200'000);
+  robot_directive_t nan = Directive("r0", robot_directive_t::MODE_RUN, 4.5, 5.0, "t3");
+  AddWaypoint(&nan, std::nan(""), 5.0, 0);
+  Send(nan, 1 * kS + 300'000);
+  EXPECT_EQ(node.rejected().Get("bad_waypoints"), 2);
+  EXPECT_FALSE(nav.goal().has_value()) << "neither set a goal";
 }
 
 }  // namespace

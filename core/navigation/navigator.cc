@@ -76,10 +76,27 @@ NavFailure Navigator::SetGoal(const Goal& goal, std::string* detail) {
   follower_ = control::PathFollower(fo, model_.limits);
   blocked_replans_ = stuck_recoveries_ = 0;
   recovery_start_utime_ = -1;
+  ClearRoute();
   return NavFailure::kNone;
 }
 
+void Navigator::SetRoute(const std::vector<Eigen::Vector2d>& via, bool hold_at_end) {
+  via_ = via;
+  route_set_ = true;
+  hold_at_end_ = hold_at_end;
+  holding_ = false;
+  path_.clear();  // planned through the route on the next step
+  follower_.Clear();
+}
+
+void Navigator::ClearRoute() {
+  if (route_set_) path_.clear();
+  via_.clear();
+  route_set_ = hold_at_end_ = holding_ = false;
+}
+
 void Navigator::CancelGoal() {
+  ClearRoute();
   goal_.reset();
   path_.clear();
   follower_.Clear();
@@ -125,10 +142,10 @@ bool Navigator::Replan(const geometry::Pose2& from, int64_t utime, bool with_obs
     const bool reuse = landmarks_->CompatibleWith(*temporary);
     planning::AStarOptions ao = options_.astar;
     if (!reuse) ao.heuristic = planning::HeuristicKind::kOctile;
-    plan = planning::AStarPlanner(*temporary, reuse ? landmarks_.get() : nullptr, ao)
-               .Plan(from.translation(), goal_->pose.translation());
+    planning::AStarPlanner planner(*temporary, reuse ? landmarks_.get() : nullptr, ao);
+    plan = PlanLegs(planner, from.translation());
   } else {
-    plan = planner_->Plan(from.translation(), goal_->pose.translation());
+    plan = PlanLegs(*planner_, from.translation());
   }
   if (!plan.ok()) {
     if (with_obstacles) return false;  // keep the old path; the caller counts blocked replans
@@ -143,10 +160,27 @@ bool Navigator::Replan(const geometry::Pose2& from, int64_t utime, bool with_obs
   const planning::SmoothedPath smoothed =
       planning::SmoothPath(temporary ? *temporary : *costmap_, plan.path.points_m, options_.smoother);
   path_ = smoothed.poses;
-  if (!path_.empty() && goal_->yaw_tolerance_rad) path_.back().theta = goal_->pose.theta;
+  if (!path_.empty() && goal_->yaw_tolerance_rad && !hold_at_end_) path_.back().theta = goal_->pose.theta;
   follower_.SetPath(path_);
   out->path_changed = true;
   return true;
+}
+
+planning::PlanResult Navigator::PlanLegs(planning::AStarPlanner& planner, const Eigen::Vector2d& from) const {
+  std::vector<Eigen::Vector2d> targets = via_;
+  if (!hold_at_end_ || targets.empty()) targets.push_back(hold_at_end_ ? from : goal_->pose.translation());
+  planning::PlanResult all;
+  Eigen::Vector2d a = from;
+  for (const Eigen::Vector2d& b : targets) {
+    planning::PlanResult leg = planner.Plan(a, b);
+    if (!leg.ok()) return leg;
+    const size_t skip = all.path.points_m.empty() ? 0 : 1;  // the leg starts where the last ended
+    all.path.points_m.insert(all.path.points_m.end(), leg.path.points_m.begin() + std::min(skip, leg.path.points_m.size()),
+                             leg.path.points_m.end());
+    all.path.cost_m += leg.path.cost_m;
+    a = b;
+  }
+  return all;
 }
 
 NavOutput Navigator::Step(int64_t utime, const localization::MclEstimate& est, const kinematics::Twist& current,
@@ -185,10 +219,26 @@ NavOutput Navigator::Step(int64_t utime, const localization::MclEstimate& est, c
     stuck_.Reset();
     path_.clear();
   }
+  holding_ = false;
+  if (route_set_ && hold_at_end_ && via_.empty()) {
+    // Not allowed into the first waypoint yet: wait where it is.
+    out.twist = kinematics::LimitTwist(model_.limits, current, {}, dt_s);
+    out.state = state_ = NavState::kFollowing;
+    holding_ = true;
+    return out;
+  }
   if (path_.empty() && !Replan(est.pose, utime, false, &out)) return out;
 
   control::FollowResult fr = follower_.Compute(est.pose, current, dt_s);
   out.distance_remaining_m = fr.distance_remaining_m;
+  if (fr.status == control::FollowStatus::kArrived && route_set_ && hold_at_end_) {
+    // At the end of the allowed part of the route: wait for the next reservation.
+    out.twist = fr.twist;
+    out.state = state_ = NavState::kFollowing;
+    holding_ = true;
+    stuck_.Reset();
+    return out;
+  }
   if (fr.status == control::FollowStatus::kArrived) {
     out.twist = fr.twist;
     out.state = state_ = NavState::kArrived;

@@ -69,6 +69,17 @@ class Navigator {
   NavFailure SetGoal(const Goal& goal, std::string* detail = nullptr);
   void CancelGoal();
   void SetPaused(bool paused) { paused_ = paused; }
+  // Traffic (a reserved route from the fleet server): drive through `via` (map frame, in
+  // order) on the way to the goal, planning each leg on the costmap. With hold_at_end the
+  // robot stops at via.back() (where it is, when via is empty) and waits there, reporting
+  // kFollowing, until the next SetRoute. A new goal or CancelGoal clears the route.
+  void SetRoute(const std::vector<Eigen::Vector2d>& via, bool hold_at_end);
+  void ClearRoute();
+  bool has_route() const { return route_set_; }
+  const std::vector<Eigen::Vector2d>& route() const { return via_; }
+  bool hold_at_end() const { return hold_at_end_; }
+  // True while the robot waits at the end of its allowed route.
+  bool holding() const { return holding_; }
 
   void OnSonar(const sensors::SonarScan& scan);
   void OnOdometry(const sensors::OdometryMeasurement& odometry);
@@ -82,6 +93,8 @@ class Navigator {
 
  private:
   bool Replan(const geometry::Pose2& from, int64_t utime, bool with_obstacles, NavOutput* out);
+  // A* through the route's points (or straight to the goal) on `costmap`.
+  planning::PlanResult PlanLegs(planning::AStarPlanner& planner, const Eigen::Vector2d& from) const;
   void Fail(NavFailure failure, const std::string& detail, NavOutput* out);
 
   robot::RobotModel model_;
@@ -97,6 +110,8 @@ class Navigator {
   geometry::Pose2 odom_pose_;
   std::optional<Goal> goal_;
   std::vector<geometry::Pose2> path_;
+  std::vector<Eigen::Vector2d> via_;
+  bool route_set_ = false, hold_at_end_ = false, holding_ = false;
   bool paused_ = false;
   NavState state_ = NavState::kIdle;
   int64_t last_replan_utime_ = -1;
