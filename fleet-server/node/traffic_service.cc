@@ -116,12 +116,14 @@ void TrafficService::Fill(const std::string& id, robot_directive_t* d) const {
     add(start, start, 0);
   } else {
     const int allowed = execution_.Allowed(i);
-    const int from = std::max(0, execution_.progress(i) - 1);
+    // The waypoints not entered yet; the last one when it is there (it goes on to its target).
+    const int from = std::min<int>(execution_.progress(i), static_cast<int>(route.size()) - 1);
     for (int k = from; k < static_cast<int>(route.size()) &&
                        static_cast<int>(d->waypoints.size()) < robot_directive_t::MAX_NUM_WAYPOINTS;
          ++k) {
       const Eigen::Vector2d prev = k == 0 ? start : route[k - 1].position;
-      add(route[k].position, prev, k < allowed ? route[k].utime : kBlockedUtime);
+      const int64_t planned = route[k].utime - static_cast<int64_t>(options_.plan_time_slack_s * 1e6);
+      add(route[k].position, prev, k < allowed ? std::max<int64_t>(0, planned) : kBlockedUtime);
     }
   }
   d->num_waypoints = static_cast<int32_t>(d->waypoints.size());

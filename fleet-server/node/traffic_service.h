@@ -23,6 +23,10 @@ struct TrafficServiceOptions {
   fleet::TrafficOptions traffic;
   double min_replan_interval_s = 2.0;  // deviations re-plan at most this often
   double holding_replan_s = 5.0;       // someone found no plan: try again this often
+  // A free waypoint's reservation time is its planned time less this: a robot ahead of the
+  // plan by more waits, one behind it (or less ahead) drives on. The order between robots
+  // does not depend on it (that is the blocked waypoints').
+  double plan_time_slack_s = 4.0;
 };
 
 // The reservation time of a waypoint a robot may not enter yet (until a later directive).

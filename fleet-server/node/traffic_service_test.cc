@@ -50,7 +50,9 @@ TEST_F(TrafficServiceTest, HeadOnTheYoungerTaskWaitsOutsideTheCorridorUntilTheOt
   EXPECT_EQ(FirstBlocked(a), a.num_waypoints) << "a goes first";
   EXPECT_NEAR(a.waypoints.back().x_m, 8.75, 0.3);
   EXPECT_GT(a.reservation_utime[1], a.reservation_utime[0]) << "planned times grow along the route";
-  EXPECT_GE(a.reservation_utime[0], 10 * kS);
+  EXPECT_GE(a.reservation_utime[0], 0);
+  EXPECT_EQ(a.reservation_utime[5] - a.reservation_utime[4], static_cast<int64_t>(2.0 * kS))
+      << "one step (step_s) between waypoints in a straight line";
   const int blocked = FirstBlocked(b);
   ASSERT_GT(blocked, 0);
   ASSERT_LT(blocked, b.num_waypoints);
