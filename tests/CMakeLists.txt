@@ -53,3 +53,7 @@ add_test(NAME multiprocess.fleet_bad_input
 set_tests_properties(multiprocess.fleet_classroom PROPERTIES DISABLED TRUE)
 set_tests_properties(multiprocess.fleet_classroom multiprocess.fleet_kill_agent multiprocess.fleet_kill_server
   multiprocess.fleet_bad_input PROPERTIES LABELS multiprocess TIMEOUT 300 RUN_SERIAL TRUE)
+# Issue 5, item 3: traffic. 6 robots swap ends through a corridor one robot wide (maps/corridor).
+add_test(NAME multiprocess.fleet_corridor
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fleet_corridor_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+set_tests_properties(multiprocess.fleet_corridor PROPERTIES LABELS multiprocess TIMEOUT 600 RUN_SERIAL TRUE)

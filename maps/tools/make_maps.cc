@@ -1,4 +1,4 @@
-// Generates the synthetic maps and worlds of maps/: classroom, office and calibration.
+// Generates the synthetic maps and worlds of maps/: classroom, office, calibration and corridor.
 // Each gets NAME.png (8-bit grey, ROS map_saver trinary values: 0 occupied, 254 free, 205
 // unknown), NAME.yaml (ROS map_server) and NAME.world.yaml (format: maps/README.md).
 // The geometry that the map does not show (glass, table tops) and the robot starts are
@@ -450,6 +450,32 @@ bool MakeCalibration(const std::string& dir) {
   return WriteMap(dir, w.name, c) && WriteWorld(dir, w);
 }
 
+// ---------------------------------------------------------------------------------------
+// corridor: two rooms of different shapes joined by a 3 m long, 0.7 m wide corridor (one
+// robot wide: two robots cannot pass each other in it), for traffic tests: 6 robots, three
+// in each room, swap ends. West room 4 x 3.5 m with a pillar, east room 3.5 x 4 m with a
+// cabinet in its south-east corner (no symmetry, for sonar localization).
+bool MakeCorridor(const std::string& dir) {
+  World w;
+  w.name = "corridor";
+  w.description =
+      "two rooms (4 x 3.5 m with a pillar, 3.5 x 4 m with a cabinet) joined by a 3 m corridor 0.7 m wide (one "
+      "robot): 6 robots swap ends";
+  Canvas c({-70, -95, 1120, 445});
+  c.Fill({-20, -45, 1070, 395}, kOccupied);  // 20 cm walls
+  c.Fill({0, 0, 400, 350}, kFree);           // west room
+  c.Fill({400, 140, 700, 210}, kFree);       // the corridor, centre line y = 1.75 m
+  c.Fill({700, -25, 1050, 375}, kFree);      // east room
+  c.Fill({950, -25, 1050, 80}, kOccupied);   // cabinet
+  AddPillar(&c, {120, 260}, 15);
+  w.robots = {
+      {"r0", "default", 0.6, 0.6, 0.0, {}},   {"r1", "default", 0.6, 1.75, 0.0, {}},
+      {"r2", "default", 0.6, 2.9, 0.0, {}},   {"r3", "default", 9.8, 3.2, 180.0, {}},
+      {"r4", "default", 9.8, 2.2, 180.0, {}}, {"r5", "default", 9.0, 0.6, 180.0, {}},
+  };
+  return WriteMap(dir, w.name, c) && WriteWorld(dir, w);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -458,8 +484,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::string dir = argv[1];
-  const bool ok = MakeClassroom(dir) && MakeOffice(dir) && MakeCalibration(dir);
+  const bool ok = MakeClassroom(dir) && MakeOffice(dir) && MakeCalibration(dir) && MakeCorridor(dir);
   if (!ok) return 1;
-  std::cout << "make_maps: wrote classroom, office and calibration (.png, .yaml, .world.yaml) to " << dir << "\n";
+  std::cout << "make_maps: wrote classroom, office, calibration and corridor (.png, .yaml, .world.yaml) to " << dir << "\n";
   return 0;
 }

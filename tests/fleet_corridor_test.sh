@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# multiprocess.fleet_corridor (issue 5, items 3 and 8): the corridor world (maps/corridor:
+# two rooms joined by a 3 m corridor one robot wide), 6 robots, three in each room, swap
+# ends: task tN, pinned to robot r(N-1), goes to the start of a robot in the other room. The
+# whole fleet runs as in tests/fleet_run.sh (lockstep fleet-sim, agents, fleet-server,
+# fleetctl). Every task must be done within the bounds, with zero collisions and no deadlock.
+#
+# tests/fleet_run.sh draws random targets and does not pin tasks to robots; until it can
+# (see docs/traffic.md), this script runs it with a ROOT whose tests/fleet_targets.py prints
+# the swap targets and a BIN whose fleetctl adds --robot to every submit.
+#   tests/fleet_corridor_test.sh BIN ROOT [--eval] [--out DIR]   (--eval: report only, exit 0;
+#   --out: keep every log, as fleet_run.sh --out)
+# The last line is fleet_run.sh's JSON object (tasks, tasks_done, collisions, deadlocks,
+# mean_task_s, sim_s, ...).
+set -euo pipefail
+bin="$(cd "$1" && pwd)"; root="$(cd "$2" && pwd)"; shift 2
+mode=check; extra=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --eval) mode=--eval;;
+    --out) extra+=(--out "$2"); shift;;
+    *) echo "fleet_corridor_test.sh: unknown flag '$1'" >&2; exit 2;;
+  esac
+  shift
+done
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+mkdir -p "$work/bin" "$work/root/tests"
+for f in "$bin"/*; do ln -s "$f" "$work/bin/"; done
+rm "$work/bin/fleetctl"
+cat >"$work/bin/fleetctl" <<EOF
+#!/usr/bin/env bash
+# fleetctl, with task tN pinned to robot r(N-1) on submit.
+robot=""; prev=""
+for a in "\$@"; do [ "\$prev" = --id ] && robot="r\$((\${a#t} - 1))"; prev="\$a"; done
+if [ "\${1:-}" = submit ] && [ -n "\$robot" ]; then exec "$bin/fleetctl" "\$@" --robot "\$robot"; fi
+exec "$bin/fleetctl" "\$@"
+EOF
+chmod +x "$work/bin/fleetctl"
+ln -s "$root/scripts" "$work/root/scripts"
+ln -s "$root/tests/fleet_events.py" "$work/root/tests/fleet_events.py"
+# r0-r2 (west) take the east starts of r5, r4, r3; r3-r5 take the west starts of r2, r1, r0.
+printf '#!/usr/bin/env python3\nprint("9.0 0.6\\n9.8 2.2\\n9.8 3.2\\n0.6 2.9\\n0.6 1.75\\n0.6 0.6")\n' \
+  >"$work/root/tests/fleet_targets.py"
+json="$("$root/tests/fleet_run.sh" "$work/bin" "$work/root" --world corridor --robots 6 --tasks 6 --seed 1 \
+  --max-sim-s 900 --max-wall-s 420 "${extra[@]}" | tail -n1)"
+status=0
+python3 - "$json" >&2 <<'PY' || status=1
+import json, sys
+r = json.loads(sys.argv[1])
+fails = [f"{k} = {r[k]}, want {v}" for k, v in
+         [("tasks_known", 6), ("tasks_done", 6), ("collisions", 0), ("deadlocks", 0)] if r[k] != v]
+for f in fails: print("FAIL:", f)
+sys.exit(1 if fails else 0)
+PY
+echo "$json"
+[ "$mode" = --eval ] && exit 0
+exit $status
