@@ -2,7 +2,7 @@
 # (edit that and re-run, then check with maps/tools/check_worlds.cc).
 format_version: 1
 name: corridor
-description: "two rooms (4 x 3.5 m with a pillar, 3.5 x 4 m with a cabinet) joined by a 3 m corridor 0.7 m wide (one robot): 6 robots swap ends"
+description: "two rooms (4 x 3.5 m with a bookshelf, 3.5 x 4 m with a cabinet) joined by a 3 m corridor 0.7 m wide (one robot): 6 robots swap ends"
 map: corridor.yaml
 robots:
   - id: r0

@@ -386,9 +386,10 @@ TrafficExecution::TrafficExecution(const TrafficGraph& graph, const TrafficPlan&
 bool TrafficExecution::Observe(size_t robot, const Eigen::Vector2d& p) {
   const auto& route = routes_[robot];
   int& k = progress_[robot];
-  // Entered the next waypoint (or one further, after a missed report): it is the nearest.
+  // Entered the next waypoint (or one further, after a missed report): within 0.6 of a
+  // cell of its centre (past the middle between two nodes).
   for (int ahead = std::min<int>(k + 2, route.size()); ahead > k; --ahead) {
-    if (graph_->InConflict(graph_->NodeAt(p), route[ahead - 1].node)) {
+    if ((p - route[ahead - 1].position).norm() < 0.6 * options_.cell_m) {
       k = ahead;
       break;
     }

@@ -266,7 +266,10 @@ NavOutput Navigator::Step(int64_t utime, const localization::MclEstimate& est, c
   out.twist = ar.twist;
   out.state = state_ = ar.state == control::AvoidanceState::kClear ? NavState::kFollowing : NavState::kAvoiding;
   if (ar.blocked && may_replan) {
-    if (++blocked_replans_ > options_.max_blocked_replans) {
+    // On a reserved route what blocks the way is mostly another robot the traffic plan
+    // keeps it behind, or the walls of a narrow passage: it waits and replans, and does not
+    // give the goal up (the server re-plans or re-dispatches when it makes no progress).
+    if (!route_set_ && ++blocked_replans_ > options_.max_blocked_replans) {
       Fail(NavFailure::kBlocked, "path blocked by obstacles the map does not show", &out);
       out.twist = kinematics::LimitTwist(model_.limits, current, {}, dt_s);
       return out;

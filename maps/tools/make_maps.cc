@@ -453,13 +453,14 @@ bool MakeCalibration(const std::string& dir) {
 // ---------------------------------------------------------------------------------------
 // corridor: two rooms of different shapes joined by a 3 m long, 0.7 m wide corridor (one
 // robot wide: two robots cannot pass each other in it), for traffic tests: 6 robots, three
-// in each room, swap ends. West room 4 x 3.5 m with a pillar, east room 3.5 x 4 m with a
-// cabinet in its south-east corner (no symmetry, for sonar localization).
+// in each room, swap ends. West room 4 x 3.5 m with a bookshelf on its north wall, east room
+// 3.5 x 4 m with a cabinet in its south-east corner (no symmetry, for sonar localization;
+// no thin pillar the sonars miss).
 bool MakeCorridor(const std::string& dir) {
   World w;
   w.name = "corridor";
   w.description =
-      "two rooms (4 x 3.5 m with a pillar, 3.5 x 4 m with a cabinet) joined by a 3 m corridor 0.7 m wide (one "
+      "two rooms (4 x 3.5 m with a bookshelf, 3.5 x 4 m with a cabinet) joined by a 3 m corridor 0.7 m wide (one "
       "robot): 6 robots swap ends";
   Canvas c({-70, -95, 1120, 445});
   c.Fill({-20, -45, 1070, 395}, kOccupied);  // 20 cm walls
@@ -467,7 +468,7 @@ bool MakeCorridor(const std::string& dir) {
   c.Fill({400, 140, 700, 210}, kFree);       // the corridor, centre line y = 1.75 m
   c.Fill({700, -25, 1050, 375}, kFree);      // east room
   c.Fill({950, -25, 1050, 80}, kOccupied);   // cabinet
-  AddPillar(&c, {120, 260}, 15);
+  c.Fill({150, 300, 270, 350}, kOccupied);  // bookshelf on the west room's north wall
   w.robots = {
       {"r0", "default", 0.6, 0.6, 0.0, {}},   {"r1", "default", 0.6, 1.75, 0.0, {}},
       {"r2", "default", 0.6, 2.9, 0.0, {}},   {"r3", "default", 9.8, 3.2, 180.0, {}},
