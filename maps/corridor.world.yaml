@@ -7,19 +7,19 @@ map: corridor.yaml
 robots:
   - id: r0
     model: default
-    start: [0.6, 0.6, 0.0]
+    start: [1.2, 0.9, 0.0]
   - id: r1
     model: default
-    start: [0.6, 1.75, 0.0]
+    start: [1.2, 1.75, 0.0]
   - id: r2
     model: default
-    start: [0.6, 2.9, 0.0]
+    start: [1.2, 2.6, 0.0]
   - id: r3
     model: default
-    start: [9.8, 3.2, 180.0]
+    start: [9.4, 3.0, 180.0]
   - id: r4
     model: default
-    start: [9.8, 2.2, 180.0]
+    start: [9.4, 2.0, 180.0]
   - id: r5
     model: default
-    start: [9.0, 0.6, 180.0]
+    start: [8.4, 0.6, 180.0]

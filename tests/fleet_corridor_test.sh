@@ -40,7 +40,7 @@ chmod +x "$work/bin/fleetctl"
 ln -s "$root/scripts" "$work/root/scripts"
 ln -s "$root/tests/fleet_events.py" "$work/root/tests/fleet_events.py"
 # r0-r2 (west) take the east starts of r5, r4, r3; r3-r5 take the west starts of r2, r1, r0.
-printf '#!/usr/bin/env python3\nprint("9.0 0.6\\n9.8 2.2\\n9.8 3.2\\n0.6 2.9\\n0.6 1.75\\n0.6 0.6")\n' \
+printf '#!/usr/bin/env python3\nprint("8.4 0.6\\n9.4 2.0\\n9.4 3.0\\n1.2 2.6\\n1.2 1.75\\n1.2 0.9")\n' \
   >"$work/root/tests/fleet_targets.py"
 json="$("$root/tests/fleet_run.sh" "$work/bin" "$work/root" --world corridor --robots 6 --tasks 6 --seed 1 \
   --max-sim-s 900 --max-wall-s 420 "${extra[@]}" | tail -n1)"

@@ -453,7 +453,7 @@ bool MakeCalibration(const std::string& dir) {
 // ---------------------------------------------------------------------------------------
 // corridor: two rooms of different shapes joined by a 3 m long, 0.7 m wide corridor (one
 // robot wide: two robots cannot pass each other in it), for traffic tests: 6 robots, three
-// in each room, swap ends. West room 4 x 3.5 m with a bookshelf on its north wall, east room
+// in each room, swap ends. West room 4 x 3.5 m with a bookshelf in a corner, east room
 // 3.5 x 4 m with a cabinet in its south-east corner (no symmetry, for sonar localization;
 // no thin pillar the sonars miss).
 bool MakeCorridor(const std::string& dir) {
@@ -468,11 +468,13 @@ bool MakeCorridor(const std::string& dir) {
   c.Fill({400, 140, 700, 210}, kFree);       // the corridor, centre line y = 1.75 m
   c.Fill({700, -25, 1050, 375}, kFree);      // east room
   c.Fill({950, -25, 1050, 80}, kOccupied);   // cabinet
-  c.Fill({150, 300, 270, 350}, kOccupied);  // bookshelf on the west room's north wall
+  c.Fill({280, 300, 400, 350}, kOccupied);  // bookshelf in the west room's north-east corner
+  // Starts well away from the walls, which the sonars miss at grazing angles while the
+  // robots explore to localize.
   w.robots = {
-      {"r0", "default", 0.6, 0.6, 0.0, {}},   {"r1", "default", 0.6, 1.75, 0.0, {}},
-      {"r2", "default", 0.6, 2.9, 0.0, {}},   {"r3", "default", 9.8, 3.2, 180.0, {}},
-      {"r4", "default", 9.8, 2.2, 180.0, {}}, {"r5", "default", 9.0, 0.6, 180.0, {}},
+      {"r0", "default", 1.2, 0.9, 0.0, {}},   {"r1", "default", 1.2, 1.75, 0.0, {}},
+      {"r2", "default", 1.2, 2.6, 0.0, {}},   {"r3", "default", 9.4, 3.0, 180.0, {}},
+      {"r4", "default", 9.4, 2.0, 180.0, {}}, {"r5", "default", 8.4, 0.6, 180.0, {}},
   };
   return WriteMap(dir, w.name, c) && WriteWorld(dir, w);
 }
