@@ -125,6 +125,36 @@ TEST_F(FleetServerTest, AssignsByPathCostFinishesAndRedispatchesWhenARobotGoesSi
   EXPECT_EQ(heard_.directive["DIRECTIVE_r0"].task.task_id, "near-r1");
 }
 
+// Traffic: every directive of a robot with a task carries its reserved route (waypoints
+// with reservation times), ending near its target; an idle robot's carries none.
+TEST_F(FleetServerTest, DirectivesCarryTheReservedRoute) {
+  FleetServerNode server(lcm_, map_, nullptr, options_, 1000);
+  ASSERT_TRUE(Free(2.0, 2.0) && Free(9.0, 2.0));
+  int64_t t = 10 * kS;
+  Report("r0", 2.0, 2.0, t);
+  Report("r1", 9.0, 2.0, t);
+  auto task = Task("across", 8.5, 6.2, t);
+  lcm_.publish(ch::kTaskSubmit, &task);
+  Drain();
+  server.Tick(t);
+  Drain();
+  const std::string busy = server.tasks().Find("across")->robot_id;
+  const std::string idle = busy == "r0" ? "r1" : "r0";
+  const auto& d = heard_.directive["DIRECTIVE_" + busy];
+  ASSERT_GT(d.num_waypoints, 3);
+  ASSERT_EQ(d.reservation_utime.size(), static_cast<size_t>(d.num_waypoints));
+  const Eigen::Vector2d last(d.waypoints.back().x_m, d.waypoints.back().y_m);
+  EXPECT_LT((last - Eigen::Vector2d(8.5, 6.2)).norm(), 0.5) << "the route ends at the target's traffic cell";
+  for (int i = 1; i < d.num_waypoints; ++i) {
+    const Eigen::Vector2d a(d.waypoints[i - 1].x_m, d.waypoints[i - 1].y_m), b(d.waypoints[i].x_m, d.waypoints[i].y_m);
+    EXPECT_LT((b - a).norm(), 0.75) << "neighbouring cells";
+    EXPECT_LE(d.reservation_utime[i - 1], d.reservation_utime[i]);
+  }
+  EXPECT_EQ(heard_.directive["DIRECTIVE_" + idle].num_waypoints, 0);
+  EXPECT_EQ(bridge::CheckSignature(d, options_.keys, security::KeyRole::kServer), security::AuthVerdict::kOk);
+  EXPECT_EQ(server.events().Get("traffic_replans"), 1);
+}
+
 // Started before the simulator, the server ticks on the wall clock, then follows SIM_CLOCK
 // (far smaller): it must keep publishing directives on the new clock.
 TEST_F(FleetServerTest, KeepsPublishingDirectivesWhenTheClockSwitchesToSimTime) {
