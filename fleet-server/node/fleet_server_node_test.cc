@@ -65,6 +65,16 @@ class FleetServerTest : public ::testing::Test {
     bridge::Sign(&t, *options_.keys.Find(2), ++seq_, utime);
     return t;
   }
+  // r0 at (2, 2) and r1 at (9, 2) report, `tasks` are submitted, the server ticks at t.
+  void TwoRobotsAndTasks(FleetServerNode* server, int64_t t, const std::vector<task_t>& tasks) {
+    ASSERT_TRUE(Free(2.0, 2.0) && Free(9.0, 2.0));
+    Report("r0", 2.0, 2.0, t);
+    Report("r1", 9.0, 2.0, t);
+    for (const task_t& task : tasks) lcm_.publish(ch::kTaskSubmit, &task);
+    Drain();
+    server->Tick(t);
+    Drain();
+  }
   // A free spot of the classroom map near (x, y).
   bool Free(double x, double y) {
     const auto c = map_.geometry().WorldToCell({x, y});
@@ -80,17 +90,8 @@ class FleetServerTest : public ::testing::Test {
 
 TEST_F(FleetServerTest, AssignsByPathCostFinishesAndRedispatchesWhenARobotGoesSilent) {
   FleetServerNode server(lcm_, map_, nullptr, options_, 1000);
-  ASSERT_TRUE(Free(2.0, 2.0) && Free(9.0, 2.0));
   int64_t t = 10 * kS;
-  Report("r0", 2.0, 2.0, t);
-  Report("r1", 9.0, 2.0, t);
-  auto near_r1 = Task("near-r1", 8.5, 2.0, t);
-  auto near_r0 = Task("near-r0", 2.5, 2.0, t);
-  lcm_.publish(ch::kTaskSubmit, &near_r1);
-  lcm_.publish(ch::kTaskSubmit, &near_r0);
-  Drain();
-  server.Tick(t);
-  Drain();
+  TwoRobotsAndTasks(&server, t, {Task("near-r1", 8.5, 2.0, t), Task("near-r0", 2.5, 2.0, t)});
   ASSERT_EQ(server.tasks().tasks().size(), 2u);
   EXPECT_EQ(server.tasks().Find("near-r1")->robot_id, "r1");
   EXPECT_EQ(server.tasks().Find("near-r0")->robot_id, "r0");
@@ -129,15 +130,8 @@ TEST_F(FleetServerTest, AssignsByPathCostFinishesAndRedispatchesWhenARobotGoesSi
 // with reservation times), ending near its target; an idle robot's carries none.
 TEST_F(FleetServerTest, DirectivesCarryTheReservedRoute) {
   FleetServerNode server(lcm_, map_, nullptr, options_, 1000);
-  ASSERT_TRUE(Free(2.0, 2.0) && Free(9.0, 2.0));
-  int64_t t = 10 * kS;
-  Report("r0", 2.0, 2.0, t);
-  Report("r1", 9.0, 2.0, t);
-  auto task = Task("across", 8.5, 6.2, t);
-  lcm_.publish(ch::kTaskSubmit, &task);
-  Drain();
-  server.Tick(t);
-  Drain();
+  const int64_t t = 10 * kS;
+  TwoRobotsAndTasks(&server, t, {Task("across", 8.5, 6.2, t)});
   const std::string busy = server.tasks().Find("across")->robot_id;
   const std::string idle = busy == "r0" ? "r1" : "r0";
   const auto& d = heard_.directive["DIRECTIVE_" + busy];
