@@ -47,8 +47,9 @@ add_test(NAME multiprocess.fleet_kill_server
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fleet_faults_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} kill-server)
 add_test(NAME multiprocess.fleet_bad_input
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fleet_bad_input_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
-# DISABLED until traffic (issue 5, item 3) exists: with 4 robots two of them meet head-on,
-# touch again and again and give up their tasks (docs/fleet-tests.md). Run it with
+# DISABLED: with traffic (issue 5, item 3; docs/traffic.md) all 12 tasks were done with no
+# deadlock in 3 of 3 runs, but only 1 of the 3 had zero collisions (the others: a wall hit
+# while re-localizing, a few robot-robot contacts). Run it with
 # tests/fleet_classroom_test.sh build/bin . 4 12 by hand.
 set_tests_properties(multiprocess.fleet_classroom PROPERTIES DISABLED TRUE)
 set_tests_properties(multiprocess.fleet_classroom multiprocess.fleet_kill_agent multiprocess.fleet_kill_server
