@@ -31,7 +31,7 @@
 namespace sonarfleet::fleet {
 
 struct TrafficOptions {
-  double cell_m = 0.5;        // side of a traffic cell (one robot per cell)
+  double cell_m = 0.6;        // side of a traffic cell (one robot per cell; 0.26 m between robots in neighbouring cells)
   double step_s = 2.0;        // time to cross one cell (nominal speed and turning)
   int horizon_steps = 300;    // space-time search horizon
   int start_hold_steps = 2;   // not-yet-planned robots keep their start node this long

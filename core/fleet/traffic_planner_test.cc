@@ -56,10 +56,16 @@ void ExpectArrives(const TrafficGraph& graph, const TrafficPlan& plan, size_t i,
 }
 
 // A map, its costmap and the traffic graph on it.
+// The tests' positions are laid out on 0.5 m cells.
+TrafficOptions HalfMetreCells() {
+  TrafficOptions o;
+  o.cell_m = 0.5;
+  return o;
+}
 struct Scene {
   explicit Scene(const grid::OccupancyGrid& map) : costmap(map), graph(costmap, options) {}
   planning::Costmap costmap;
-  TrafficOptions options;
+  TrafficOptions options = HalfMetreCells();
   TrafficGraph graph;
 };
 

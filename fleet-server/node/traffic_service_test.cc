@@ -27,9 +27,16 @@ int FirstBlocked(const robot_directive_t& d) {
   return d.num_waypoints;
 }
 
+// The tests' positions are laid out on 0.5 m traffic cells.
+TrafficServiceOptions HalfMetreCells() {
+  TrafficServiceOptions o;
+  o.traffic.cell_m = 0.5;
+  return o;
+}
+
 class TrafficServiceTest : public ::testing::Test {
  protected:
-  TrafficServiceTest() : costmap_(testing_support::TwoRoomsAndACorridor()), service_(costmap_, {}) {}
+  TrafficServiceTest() : costmap_(testing_support::TwoRoomsAndACorridor()), service_(costmap_, HalfMetreCells()) {}
   robot_directive_t Directive(const std::string& id) {
     robot_directive_t d{};
     service_.Fill(id, &d);
@@ -102,7 +109,7 @@ TEST_F(TrafficServiceTest, AnIdleRobotOnTheGoalGetsARouteOutOfTheWay) {
 
 TEST_F(TrafficServiceTest, ARobotWithoutAPlanHoldsWhereItIs) {
   planning::Costmap split(testing_support::RectRooms(10, 3, {{0.1, 0.1, 4, 2.9}, {6, 0.1, 9.9, 2.9}}));
-  TrafficService service(split, {});
+  TrafficService service(split, HalfMetreCells());
   service.Update(0, {Robot("a", {1.25, 1.25}, Eigen::Vector2d(8.75, 1.5))});
   EXPECT_EQ(service.OutcomeOf("a"), fleet::PlanOutcome::kHolding);
   EXPECT_TRUE(service.Waiting("a"));
@@ -115,7 +122,7 @@ TEST_F(TrafficServiceTest, ARobotWithoutAPlanHoldsWhereItIs) {
 
 TEST(TrafficServiceOff, FillsNothing) {
   planning::Costmap costmap(testing_support::TwoRoomsAndACorridor());
-  TrafficServiceOptions o;
+  TrafficServiceOptions o = HalfMetreCells();
   o.enabled = false;
   TrafficService service(costmap, o);
   service.Update(0, {Robot("a", {1.25, 1.5}, Eigen::Vector2d(8.75, 1.5))});
