@@ -320,7 +320,9 @@ TrafficPlan PlanTraffic(const TrafficGraph& graph, const std::vector<TrafficRequ
     }
     bool moved = false;
     for (size_t j = 0; j < k; ++j) {
-      if (kind[j] != PlanOutcome::kIdle || yielded[j] || start[j] < 0 || !on_path[start[j]]) continue;
+      // Idle robots, and robots that hold (found no plan themselves), may be moved aside.
+      const bool movable = kind[j] == PlanOutcome::kIdle || (kind[j] == PlanOutcome::kHolding && j != f);
+      if (!movable || yielded[j] || start[j] < 0 || !on_path[start[j]]) continue;
       // Nearest node off that path, not anyone's goal or place.
       std::vector<bool> taken = on_path;
       for (size_t o = 0; o < k; ++o) {

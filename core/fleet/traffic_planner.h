@@ -16,7 +16,7 @@
 // - a robot that finds no plan is moved to the front and everyone is planned again
 //   (swapped priority), up to one round per robot;
 // - an idle robot standing on the path a blocked robot needs (or on its goal) is sent to
-//   the nearest node off that path ("yielding");
+//   the nearest node off that path ("yielding"), and so is a robot that holds (below);
 // - whoever still finds no plan holds its node (a static obstacle for the others) and is
 //   planned again at the next re-plan.
 // Pure: positions, goals and time are arguments.

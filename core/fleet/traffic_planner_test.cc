@@ -221,6 +221,17 @@ TEST(TrafficPlanner, AnUnreachableGoalHoldsAndOthersPlanAround) {
   ExpectArrives(g, plan, 1, *req[1].goal);
 }
 
+TEST(TrafficPlanner, ARobotHoldingInTheCorridorIsMovedAsideForAnother) {
+  // The east room is cut in two: "stuck" in the corridor wants the cut-off part.
+  const Scene sc(RectRooms(10, 3, {{0.1, 0.1, 4, 2.9}, {4, 1.15, 6, 1.85}, {6, 0.1, 8.4, 2.9}, {8.8, 0.1, 9.9, 2.9}}));
+  const auto req = Pair({1.25, 1.5}, {7.75, 1.5}, {5.25, 1.5}, {9.4, 1.5});
+  const TrafficPlan plan = PlanAndCheck(sc, req);
+  EXPECT_EQ(plan.robots[0].outcome, PlanOutcome::kPlanned);
+  EXPECT_EQ(plan.robots[1].outcome, PlanOutcome::kYielding);
+  EXPECT_GT(sc.graph.Position(plan.robots[1].nodes.back()).x(), 6.0) << "out of the corridor";
+  ExpectRobustExecution(sc, plan, 6);
+}
+
 TEST(TrafficExecution, ProgressDeviationAndGates) {
   const Scene sc(testing_support::TwoRoomsAndACorridor());
   const TrafficGraph& g = sc.graph;

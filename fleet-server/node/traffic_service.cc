@@ -34,6 +34,8 @@ bool TrafficService::NeedsReplan(int64_t utime, const std::vector<TrafficRobot>&
       deviated_ = true;  // an idle robot moved (it localized, or was pushed)
     }
     holding |= p.outcome == fleet::PlanOutcome::kHolding;
+    // A robot with a task that was moved aside: plan it to its goal again soon.
+    holding |= p.outcome == fleet::PlanOutcome::kYielding && r.goal.has_value();
   }
   const double since_s = (utime - last_replan_utime_) * 1e-6;
   if (utime < last_replan_utime_) return true;  // the clock changed (wall to sim time)
@@ -125,6 +127,9 @@ void TrafficService::Fill(const std::string& id, robot_directive_t* d) const {
       const int64_t planned = route[k].utime - static_cast<int64_t>(options_.plan_time_slack_s * 1e6);
       add(route[k].position, prev, k < allowed ? std::max<int64_t>(0, planned) : kBlockedUtime);
     }
+    // Moved aside while it has a task: it must wait at the end, not drive on to its target.
+    if (p.outcome == fleet::PlanOutcome::kYielding && !planned_for_.at(id).empty())
+      add(route.back().position, route.back().position, kBlockedUtime);
   }
   d->num_waypoints = static_cast<int32_t>(d->waypoints.size());
 }
