@@ -383,11 +383,13 @@ TrafficExecution::TrafficExecution(const TrafficGraph& graph, const TrafficPlan&
     routes_.push_back(RouteOf(graph, plan, i));
   }
   progress_.assign(routes_.size(), 0);
+  for (const Waypoint& w : start_) position_.push_back(w.position);
 }
 
 bool TrafficExecution::Observe(size_t robot, const Eigen::Vector2d& p) {
   const auto& route = routes_[robot];
   int& k = progress_[robot];
+  position_[robot] = p;
   // Entered the next waypoint (or one further, after a missed report): within 0.6 of a
   // cell of its centre (past the middle between two nodes).
   for (int ahead = std::min<int>(k + 2, route.size()); ahead > k; --ahead) {
@@ -417,8 +419,12 @@ int TrafficExecution::Allowed(size_t robot) const {
       const auto& theirs = routes_[o];
       for (size_t j = 0; j < theirs.size(); ++j) {
         if (!graph_->InConflict(theirs[j].node, mine[i].node) || theirs[j].step >= mine[i].step) continue;
-        // It must have entered the waypoint after j (left j).
+        // It must have entered the waypoint after j (left j), and be clear of it.
         if (progress_[o] < static_cast<int>(j) + 2 && j + 1 < theirs.size()) return static_cast<int>(i);
+        // (Not for one that has arrived: it may park off its last node's centre, at its target.)
+        if (progress_[o] == static_cast<int>(j) + 2 && progress_[o] < static_cast<int>(theirs.size()) &&
+            (position_[o] - theirs[j].position).norm() < options_.min_separation_m)
+          return static_cast<int>(i);
         if (j + 1 == theirs.size()) return static_cast<int>(i);  // it ends there: never (a planning bug)
       }
     }

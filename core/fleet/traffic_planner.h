@@ -122,7 +122,8 @@ class TrafficExecution {
   // Waypoints already entered (0 = still at the start node).
   int progress(size_t robot) const { return progress_[robot]; }
   // Number of waypoints robot `robot` may enter now: every other robot planned at one of
-  // them earlier has left it. Waypoint i is allowed when i < Allowed(robot).
+  // them earlier has left it (entered its next waypoint and is min_separation_m away from
+  // it, so the two cannot touch there). Waypoint i is allowed when i < Allowed(robot).
   int Allowed(size_t robot) const;
   const std::vector<Waypoint>& route(size_t robot) const { return routes_[robot]; }
   size_t num_robots() const { return routes_.size(); }
@@ -133,6 +134,7 @@ class TrafficExecution {
   std::vector<Waypoint> start_;               // step 0 of each robot
   std::vector<std::vector<Waypoint>> routes_;
   std::vector<int> progress_;
+  std::vector<Eigen::Vector2d> position_;  // last observed, per robot
 };
 
 }  // namespace sonarfleet::fleet

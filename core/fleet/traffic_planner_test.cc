@@ -245,7 +245,23 @@ TEST(TrafficExecution, ProgressDeviationAndGates) {
   ASSERT_GT(b_allowed, 0);
   EXPECT_GT(ex.route(1)[b_allowed - 1].position.x(), 6.0) << "b waits in its room";
   EXPECT_LT(ex.route(1)[b_allowed].position.x(), 6.0) << "at the corridor's mouth";
-  for (size_t k = 0; k < ex.route(0).size(); ++k) EXPECT_TRUE(ex.Observe(0, ex.route(0)[k].position));
+  // b's turn at the corridor's mouth comes when a has left the node before it by enough:
+  // a in the next node's square but still within min_separation_m of it is not enough.
+  int shared = -1;  // a's waypoint at the node b may not enter
+  for (size_t k = 0; k < ex.route(0).size(); ++k)
+    if (g.InConflict(ex.route(0)[k].node, ex.route(1)[b_allowed].node)) shared = static_cast<int>(k);
+  ASSERT_GE(shared, 0);
+  ASSERT_LT(shared + 1, static_cast<int>(ex.route(0).size()));
+  for (int k = 0; k <= shared; ++k) EXPECT_TRUE(ex.Observe(0, ex.route(0)[k].position));
+  const Eigen::Vector2d from = ex.route(0)[shared].position, to = ex.route(0)[shared + 1].position;
+  const Eigen::Vector2d near = from + 0.6 * (to - from);
+  ASSERT_LT((near - ex.route(1)[b_allowed].position).norm(), sc.options.min_separation_m);
+  EXPECT_TRUE(ex.Observe(0, near));
+  EXPECT_EQ(ex.progress(0), shared + 2) << "entered the next waypoint";
+  EXPECT_EQ(ex.Allowed(1), b_allowed) << "but is still too close to the node b waits for";
+  EXPECT_TRUE(ex.Observe(0, to));
+  EXPECT_GT(ex.Allowed(1), b_allowed);
+  for (size_t k = shared + 2; k < ex.route(0).size(); ++k) EXPECT_TRUE(ex.Observe(0, ex.route(0)[k].position));
   EXPECT_EQ(ex.progress(0), static_cast<int>(ex.route(0).size()));
   EXPECT_EQ(ex.Allowed(1), static_cast<int>(ex.route(1).size())) << "a has arrived: the way is clear";
   EXPECT_FALSE(ex.Observe(1, {9.25, 2.6})) << "2 m off its route";
