@@ -58,7 +58,7 @@ set_tests_properties(multiprocess.fleet_classroom multiprocess.fleet_kill_agent 
 add_test(NAME multiprocess.fleet_corridor
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fleet_corridor_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
 set_tests_properties(multiprocess.fleet_corridor PROPERTIES LABELS multiprocess TIMEOUT 600 RUN_SERIAL TRUE)
-# DISABLED until reliable: it passed 3 of 8 runs (robots blocked while others re-localize,
+# DISABLED until reliable: 2 of the last 3 runs passed (3 of 8 before; robots blocked while others re-localize,
 # robot contacts in the east room; docs/traffic.md). Run tests/fleet_corridor_test.sh
 # build/bin . by hand.
 set_tests_properties(multiprocess.fleet_corridor PROPERTIES DISABLED TRUE)
