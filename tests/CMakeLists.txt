@@ -61,6 +61,9 @@ add_test(NAME multiprocess.fleet_bad_input
 set_tests_properties(multiprocess.fleet_classroom PROPERTIES DISABLED TRUE)
 set_tests_properties(multiprocess.fleet_classroom multiprocess.fleet_kill_agent multiprocess.fleet_kill_server
   multiprocess.fleet_bad_input PROPERTIES LABELS multiprocess TIMEOUT 300 RUN_SERIAL TRUE)
+# kill-agent runs at 2x real time and took 200 s once (the survivor lost its localization
+# again and again beside the killed robot's body): bound 360 s (tests/fleet_faults_test.sh).
+set_tests_properties(multiprocess.fleet_kill_agent PROPERTIES TIMEOUT 450)
 
 # Issue 5, items 1 and 5: server with no map, the rig uploads, an agent fetches the served map
 # and localizes on it, a second version is taken while localized, a restarted server serves

@@ -19,9 +19,9 @@ bin="$1"; root="$2"; fault="$3"; shift 3
 # kill-agent at 2x: the victim's body stops where the kill (polled on the wall clock) caught
 # it, and at 4x it had gone up to 1 m further on a loaded machine, once into the survivor's
 # path ("path blocked by obstacles the map does not show", the task failed).
-speed=4; [ "$fault" = kill-agent ] && speed=2
+speed=4 wall_s=240; [ "$fault" = kill-agent ] && speed=2 wall_s=360
 json="$("$root/tests/fleet_run.sh" "$bin" "$root" --robots 2 --tasks 4 --seed 4 --fault "$fault" \
-  --speed "$speed" --max-sim-s 900 --max-wall-s 240 "$@" | tail -n1)"
+  --speed "$speed" --max-sim-s 900 --max-wall-s "$wall_s" "$@" | tail -n1)"
 echo "$json"
 python3 - "$json" <<'PY'
 import json, sys
