@@ -175,6 +175,11 @@ void FleetAgentNode::OnDirective(const lcm::ReceiveBuffer* rbuf, const std::stri
       rejected_.Increment("bad_waypoints");
       return;
     }
+    last_directive_utime_ = last_tick_utime_;
+    if (server_timeout_) {  // the server is back: its directive decides again
+      server_timeout_ = false;
+      navigator_.SetPaused(false);
+    }
     switch (d->mode) {
       case robot_directive_t::MODE_RUN: {
         stopped_ = false;
@@ -300,6 +305,11 @@ void FleetAgentNode::Tick(int64_t utime) {
   const double dt = last_tick_utime_ < 0 ? options_.control_period_s : (utime - last_tick_utime_) * 1e-6;
   last_tick_utime_ = utime;
   localizer_.Update(utime);
+  if (!server_timeout_ && options_.directive_timeout_s > 0 && last_directive_utime_ >= 0 &&
+      utime - last_directive_utime_ > static_cast<int64_t>(options_.directive_timeout_s * 1e6)) {
+    server_timeout_ = true;  // safe stop: hold here, keep the task and keep localizing
+    navigator_.SetPaused(true);
+  }
   if (!navigator_.goal() && task_id_.empty()) StartNextPatrolGoal();
   ApplyRoute(utime);
   const navigation::NavOutput out =
@@ -358,6 +368,11 @@ void FleetAgentNode::PublishStatus(int64_t utime) {
   }
   s.error_code = error_code_;
   s.error_detail = error_detail_;
+  if (server_timeout_) {
+    s.error_code = robot_status_t::ERROR_SERVER_TIMEOUT;
+    s.error_detail = "no valid directive for " + std::to_string((utime - last_directive_utime_) / 1000000) +
+                     " s: holding position";
+  }
   s.map_version = options_.map_version;
   s.calibration_utime = 0;
   s.battery_fraction = -1.f;

@@ -40,6 +40,10 @@ struct FleetAgentOptions {
   security::ReplayGuardOptions replay;
   bool allow_unsigned_directives = false;
   int64_t map_version = 0;  // reported in STATUS_<id>: the fleet server's version, 0 for a map file
+  // Safe stop: once a valid directive has been taken (a server is in charge), none valid for
+  // this long (agent clock) holds the robot where it is, keeping its task, and reports
+  // ERROR_SERVER_TIMEOUT until the next valid directive. 0 s: never (patrol without server).
+  double directive_timeout_s = 3.0;
 };
 
 class FleetAgentNode {
@@ -95,6 +99,8 @@ class FleetAgentNode {
   // Control state.
   int64_t last_clock_utime_ = -1;
   int64_t last_tick_utime_ = -1;
+  int64_t last_directive_utime_ = -1;  // agent clock when the last valid directive arrived
+  bool server_timeout_ = false;        // holding for lack of directives (see directive_timeout_s)
   kinematics::Twist command_;
   navigation::NavState nav_state_ = navigation::NavState::kIdle;
   int8_t error_code_ = 1;  // robot_status_t::ERROR_NONE

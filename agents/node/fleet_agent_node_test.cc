@@ -276,5 +276,43 @@ TEST_F(FleetAgentNodeTest, AnIdleRobotWithARouteMovesAsideAndMalformedRoutesAreR
   EXPECT_FALSE(nav.goal().has_value()) << "neither set a goal";
 }
 
+// Safe stop: with a server in charge, no valid directive for directive_timeout_s holds the
+// robot and says ERROR_SERVER_TIMEOUT; the next valid directive takes over again. Without
+// any directive ever (patrol, no server) nothing changes.
+TEST_F(FleetAgentNodeTest, HoldsPositionWhenDirectivesStopAndResumesWhenTheyReturn) {
+  lcm::LCM lcm("memq://");
+  FleetAgentNode node(lcm, model_, map_, table_, options_);
+  Listener listener;
+  lcm.subscribe(ch::Status("r0"), &Listener::OnStatus, &listener);
+  auto drain = [&] {
+    while (lcm.handleTimeout(0) > 0) {
+    }
+  };
+  auto last_status = [&](int64_t utime) {
+    for (int64_t t = utime - 200'000; t <= utime; t += 50'000) node.Tick(t);
+    drain();
+    return listener.status.back();
+  };
+  EXPECT_EQ(last_status(5 * kS).error_code, robot_status_t::ERROR_NONE) << "no server yet: no timeout";
+  auto run = Directive("r0", robot_directive_t::MODE_RUN, 5.0, 3.0, "t1");
+  run.utime = 5 * kS;
+  run = Signed(run);
+  lcm.publish(ch::Directive("r0"), &run);
+  drain();
+  EXPECT_EQ(last_status(7 * kS).error_code, robot_status_t::ERROR_NONE);
+  const robot_status_t held = last_status(9 * kS);  // 4 s without a directive
+  EXPECT_EQ(held.error_code, robot_status_t::ERROR_SERVER_TIMEOUT) << held.error_detail;
+  EXPECT_EQ(held.navigation_state, robot_status_t::NAV_PAUSED);
+  EXPECT_EQ(held.task_id, "t1") << "the task is kept";
+  auto again = Directive("r0", robot_directive_t::MODE_RUN, 5.0, 3.0, "t1");
+  again.utime = 9 * kS;
+  again = Signed(again);
+  lcm.publish(ch::Directive("r0"), &again);
+  drain();
+  const robot_status_t resumed = last_status(10 * kS);
+  EXPECT_EQ(resumed.error_code, robot_status_t::ERROR_NONE) << resumed.error_detail;
+  EXPECT_NE(resumed.navigation_state, robot_status_t::NAV_PAUSED);
+}
+
 }  // namespace
 }  // namespace sonarfleet::agents
