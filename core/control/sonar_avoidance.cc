@@ -68,25 +68,39 @@ void SonarAvoidance::Reset() {
   EndGoAround();
 }
 
+double SonarAvoidance::RangeOf(const Reading& r) const {
+  return r.status == sensors::SonarStatus::kTooClose ? min_range_m_ : r.range_m;
+}
+
+std::vector<Eigen::Vector2d> SonarAvoidance::ConePoints(const geometry::Pose2& mount, double range_m) const {
+  const int n = options_.points_per_cone;
+  std::vector<Eigen::Vector2d> points;
+  points.reserve(n);
+  for (int k = 0; k < n; ++k) {
+    const double a = n == 1 ? 0.0 : half_angle_rad_ * (2.0 * k / (n - 1) - 1.0);
+    points.push_back(mount * Eigen::Vector2d(range_m * std::cos(a), range_m * std::sin(a)));
+  }
+  return points;
+}
+
 void SonarAvoidance::UpdateTrail(int64_t utime, const geometry::Pose2& pose) {
   if (options_.echo_trail_s <= 0.0) return;
-  const int n = options_.points_per_cone;
   const geometry::Pose2 to_base = pose.Inverse();
-  // Clearing: the newest echo of each sonar, against the points near its axis.
-  std::vector<std::pair<geometry::Pose2, double>> clear_rays;  // mount, range
+  // Clearing: the newest echo of each sonar, against the points inside its cone.
+  std::vector<std::pair<geometry::Pose2, double>> clear_rays;  // base to mount, range
   for (const auto& [index, history] : readings_) {
     if (history.empty()) continue;
     const Reading& newest = history.back();
     if (newest.status == sensors::SonarStatus::kValid && utime - newest.fired_utime <= SecondsToUs(options_.reading_timeout_s))
-      clear_rays.emplace_back(mounts_.at(index), newest.range_m);
+      clear_rays.emplace_back(mounts_.at(index).Inverse(), newest.range_m);
   }
   const int64_t expiry_us = SecondsToUs(options_.echo_trail_s);
   auto dropped = [&](const TrailPoint& t) {
     if (utime - t.fired_utime > expiry_us) return true;
     const Eigen::Vector2d b = to_base * t.fixed;
     if (b.norm() > options_.echo_trail_radius_m) return true;
-    for (const auto& [mount, range_m] : clear_rays) {
-      const Eigen::Vector2d m = mount.Inverse() * b;
+    for (const auto& [to_mount, range_m] : clear_rays) {
+      const Eigen::Vector2d m = to_mount * b;
       if (m.x() > 0.0 && std::abs(std::atan2(m.y(), m.x())) <= half_angle_rad_ + 1e-6 &&
           range_m > m.norm() + options_.echo_trail_clear_m)
         return true;
@@ -100,14 +114,9 @@ void SonarAvoidance::UpdateTrail(int64_t utime, const geometry::Pose2& pose) {
       if (r.fired_utime <= newest) continue;
       newest = r.fired_utime;
       if (r.status == sensors::SonarStatus::kNoEcho || utime - r.fired_utime > expiry_us) continue;
-      const double range_m = r.status == sensors::SonarStatus::kTooClose ? min_range_m_ : r.range_m;
-      if (range_m > options_.echo_trail_radius_m) continue;
-      const geometry::Pose2& mount = mounts_.at(index);
-      for (int k = 0; k < n; ++k) {
-        const double a = n == 1 ? 0.0 : half_angle_rad_ * (2.0 * k / (n - 1) - 1.0);
-        trail_.push_back({pose * (mount * Eigen::Vector2d(range_m * std::cos(a), range_m * std::sin(a))),
-                          r.fired_utime});
-      }
+      if (RangeOf(r) > options_.echo_trail_radius_m) continue;
+      for (const Eigen::Vector2d& p : ConePoints(mounts_.at(index), RangeOf(r)))
+        trail_.push_back({pose * p, r.fired_utime});
     }
   }
 }
@@ -144,10 +153,6 @@ std::vector<Eigen::Vector2d> SonarAvoidance::ObstaclePoints(int64_t utime) const
 std::vector<Eigen::Vector2d> SonarAvoidance::Points(int64_t utime, bool confirmed) const {
   std::vector<Eigen::Vector2d> points;
   const int64_t timeout_us = SecondsToUs(options_.reading_timeout_s);
-  const int n = options_.points_per_cone;
-  auto range_of = [&](const Reading& r) {
-    return r.status == sensors::SonarStatus::kTooClose ? min_range_m_ : r.range_m;
-  };
   for (const auto& [index, history] : readings_) {
     const geometry::Pose2& mount = mounts_.at(index);
     std::vector<const Reading*> fresh;
@@ -157,17 +162,13 @@ std::vector<Eigen::Vector2d> SonarAvoidance::Points(int64_t utime, bool confirme
       bool agree = fresh.size() >= 2;
       for (const Reading* r : fresh)
         agree = agree && r->status != sensors::SonarStatus::kNoEcho &&
-                std::abs(range_of(*r) - range_of(*fresh.back())) <= options_.go_around_confirm_m;
+                std::abs(RangeOf(*r) - RangeOf(*fresh.back())) <= options_.go_around_confirm_m;
       if (!agree) continue;
       fresh = {fresh.back()};
     }
     for (const Reading* r : fresh) {
       if (r->status == sensors::SonarStatus::kNoEcho) continue;  // free up to max range
-      const double range_m = range_of(*r);
-      for (int k = 0; k < n; ++k) {
-        const double a = n == 1 ? 0.0 : half_angle_rad_ * (2.0 * k / (n - 1) - 1.0);
-        points.push_back(mount * Eigen::Vector2d(range_m * std::cos(a), range_m * std::sin(a)));
-      }
+      for (const Eigen::Vector2d& p : ConePoints(mount, RangeOf(*r))) points.push_back(p);
     }
   }
   return points;

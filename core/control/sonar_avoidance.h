@@ -197,6 +197,11 @@ class SonarAvoidance {
   // Obstacle points, as ObstaclePoints(), when `confirmed` only from sonars whose fresh
   // readings (at least two) all agree within go_around_confirm_m.
   std::vector<Eigen::Vector2d> Points(int64_t utime, bool confirmed) const;
+  // The reading's range, min range for kTooClose.
+  double RangeOf(const Reading& r) const;
+  // An echo at range_m as points_per_cone points across the cone (axis and edges), in the
+  // frame `mount` is given in.
+  std::vector<Eigen::Vector2d> ConePoints(const geometry::Pose2& mount, double range_m) const;
   // Adds the echoes fired since the last call to the trail and drops the expired, distant
   // and cleared ones (see echo_trail_s).
   void UpdateTrail(int64_t utime, const geometry::Pose2& pose);
