@@ -1,4 +1,5 @@
 // localize-eval [--worlds classroom,office,willow] [--runs N] [--seed S] [--no-kidnap]
+//               [--kidnap-after-m M]   (travel tracked after convergence, before the kidnapping)
 //               [--png-dir DIR]   (a picture of every run: trajectories and particle clouds)
 //               [--compare-laser [--laser-sigma M] [--laser-exponent E] [--laser-beams N]]
 //                 (a laser likelihood-field localizer on the same runs: extra laser_* keys)
@@ -33,9 +34,13 @@ double Median(std::vector<double> v) {
 struct Tally {
   std::vector<double> travel, rmse_m, rmse_deg, update_ms;
   int runs = 0, converged = 0, kidnapped = 0, recovered = 0, updates = 0, false_loc = 0;
-  int updates_before = 0, false_before = 0;
+  int updates_before = 0, false_before = 0, needless_lost = 0, by_reason[4] = {0, 0, 0, 0};
+  double tracked_m = 0.0;
   void Add(const sim::LocalizationScore& r) {
     ++runs;
+    needless_lost += r.needless_lost;
+    for (int i = 0; i < 4; ++i) by_reason[i] += r.needless_lost_by_reason[i];
+    tracked_m += r.tracked_m;
     converged += r.converged;
     if (r.converged) {
       travel.push_back(r.travel_to_converge_m);
@@ -61,6 +66,7 @@ struct Tally {
   double FalseRateBeforeKidnap() const {
     return updates_before ? static_cast<double>(false_before) / updates_before : 0.0;
   }
+  double NeedlessLostPer100m() const { return tracked_m > 0 ? 100.0 * needless_lost / tracked_m : 0.0; }
   double RecoveredRate() const { return kidnapped ? static_cast<double>(recovered) / kidnapped : 0.0; }
 };
 
@@ -72,6 +78,8 @@ int main(int argc, char** argv) {
   const int runs = static_cast<int>(flags.Int("runs", 20));
   const uint64_t seed = static_cast<uint64_t>(flags.Int("seed", 1));
   const bool kidnap = !flags.Bool("no-kidnap");
+  // Travel after convergence before the kidnapping (or the end): how long tracking is tested.
+  const double kidnap_after_m = flags.Double("kidnap-after-m", sim::LocalizationRunOptions{}.kidnap_after_m);
   const std::string png_dir = flags.String("png-dir", "");
   const bool wander = flags.Bool("wander");
   // The laser comparison: the reference robot's laser (config/robots/reference.yaml) on
@@ -89,6 +97,7 @@ int main(int argc, char** argv) {
   mcl.max_injection_fraction = flags.Double("max-injection", mcl.max_injection_fraction);
   mcl.min_particles = static_cast<int>(flags.Int("min-particles", mcl.min_particles));
   mcl.lost_injection_updates = static_cast<int>(flags.Int("lost-injection-updates", mcl.lost_injection_updates));
+  mcl.fit_readings = flags.Double("fit-readings", mcl.fit_readings);
   mcl.lost_injection_fraction = flags.Double("lost-injection-fraction", mcl.lost_injection_fraction);
   mcl.localized_min_consistency = flags.Double("min-consistency", mcl.localized_min_consistency);
   if (const std::string e = flags.Errors(); !e.empty()) {
@@ -128,6 +137,7 @@ int main(int argc, char** argv) {
       sim::LocalizationRunOptions o;
       o.seed = seed + k;
       o.kidnap = kidnap;
+      o.kidnap_after_m = kidnap_after_m;
       o.localizer = localizer;
       o.goal_directed = !wander;
       o.laser_field = field;
@@ -170,12 +180,16 @@ int main(int argc, char** argv) {
                   "%s\"%s\": {\"runs\": %d, \"converged_rate\": %.3f, \"travel_to_converge_m_median\": %.2f, "
                   "\"rmse_m\": %.4f, \"rmse_deg\": %.3f, \"false_localized_rate\": %.4f, "
                   "\"false_localized_rate_before_kidnap\": %.4f, \"kidnap_recovered_rate\": %.3f, "
+                  "\"needless_lost_per_100m\": %.2f, \"tracked_m\": %.1f, "
                   "\"update_ms_mean\": %.3f, \"table_build_s\": %.2f, \"table_mb\": %.2f",
                   json.size() > 1 ? ", " : "", name.c_str(), runs, sonar_tally.ConvergedRate(),
                   Median(sonar_tally.travel), sonar_tally.Rmse(sonar_tally.rmse_m), sonar_tally.Rmse(sonar_tally.rmse_deg),
                   sonar_tally.FalseRate(), sonar_tally.FalseRateBeforeKidnap(), sonar_tally.RecoveredRate(),
-                  Median(sonar_tally.update_ms), table_s, table->memory_bytes() / 1e6);
+                  sonar_tally.NeedlessLostPer100m(), sonar_tally.tracked_m, Median(sonar_tally.update_ms), table_s, table->memory_bytes() / 1e6);
     json += buf;
+    std::fprintf(stderr, "%-10s needless lost: %d in %.0f m tracked (spread %d, misfit %d, map disagrees %d)\n",
+                 name.c_str(), sonar_tally.needless_lost, sonar_tally.tracked_m, sonar_tally.by_reason[1],
+                 sonar_tally.by_reason[2], sonar_tally.by_reason[3]);
     if (laser) {
       std::snprintf(buf, sizeof(buf),
                     ", \"laser_converged_rate\": %.3f, \"laser_travel_to_converge_m_median\": %.2f, "

@@ -2,6 +2,7 @@
 # tests/fleet_run.sh BIN ROOT [--world W] [--robots N] [--tasks T] [--seed S] [--fault F]
 #                    [--hosts] [--victim ID] [--max-sim-s S] [--max-wall-s S] [--speed X] [--out DIR]
 # The whole fleet as separate processes over real UDP multicast: fleet-sim in lockstep, one
+# Env FLEET_RUN_LOG_CHANNELS: lcm-logger channel regex for events.lcmlog (default SIM_EVENT|TASK_STATUS).
 # fleet-agent per robot, fleet-server with an SQLite --db, and T tasks at seeded random free
 # targets submitted by fleetctl. Without --hosts every process shares one private network
 # namespace (scripts/isolated); with --hosts each robot's agent runs in its own namespace
@@ -92,7 +93,7 @@ fi
 
 set +e  # from here on a failed step (a kill of a process that already died) is not the end
 db="$tmp/fleet.db"; q() { sqlite3 -cmd ".timeout 2000" "$db" "$1" 2>/dev/null || echo 0; }
-(on srv lcm-logger -q -c "SIM_EVENT|TASK_STATUS" "$tmp/events.lcmlog") &
+(on srv lcm-logger -q -c "${FLEET_RUN_LOG_CHANNELS:-SIM_EVENT|TASK_STATUS}" "$tmp/events.lcmlog") &
 logger=$!; pids+=("$logger")
 for id in $ids; do
   drop_k=$((drop_k + 1))

@@ -305,6 +305,7 @@ void FleetAgentNode::Tick(int64_t utime) {
   const double dt = last_tick_utime_ < 0 ? options_.control_period_s : (utime - last_tick_utime_) * 1e-6;
   last_tick_utime_ = utime;
   localizer_.Update(utime);
+  ReportLocalizationChange(utime);
   if (!server_timeout_ && options_.directive_timeout_s > 0 && last_directive_utime_ >= 0 &&
       utime - last_directive_utime_ > static_cast<int64_t>(options_.directive_timeout_s * 1e6)) {
     server_timeout_ = true;  // safe stop: hold here, keep the task and keep localizing
@@ -339,6 +340,21 @@ void FleetAgentNode::Tick(int64_t utime) {
     PublishParticles(utime);
     next_particles_utime_ = utime + static_cast<int64_t>(options_.particles_period_s * 1e6);
   }
+}
+
+// One line on stderr per change of localization state, with why a localized robot got lost:
+// what a teacher (and a test's log) needs to tell a kidnapping from a crowded room.
+void FleetAgentNode::ReportLocalizationChange(int64_t utime) {
+  const auto& e = localizer_.estimate();
+  if (e.state == reported_state_) return;
+  const localization::MclState was = reported_state_;
+  reported_state_ = e.state;
+  if (was != localization::MclState::kLocalized && e.state != localization::MclState::kLocalized) return;
+  std::fprintf(stderr, "fleet-agent %s: t=%.1f s %s (was %s) at (%.2f, %.2f, %.0f deg)%s%s\n",
+               options_.robot_id.c_str(), utime * 1e-6, localization::MclStateName(e.state),
+               localization::MclStateName(was), e.pose.x, e.pose.y, e.pose.theta * 180.0 / M_PI,
+               e.state == localization::MclState::kLost ? ": " : "",
+               e.state == localization::MclState::kLost ? localization::MclLostReasonName(e.lost_reason) : "");
 }
 
 void FleetAgentNode::PublishDrive(int64_t utime) {

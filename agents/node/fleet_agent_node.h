@@ -72,6 +72,7 @@ class FleetAgentNode {
   void OnSonar(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void OnClock(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void OnDirective(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void ReportLocalizationChange(int64_t utime);
   void PublishDrive(int64_t utime);
   void PublishStatus(int64_t utime);
   void PublishParticles(int64_t utime);
@@ -87,6 +88,7 @@ class FleetAgentNode {
   robot::RobotModel model_;
   FleetAgentOptions options_;
   localization::SonarLocalizer localizer_;
+  localization::MclState reported_state_ = localization::MclState::kUninitialized;
   navigation::Navigator navigator_;
   Counters rejected_;
   bridge::Verifier directive_verifier_;

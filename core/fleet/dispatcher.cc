@@ -22,7 +22,8 @@ std::vector<Dispatch> PlanDispatch(const std::vector<RobotView>& free_robots,
         const TaskSpec& spec = queue[t]->spec;
         const bool allowed = spec.robot_id.empty() || spec.robot_id == robots[r]->id;
         const double v = allowed ? cost(*robots[r], spec) : kInfeasible;
-        c(r, t - level_begin) = std::isfinite(v) && v >= 0 ? v : kInfeasible;
+        const double retry = queue[t]->requeued_from == robots[r]->id ? kRetryElsewhereCost : 0.0;
+        c(r, t - level_begin) = std::isfinite(v) && v >= 0 ? v + retry : kInfeasible;
       }
     }
     const Assignment a = SolveAssignment(c);

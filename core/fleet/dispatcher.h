@@ -2,7 +2,10 @@
 // Which free robot gets which queued task. Priority first: the highest priority level is
 // assigned optimally (SolveAssignment over the free robots' estimated costs), then the
 // next level gets the robots left over, and so on. A task pinned to a robot is only
-// feasible for that robot; a task no free robot can reach waits in the queue.
+// feasible for that robot; a task no free robot can reach waits in the queue. A task
+// re-queued from a robot (it failed, made no progress, went lost) goes to another free
+// robot if there is one (kRetryElsewhereCost on top of the first one's cost), else
+// back to the same one.
 #include <functional>
 #include <string>
 #include <vector>
@@ -22,6 +25,8 @@ struct Dispatch {
   std::string robot_id;
   double cost = 0.0;
 };
+
+inline constexpr double kRetryElsewhereCost = 1e6;
 
 // Estimated cost for a robot to do a task (seconds or metres), or kInfeasible.
 using CostFunction = std::function<double(const RobotView& robot, const TaskSpec& task)>;

@@ -40,6 +40,21 @@ TEST(Dispatcher, HigherPriorityFirstThenNearestOverall) {
   EXPECT_EQ(m.count("low-near-b"), 0u);
 }
 
+// A task that made no progress with robot a (a spot its sonars cannot localize in, a
+// blocked door) is tried by another free robot next, even a farther one; with no other
+// free robot it goes back to a.
+TEST(Dispatcher, ARequeuedTaskGoesToAnotherRobotFirst) {
+  TaskBook book;
+  ASSERT_TRUE(book.Submit(At("t", 1.0), 1));
+  ASSERT_TRUE(book.Assign("t", "a", 2));
+  ASSERT_TRUE(book.Requeue("t", "robot a made no progress", 3));
+  EXPECT_EQ(book.Find("t")->requeued_from, "a");
+  const std::vector<RobotView> both = {{"a", {0, 0, 0}}, {"b", {8, 0, 0}}};
+  EXPECT_EQ(RobotOfTask(PlanDispatch(both, book.Queue(), Distance)).at("t"), "b");
+  const std::vector<RobotView> only_a = {{"a", {0, 0, 0}}};
+  EXPECT_EQ(RobotOfTask(PlanDispatch(only_a, book.Queue(), Distance)).at("t"), "a");
+}
+
 TEST(Dispatcher, PinnedAndUnreachableTasks) {
   TaskBook book;
   TaskSpec pinned = At("pinned", 0.0);

@@ -42,7 +42,10 @@ Status TaskBook::Transition(TaskRecord& t, TaskState to, int64_t utime, const st
   t.state = to;
   t.updated_utime = utime;
   t.reason = reason;
-  if (to == TaskState::kQueued) t.robot_id.clear();
+  if (to == TaskState::kQueued && !t.robot_id.empty()) {
+    t.requeued_from = t.robot_id;
+    t.robot_id.clear();
+  }
   history_.push_back({utime, t.spec.id, to, t.robot_id, reason});
   return OkStatus();
 }

@@ -42,6 +42,7 @@ struct TaskRecord {
   std::string robot_id;  // assigned robot ("" while queued)
   int attempts = 0;      // assignments so far
   std::string reason;    // why it failed, was canceled or re-queued
+  std::string requeued_from;  // the robot it was last taken from: another one tries first
 };
 
 struct TaskEvent {

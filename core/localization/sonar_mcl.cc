@@ -11,7 +11,6 @@ namespace sonarfleet::localization {
 namespace {
 
 constexpr float kTwoPi = static_cast<float>(2.0 * M_PI);
-constexpr double kReferenceReadings = 8.0;  // augmented MCL's likelihood is per this many readings
 constexpr int kFineBins = 4096;              // 0.09 deg: trigonometry by table in the hot loops
 constexpr float kFinePerRad = static_cast<float>(kFineBins / (2.0 * M_PI));
 
@@ -36,6 +35,16 @@ const char* MclStateName(MclState s) {
     case MclState::kConverging: return "converging";
     case MclState::kLocalized: return "localized";
     case MclState::kLost: return "lost";
+  }
+  return "?";
+}
+
+const char* MclLostReasonName(MclLostReason r) {
+  switch (r) {
+    case MclLostReason::kNone: return "none";
+    case MclLostReason::kSpread: return "the particle cloud spread";
+    case MclLostReason::kMisfit: return "the readings stopped fitting the map (kidnapped?)";
+    case MclLostReason::kDisagree: return "the map disagrees with the readings at the estimate";
   }
   return "?";
 }
@@ -186,7 +195,7 @@ void SonarMcl::Correct(const std::vector<SonarObservation>& observations) {
 
   const int bins = table_->heading_bins();
   const SonarRangeTable& table = *table_;
-  const float inv_n = 1.0f / static_cast<float>(cols.size());
+  const float fit_scale = static_cast<float>(options_.fit_readings) / static_cast<float>(cols.size());
   CorrectWith([&](const Particle& p, double* fit_likelihood) {
     const int hb = HeadingBin(p.theta);
     const float c = cos_[hb], s = sin_[hb];
@@ -201,7 +210,7 @@ void SonarMcl::Correct(const std::vector<SonarObservation>& observations) {
       fit += col.log_p_fit[code];
     }
     // Scaled to a fixed number of readings, so updates with fewer readings compare.
-    *fit_likelihood = std::exp(fit * inv_n * static_cast<float>(kReferenceReadings));
+    *fit_likelihood = std::exp(fit * fit_scale);
     return ll;
   }, [&](const geometry::Pose2& pose) { return ConsistencyAt(pose, observations); });
 }
@@ -238,6 +247,7 @@ void SonarMcl::FinishCorrection(float max_lw, double w_avg,
       lenient_consistency_ewma_ < options_.localized_min_consistency - options_.consistency_hysteresis) {
     // The cloud is tight, but the map does not agree with the readings there.
     estimate_.state = MclState::kLost;
+    estimate_.lost_reason = MclLostReason::kDisagree;
     localized_streak_ = 0;
   }
   const bool too_many = static_cast<int>(particles_.size()) > options_.max_particles;
@@ -249,7 +259,10 @@ void SonarMcl::FinishCorrection(float max_lw, double w_avg,
   misfit_streak_ = injection > options_.lost_injection_fraction ? misfit_streak_ + 1 : 0;
   if (misfit_streak_ >= options_.lost_injection_updates) {
     localized_streak_ = 0;
-    if (estimate_.state == MclState::kLocalized) estimate_.state = MclState::kLost;
+    if (estimate_.state == MclState::kLocalized) {
+      estimate_.state = MclState::kLost;
+      estimate_.lost_reason = MclLostReason::kMisfit;
+    }
   }
 }
 
@@ -419,7 +432,10 @@ void SonarMcl::UpdateEstimate() {
   localized_streak_ = tight ? localized_streak_ + 1 : 0;
   MclState& s = estimate_.state;
   if (s == MclState::kLocalized) {
-    if (std_xy > options_.lost_std_xy_m) s = MclState::kLost;
+    if (std_xy > options_.lost_std_xy_m) {
+      s = MclState::kLost;
+      estimate_.lost_reason = MclLostReason::kSpread;
+    }
   } else if (localized_streak_ >= options_.localized_updates &&
              consistency_ewma_ >= options_.localized_min_consistency) {
     s = MclState::kLocalized;

@@ -41,6 +41,10 @@ struct MclOptions {
   double alpha_slow = 0.002;
   double alpha_fast = 0.1;
   double max_injection_fraction = 0.25;
+  // w_slow / w_fast average the fit likelihood of this many readings (the update's mean
+  // log-likelihood times this): the larger, the more a slightly worse-fitting place looks
+  // like a kidnapping.
+  double fit_readings = 8.0;
   // Resample when the effective sample size drops below this fraction of the count.
   double resample_ess_fraction = 0.5;
   // Localized when the cloud is this tight for `localized_updates` updates in a row.
@@ -74,6 +78,8 @@ struct MclOptions {
 };
 
 enum class MclState { kUninitialized, kGlobal, kConverging, kLocalized, kLost };
+// Why a localized filter became lost (kNone while it has not been).
+enum class MclLostReason { kNone, kSpread, kMisfit, kDisagree };
 
 struct MclEstimate {
   geometry::Pose2 pose;
@@ -82,6 +88,7 @@ struct MclEstimate {
   int num_particles = 0;
   double injection_fraction = 0.0;  // last update's random injection
   double consistency = 1.0;  // share of the last update's readings that agree with `pose` (shorter ones disagree)
+  MclLostReason lost_reason = MclLostReason::kNone;  // the last localized -> lost transition
 };
 
 struct SonarObservation {
@@ -184,5 +191,6 @@ class SonarMcl {
 };
 
 const char* MclStateName(MclState state);
+const char* MclLostReasonName(MclLostReason reason);
 
 }  // namespace sonarfleet::localization

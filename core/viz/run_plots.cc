@@ -20,6 +20,8 @@ const char* const kTaskNames[] = {"?", "queued", "assigned", "active", "paused",
 
 double Seconds(int64_t utime, int64_t first) { return (utime - first) * 1e-6; }
 
+constexpr double kMaxSonarBins = 20000.0;
+
 }  // namespace
 
 void RunTimelineBuilder::See(int64_t utime) {
@@ -67,8 +69,11 @@ void RunTimelineBuilder::OnTask(const std::string& task_id, int64_t utime, int s
 RunTimeline RunTimelineBuilder::Build() const {
   RunTimeline out;
   out.duration_s = any_ ? Seconds(last_, first_) : 0.0;
-  out.sonar_bin_s = options_.sonar_bin_s;
-  const int bins = std::max(1, static_cast<int>(std::ceil(out.duration_s / options_.sonar_bin_s + 1e-9)));
+  // Bounded whatever the timestamps say: a log that mixes wall-clock and sim-time stamps
+  // spans decades, and 1 s bins over that are gigabytes.
+  out.sonar_bin_s = std::max(options_.sonar_bin_s, out.duration_s / kMaxSonarBins);
+  const int bins = std::clamp(static_cast<int>(std::ceil(out.duration_s / out.sonar_bin_s + 1e-9)), 1,
+                              static_cast<int>(kMaxSonarBins));
   for (const auto& [id, r] : robots_) {
     RobotSeries s;
     s.id = id;
@@ -87,7 +92,7 @@ RunTimeline RunTimelineBuilder::Build() const {
     s.sonar_no_echo.assign(bins, 0);
     int64_t readings = 0, no_echo = 0;
     for (const auto& [utime, c] : r.sonar) {
-      const int b = std::min(bins - 1, static_cast<int>(Seconds(utime, first_) / options_.sonar_bin_s));
+      const int b = std::min(bins - 1, static_cast<int>(Seconds(utime, first_) / out.sonar_bin_s));
       s.sonar_readings[b] += c.first;
       s.sonar_no_echo[b] += c.second;
       readings += c.first;
@@ -149,6 +154,16 @@ std::string Fmt(const char* f, double v) {
   return b;
 }
 
+// Time between axis ticks: 1-2-5 steps, at most about 12 ticks over the run.
+double TickStep(double t_max_s) {
+  double step = 1.0;
+  while (t_max_s / step > 12.0) {
+    const double m = step / std::pow(10.0, std::floor(std::log10(step) + 1e-9));
+    step *= m < 1.5 ? 2.0 : m < 3.0 ? 2.5 : 2.0;
+  }
+  return step;
+}
+
 // Axis box with horizontal grid lines at vmax/4 steps and time ticks.
 void Axes(cv::Mat& img, const PlotLayout& l, const cv::Rect& r, double vmax, const char* fmt, const std::string& title) {
   cv::rectangle(img, r, cv::Scalar(120, 120, 120), 1);
@@ -158,7 +173,7 @@ void Axes(cv::Mat& img, const PlotLayout& l, const cv::Rect& r, double vmax, con
     if (k > 0 && k < 4) cv::line(img, {r.x, y}, {r.x + r.width, y}, cv::Scalar(225, 225, 225), 1);
     Text(img, Fmt(fmt, v), {r.x - 52, y + 4}, 0.4);
   }
-  const double step = l.t_max_s > 120 ? 30 : l.t_max_s > 40 ? 10 : l.t_max_s > 12 ? 2 : 1;
+  const double step = TickStep(l.t_max_s);
   for (double t = 0; t <= l.t_max_s + 1e-9; t += step) {
     const int x = l.X(t);
     cv::line(img, {x, r.y + r.height}, {x, r.y + r.height + 4}, cv::Scalar(120, 120, 120), 1);
@@ -247,7 +262,7 @@ cv::Mat RenderPlots(const RunTimeline& tl, const PlotOptions& options, PlotLayou
     Text(img, lane.label, {4, y0 + lh - 2}, 0.4, {0, 0, 0});
   }
   cv::rectangle(img, tr, cv::Scalar(120, 120, 120), 1);
-  for (double t = 0; t <= l.t_max_s + 1e-9; t += l.t_max_s > 120 ? 30 : l.t_max_s > 40 ? 10 : l.t_max_s > 12 ? 2 : 1)
+  for (double t = 0; t <= l.t_max_s + 1e-9; t += TickStep(l.t_max_s))
     Text(img, Fmt("%.0f", t), {l.X(t) - 8, tr.br().y + 16}, 0.38);
   Text(img, "time [s]", {tr.x + tr.width / 2 - 20, tr.br().y + 34}, 0.45);
   if (layout_out) *layout_out = l;

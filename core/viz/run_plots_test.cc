@@ -73,6 +73,20 @@ int CountColor(const cv::Mat& img, const cv::Rect& r, const cv::Scalar& c, int t
   return n;
 }
 
+// A log whose task messages carry wall-clock stamps and whose sensors carry sim time
+// (a server that started before the simulator) spans 56 years: the bins stay bounded.
+TEST(RunTimeline, MixedClocksDoNotBlowUpTheSonarBins) {
+  RunTimelineBuilder b({});
+  b.OnSonar("r0", kT0, 8, 2);
+  b.OnTask("t1", 1'765'000'000'000'000, 2);  // 2025 on the wall clock
+  const RunTimeline t = b.Build();
+  ASSERT_EQ(t.robots.size(), 1u);
+  EXPECT_LE(t.robots[0].sonar_readings.size(), 20000u);
+  EXPECT_GT(t.sonar_bin_s, 1.0);
+  EXPECT_EQ(t.robots[0].sonar_readings[0], 8);
+  EXPECT_NEAR(t.robots[0].no_echo_rate, 0.25, 1e-12);
+}
+
 TEST(RunPlots, CurvesAndLanesAreWhereTheNumbersSay) {
   RunTimelineBuilder b({});
   for (int i = 0; i <= 100; ++i) {  // 10 s; r0 constantly 0.4 m off, localized; 10 % no echo

@@ -56,6 +56,8 @@ class Scorer {
     const double err_th = std::abs(geometry::NormalizeAngle(est.pose.theta - truth.theta));
     const bool localized = est.state == localization::MclState::kLocalized;
     const bool within = localized && err_xy <= o_.converged_xy_m && err_th <= o_.converged_theta_rad;
+    const bool was_localized = was_localized_;
+    was_localized_ = localized;
     if (localized && err_xy > o_.false_localized_xy_m) ++s_.false_localized_updates;
     if (!s_.kidnapped) {
       ++s_.updates_before_kidnap;
@@ -73,6 +75,12 @@ class Scorer {
         streak_ = 0;
       }
     } else if (!s_.kidnapped) {
+      const bool right = err_xy <= o_.converged_xy_m && err_th <= o_.converged_theta_rad;
+      if (was_localized && !localized && right) {
+        ++s_.needless_lost;
+        ++s_.needless_lost_by_reason[static_cast<int>(est.lost_reason)];
+      }
+      s_.tracked_m = travel - s_.travel_to_converge_m;
       sum_sq_xy_ += err_xy * err_xy;
       sum_sq_th_ += err_th * err_th;
       ++n_err_;
@@ -98,6 +106,7 @@ class Scorer {
   const LocalizationRunOptions& o_;
   LocalizationScore& s_;
   double sum_sq_xy_ = 0, sum_sq_th_ = 0, update_ms_ = 0;
+  bool was_localized_ = false;
   int n_err_ = 0, streak_ = 0, kidnap_streak_ = 0;
   double candidate_travel_ = -1, kidnap_travel_ = -1;
 };

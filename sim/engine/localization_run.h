@@ -59,6 +59,12 @@ struct LocalizationScore {
   double rmse_m = 0.0, rmse_deg = 0.0;
   int updates = 0, false_localized_updates = 0;
   int updates_before_kidnap = 0, false_localized_before_kidnap = 0;
+  // After convergence, before any kidnapping: a localized filter that stopped saying so
+  // while its estimate was still right (within the converged bounds) - a robot that
+  // leaves its task to re-localize for nothing.
+  int needless_lost = 0;
+  int needless_lost_by_reason[4] = {0, 0, 0, 0};  // by localization::MclLostReason
+  double tracked_m = 0.0;  // travel over which needless_lost was counted
   bool kidnapped = false, kidnap_recovered = false;
   double travel_to_recover_m = -1.0;
   double update_ms_mean = 0.0;
