@@ -98,6 +98,9 @@ int main(int argc, char** argv) {
   mcl.min_particles = static_cast<int>(flags.Int("min-particles", mcl.min_particles));
   mcl.lost_injection_updates = static_cast<int>(flags.Int("lost-injection-updates", mcl.lost_injection_updates));
   mcl.fit_readings = flags.Double("fit-readings", mcl.fit_readings);
+  mcl.alpha_slow = flags.Double("alpha-slow", mcl.alpha_slow);
+  mcl.lost_min_consistency = flags.Double("lost-min-consistency", mcl.lost_min_consistency);
+  mcl.slow_average_when_localized = flags.Double("slow-when-localized", mcl.slow_average_when_localized);
   mcl.lost_injection_fraction = flags.Double("lost-injection-fraction", mcl.lost_injection_fraction);
   mcl.localized_min_consistency = flags.Double("min-consistency", mcl.localized_min_consistency);
   if (const std::string e = flags.Errors(); !e.empty()) {

@@ -43,8 +43,16 @@ struct MclOptions {
   double max_injection_fraction = 0.25;
   // w_slow / w_fast average the fit likelihood of this many readings (the update's mean
   // log-likelihood times this): the larger, the more a slightly worse-fitting place looks
-  // like a kidnapping.
-  double fit_readings = 8.0;
+  // like a kidnapping. At 8 a robot tracking correctly over 30 m in the classroom went
+  // lost 13 times per 100 m and random injection pulled it off by 0.7 m RMSE; at 1, 2.3
+  // times and 0.10 m, kidnappings recovered 74 -> 100 % (scripts/eval localize-track).
+  // The cost: a wrong twin place in the symmetric office stays confirmed longer.
+  double fit_readings = 1.0;
+  // When it becomes localized, w_slow is raised to at least this share of w_fast (0: not).
+  // Off: at 1 a kidnapping 5 m after convergence was caught more often (classroom false
+  // confidence 49 -> 19 %), but over 30 m of tracking the robot went needlessly lost 8
+  // times per 100 m instead of 2 (localize-eval --slow-when-localized 1).
+  double slow_average_when_localized = 0.0;
   // Resample when the effective sample size drops below this fraction of the count.
   double resample_ess_fraction = 0.5;
   // Localized when the cloud is this tight for `localized_updates` updates in a row.
@@ -70,6 +78,10 @@ struct MclOptions {
   // kept 3 of 4 agents from ever becoming localized (scripts/demo). localize-eval
   // --min-consistency 0.8 measures it.
   double localized_min_consistency = -1.0;
+  // Lost (only) when the lenient running share falls below this, whatever the above. Off:
+  // at 0.75 classroom false confidence after a kidnapping fell 49 -> 26 %, needless lost
+  // rose 2.3 -> 7.4 per 100 m (localize-eval --lost-min-consistency 0.75).
+  double lost_min_consistency = -1.0;
   double consistency_hysteresis = 0.05;
   // Readings of one update are not independent (same walls, same errors): their
   // log-likelihoods are scaled by this (< 1 flattens the posterior, keeping more hypotheses).
