@@ -54,11 +54,8 @@ set_tests_properties(multiprocess.fleet_link_cut multiprocess.fleet_drop20 PROPE
 set_tests_properties(multiprocess.netns_hosts PROPERTIES LABELS multiprocess TIMEOUT 180)
 add_test(NAME multiprocess.fleet_bad_input
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fleet_bad_input_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
-# DISABLED: with traffic (issue 5, item 3; docs/traffic.md) all 12 tasks were done with no
-# deadlock in 3 of 3 runs, but only 1 of the 3 had zero collisions (the others: a wall hit
-# while re-localizing, a few robot-robot contacts). Run it with
-# tests/fleet_classroom_test.sh build/bin . 4 12 by hand.
-set_tests_properties(multiprocess.fleet_classroom PROPERTIES DISABLED TRUE)
+# Enabled again: with traffic (docs/traffic.md) and the per-reading MCL fit (robots no longer
+# leave their tasks to re-localize), 8 of 8 runs did all 12 tasks with zero collisions.
 set_tests_properties(multiprocess.fleet_classroom multiprocess.fleet_kill_agent multiprocess.fleet_kill_server
   multiprocess.fleet_bad_input PROPERTIES LABELS multiprocess TIMEOUT 300 RUN_SERIAL TRUE)
 # kill-agent runs at 2x real time and took 200 s once (the survivor lost its localization
