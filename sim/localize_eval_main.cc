@@ -34,12 +34,12 @@ double Median(std::vector<double> v) {
 struct Tally {
   std::vector<double> travel, rmse_m, rmse_deg, update_ms;
   int runs = 0, converged = 0, kidnapped = 0, recovered = 0, updates = 0, false_loc = 0;
-  int updates_before = 0, false_before = 0, needless_lost = 0, by_reason[4] = {0, 0, 0, 0};
+  int updates_before = 0, false_before = 0, needless_lost = 0, by_reason[localization::kNumMclLostReasons] = {};
   double tracked_m = 0.0;
   void Add(const sim::LocalizationScore& r) {
     ++runs;
     needless_lost += r.needless_lost;
-    for (int i = 0; i < 4; ++i) by_reason[i] += r.needless_lost_by_reason[i];
+    for (int i = 0; i < localization::kNumMclLostReasons; ++i) by_reason[i] += r.needless_lost_by_reason[i];
     tracked_m += r.tracked_m;
     converged += r.converged;
     if (r.converged) {
@@ -99,8 +99,6 @@ int main(int argc, char** argv) {
   mcl.lost_injection_updates = static_cast<int>(flags.Int("lost-injection-updates", mcl.lost_injection_updates));
   mcl.fit_readings = flags.Double("fit-readings", mcl.fit_readings);
   mcl.alpha_slow = flags.Double("alpha-slow", mcl.alpha_slow);
-  mcl.lost_min_consistency = flags.Double("lost-min-consistency", mcl.lost_min_consistency);
-  mcl.slow_average_when_localized = flags.Double("slow-when-localized", mcl.slow_average_when_localized);
   mcl.lost_injection_fraction = flags.Double("lost-injection-fraction", mcl.lost_injection_fraction);
   mcl.localized_min_consistency = flags.Double("min-consistency", mcl.localized_min_consistency);
   if (const std::string e = flags.Errors(); !e.empty()) {
@@ -191,8 +189,9 @@ int main(int argc, char** argv) {
                   sonar_tally.NeedlessLostPer100m(), sonar_tally.tracked_m, Median(sonar_tally.update_ms), table_s, table->memory_bytes() / 1e6);
     json += buf;
     std::fprintf(stderr, "%-10s needless lost: %d in %.0f m tracked (spread %d, misfit %d, map disagrees %d)\n",
-                 name.c_str(), sonar_tally.needless_lost, sonar_tally.tracked_m, sonar_tally.by_reason[1],
-                 sonar_tally.by_reason[2], sonar_tally.by_reason[3]);
+                 name.c_str(), sonar_tally.needless_lost, sonar_tally.tracked_m, sonar_tally.by_reason[static_cast<int>(localization::MclLostReason::kSpread)],
+                 sonar_tally.by_reason[static_cast<int>(localization::MclLostReason::kMisfit)],
+                 sonar_tally.by_reason[static_cast<int>(localization::MclLostReason::kDisagree)]);
     if (laser) {
       std::snprintf(buf, sizeof(buf),
                     ", \"laser_converged_rate\": %.3f, \"laser_travel_to_converge_m_median\": %.2f, "

@@ -243,9 +243,8 @@ void SonarMcl::FinishCorrection(float max_lw, double w_avg,
   estimate_.consistency = agreement.strict;
   consistency_ewma_ += options_.consistency_alpha * (agreement.strict - consistency_ewma_);
   lenient_consistency_ewma_ += options_.consistency_alpha * (agreement.lenient - lenient_consistency_ewma_);
-  const double lost_below = std::max(options_.localized_min_consistency - options_.consistency_hysteresis,
-                                     options_.lost_min_consistency);
-  if (estimate_.state == MclState::kLocalized && lenient_consistency_ewma_ < lost_below) {
+  if (estimate_.state == MclState::kLocalized &&
+      lenient_consistency_ewma_ < options_.localized_min_consistency - options_.consistency_hysteresis) {
     // The cloud is tight, but the map does not agree with the readings there.
     estimate_.state = MclState::kLost;
     estimate_.lost_reason = MclLostReason::kDisagree;
@@ -440,10 +439,6 @@ void SonarMcl::UpdateEstimate() {
   } else if (localized_streak_ >= options_.localized_updates &&
              consistency_ewma_ >= options_.localized_min_consistency) {
     s = MclState::kLocalized;
-    // The long-term fit average started on the global cloud's poor fit; from here on it is
-    // (a share of) the fit of a tracking filter, else a kidnapping soon after would look
-    // like no misfit.
-    w_slow_ = std::max(w_slow_, options_.slow_average_when_localized * w_fast_);
   } else if (s != MclState::kUninitialized && std_xy < 1.0) {
     s = MclState::kConverging;
   } else if (s == MclState::kConverging && std_xy >= 1.0) {

@@ -48,11 +48,6 @@ struct MclOptions {
   // times and 0.10 m, kidnappings recovered 74 -> 100 % (scripts/eval localize-track).
   // The cost: a wrong twin place in the symmetric office stays confirmed longer.
   double fit_readings = 1.0;
-  // When it becomes localized, w_slow is raised to at least this share of w_fast (0: not).
-  // Off: at 1 a kidnapping 5 m after convergence was caught more often (classroom false
-  // confidence 49 -> 19 %), but over 30 m of tracking the robot went needlessly lost 8
-  // times per 100 m instead of 2 (localize-eval --slow-when-localized 1).
-  double slow_average_when_localized = 0.0;
   // Resample when the effective sample size drops below this fraction of the count.
   double resample_ess_fraction = 0.5;
   // Localized when the cloud is this tight for `localized_updates` updates in a row.
@@ -78,10 +73,6 @@ struct MclOptions {
   // kept 3 of 4 agents from ever becoming localized (scripts/demo). localize-eval
   // --min-consistency 0.8 measures it.
   double localized_min_consistency = -1.0;
-  // Lost (only) when the lenient running share falls below this, whatever the above. Off:
-  // at 0.75 classroom false confidence after a kidnapping fell 49 -> 26 %, needless lost
-  // rose 2.3 -> 7.4 per 100 m (localize-eval --lost-min-consistency 0.75).
-  double lost_min_consistency = -1.0;
   double consistency_hysteresis = 0.05;
   // Readings of one update are not independent (same walls, same errors): their
   // log-likelihoods are scaled by this (< 1 flattens the posterior, keeping more hypotheses).
@@ -92,6 +83,7 @@ struct MclOptions {
 enum class MclState { kUninitialized, kGlobal, kConverging, kLocalized, kLost };
 // Why a localized filter became lost (kNone while it has not been).
 enum class MclLostReason { kNone, kSpread, kMisfit, kDisagree };
+inline constexpr int kNumMclLostReasons = 4;
 
 struct MclEstimate {
   geometry::Pose2 pose;

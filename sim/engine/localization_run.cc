@@ -55,7 +55,8 @@ class Scorer {
     const double err_xy = (est.pose.translation() - truth.translation()).norm();
     const double err_th = std::abs(geometry::NormalizeAngle(est.pose.theta - truth.theta));
     const bool localized = est.state == localization::MclState::kLocalized;
-    const bool within = localized && err_xy <= o_.converged_xy_m && err_th <= o_.converged_theta_rad;
+    const bool right = err_xy <= o_.converged_xy_m && err_th <= o_.converged_theta_rad;
+    const bool within = localized && right;
     const bool was_localized = was_localized_;
     was_localized_ = localized;
     if (localized && err_xy > o_.false_localized_xy_m) ++s_.false_localized_updates;
@@ -75,7 +76,6 @@ class Scorer {
         streak_ = 0;
       }
     } else if (!s_.kidnapped) {
-      const bool right = err_xy <= o_.converged_xy_m && err_th <= o_.converged_theta_rad;
       if (was_localized && !localized && right) {
         ++s_.needless_lost;
         ++s_.needless_lost_by_reason[static_cast<int>(est.lost_reason)];

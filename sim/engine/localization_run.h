@@ -63,7 +63,7 @@ struct LocalizationScore {
   // while its estimate was still right (within the converged bounds) - a robot that
   // leaves its task to re-localize for nothing.
   int needless_lost = 0;
-  int needless_lost_by_reason[4] = {0, 0, 0, 0};  // by localization::MclLostReason
+  int needless_lost_by_reason[localization::kNumMclLostReasons] = {};  // by localization::MclLostReason
   double tracked_m = 0.0;  // travel over which needless_lost was counted
   bool kidnapped = false, kidnap_recovered = false;
   double travel_to_recover_m = -1.0;
