@@ -1,5 +1,6 @@
 // localize-eval [--worlds classroom,office,willow] [--runs N] [--seed S] [--no-kidnap]
 //               [--kidnap-after-m M]   (travel tracked after convergence, before the kidnapping)
+//               [--map MAP.yaml]   (localize on this map, e.g. the rig's sonar map; one world)
 //               [--png-dir DIR]   (a picture of every run: trajectories and particle clouds)
 //               [--compare-laser [--laser-sigma M] [--laser-exponent E] [--laser-beams N]]
 //                 (a laser likelihood-field localizer on the same runs: extra laser_* keys)
@@ -16,6 +17,7 @@
 
 #include "core/common/flags.h"
 #include "core/common/split.h"
+#include "core/io/map_io.h"
 #include "core/io/robot_model_io.h"
 #include "core/viz/localization_render.h"
 #include "sim/engine/localization_run.h"
@@ -101,6 +103,11 @@ int main(int argc, char** argv) {
   mcl.alpha_slow = flags.Double("alpha-slow", mcl.alpha_slow);
   mcl.lost_injection_fraction = flags.Double("lost-injection-fraction", mcl.lost_injection_fraction);
   mcl.localized_min_consistency = flags.Double("min-consistency", mcl.localized_min_consistency);
+  const std::string map_path = flags.String("map", "");
+  if (!map_path.empty() && worlds.size() != 1) {
+    std::fprintf(stderr, "localize-eval: --map needs exactly one world in --worlds\n");
+    return 2;
+  }
   if (const std::string e = flags.Errors(); !e.empty()) {
     std::fprintf(stderr, "localize-eval: %s\n", e.c_str());
     return 2;
@@ -126,7 +133,16 @@ int main(int argc, char** argv) {
     const robot::RobotModel& model = world->robots[0].nominal;
     // The map a sonar robot would localize on: ground truth as sonar sees it (walls,
     // glass, table tops) until the rig's sonar mapping exists.
-    const grid::OccupancyGrid sonar_map = sim::SonarGroundTruthMap(*world);
+    // --map: the map the robots are given instead (the rig's).
+    grid::OccupancyGrid sonar_map = sim::SonarGroundTruthMap(*world);
+    if (!map_path.empty()) {
+      auto loaded = io::LoadRosMap(map_path);
+      if (!loaded) {
+        std::fprintf(stderr, "localize-eval: %s\n", loaded.error().c_str());
+        return 1;
+      }
+      sonar_map = std::move(loaded->grid);
+    }
     auto table = std::make_shared<const localization::SonarRangeTable>(sonar_map, model.sonar.model);
     const double table_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::shared_ptr<const localization::LaserLikelihoodField> field;

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # tests/fleet_run.sh BIN ROOT [--world W] [--robots N] [--tasks T] [--seed S] [--fault F]
 #                    [--hosts] [--victim ID] [--max-sim-s S] [--max-wall-s S] [--speed X] [--out DIR]
+#                    [--map MAP.yaml [--calibration CAL.yaml]]
 # The whole fleet as separate processes over real UDP multicast: fleet-sim in lockstep, one
 # Env FLEET_RUN_LOG_CHANNELS: lcm-logger channel regex for events.lcmlog (default SIM_EVENT|TASK_STATUS).
 # fleet-agent per robot, fleet-server with an SQLite --db, and T tasks at seeded random free
@@ -9,6 +10,11 @@
 # ("host") and the server, simulator, fleetctl and lcm-logger in a server namespace, joined by
 # a bridge (scripts/lib/netns.sh). The simulator is one process, so the robots' bodies live
 # on the server host and each agent reaches its body over the bridge too.
+# --map: the map the fleet works on is MAP.yaml (the rig's sonar map, scripts/demo) instead of
+# the world's ground truth (sim-map): the server starts with no map, `calibration-rig upload`
+# hands it MAP.yaml (and CAL.yaml, the rig robot's calibration) and the agents, started with
+# no map, fetch the served version. Task targets are still drawn from the world's ground
+# truth (free spots of the room, as the teacher knows them).
 # Faults (--fault), each on one robot fixed by --victim (default: the first robot) and
 # triggered on the fleet's state (the database), not on a wall-clock time:
 #   none;
@@ -31,7 +37,7 @@ set -euo pipefail
 bin="$(cd "$1" && pwd)"; root="$(cd "$2" && pwd)"; shift 2
 args=("$@")
 world=classroom; robots=4; tasks=8; seed=1; fault=none; max_sim_s=600; max_wall_s=200; speed=0; out=""
-hosts=0; victim=""
+hosts=0; victim=""; rig_map=""; rig_calibration=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --hosts) hosts=1; shift; continue;;
@@ -41,6 +47,8 @@ while [ $# -gt 0 ]; do
     --world) world="$2";; --robots) robots="$2";; --tasks) tasks="$2";; --seed) seed="$2";;
     --fault) fault="$2";; --max-sim-s) max_sim_s="$2";; --max-wall-s) max_wall_s="$2";;
     --speed) speed="$2";; --out) out="$2";; --victim) victim="$2";;
+    --map) rig_map="$(cd "$(dirname "$2")" && pwd)/$(basename "$2")";;
+    --calibration) rig_calibration="$(cd "$(dirname "$2")" && pwd)/$(basename "$2")";;
     *) echo "fleet_run.sh: unknown flag '$1'" >&2; exit 2;;
   esac
   shift 2
@@ -50,6 +58,8 @@ case "$fault" in
   link-cut) [ "$hosts" = 1 ] || { echo "fleet_run.sh: --fault link-cut needs --hosts" >&2; exit 2; };;
   *) echo "fleet_run.sh: unknown --fault '$fault'" >&2; exit 2;;
 esac
+[ -z "$rig_calibration" ] || [ -n "$rig_map" ] || { echo "fleet_run.sh: --calibration needs --map" >&2; exit 2; }
+[ -z "$rig_map" ] || [ -f "$rig_map" ] || { echo "fleet_run.sh: --map $rig_map: no such file" >&2; exit 2; }
 if [ "$hosts" = 0 ] && [ "${SONARFLEET_ISOLATED:-}" != 1 ]; then
   # One private namespace for the whole run, this script included.
   exec "$root/scripts/isolated" "$0" "$bin" "$root" "${args[@]}"
@@ -93,21 +103,30 @@ fi
 
 set +e  # from here on a failed step (a kill of a process that already died) is not the end
 db="$tmp/fleet.db"; q() { sqlite3 -cmd ".timeout 2000" "$db" "$1" 2>/dev/null || echo 0; }
+agent_map=(--map "$tmp/map.yaml"); server_map=(--map "$tmp/map.yaml")
+[ -z "$rig_map" ] || { agent_map=(); server_map=(); }  # both get the uploaded map from the server
 (on srv lcm-logger -q -c "${FLEET_RUN_LOG_CHANNELS:-SIM_EVENT|TASK_STATUS}" "$tmp/events.lcmlog") &
 logger=$!; pids+=("$logger")
 for id in $ids; do
   drop_k=$((drop_k + 1))
-  (on "$id" "$bin/fleet-agent" --robot "$id" --map "$tmp/map.yaml" --seed "$seed" --fleet-key "$tmp/keys.yaml") \
+  (on "$id" "$bin/fleet-agent" --robot "$id" "${agent_map[@]}" --seed "$seed" --fleet-key "$tmp/keys.yaml") \
     2>"$tmp/agent-$id.log" &
   pids+=("$!"); eval "agent_${id//-/_}=$!"
 done
 start_server() {
   drop_k=$((drop_k + 1))
-  (on srv "$bin/fleet-server" --map "$tmp/map.yaml" --fleet-key "$tmp/keys.yaml" --db "$db" --report-period 5) \
+  (on srv "$bin/fleet-server" "${server_map[@]}" --fleet-key "$tmp/keys.yaml" --db "$db" --report-period 5) \
     2>>"$tmp/fleet-server.log" &
   server=$!; pids+=("$server")
 }
 start_server
+if [ -n "$rig_map" ]; then
+  # The rig hands over its map (and calibration); upload waits until the server serves it.
+  upload=(--map "$rig_map"); [ -z "$rig_calibration" ] || upload+=(--calibration "$rig_calibration")
+  (on srv "$bin/calibration-rig" upload --server-key "$tmp/keys.yaml" "${upload[@]}" \
+    --description "the rig's sonar map" --timeout-s 60) >"$tmp/upload.log" 2>&1 ||
+    { echo "fleet_run.sh: the upload of $rig_map failed:" >&2; cat "$tmp/upload.log" >&2; exit 1; }
+fi
 n=0; attempts=3; [ "$fault" = drop20 ] && attempts=6  # a dropped submit or answer is retried
 while read -r x y; do
   n=$((n + 1))

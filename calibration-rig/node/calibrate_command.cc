@@ -1,5 +1,7 @@
 #include "calibration-rig/node/calibrate_command.h"
 
+#include "calibration-rig/node/rig_model.h"
+
 #include <cmath>
 #include <cstdio>
 #include <ctime>
@@ -203,9 +205,7 @@ int RunCalibrate(int argc, char** argv) {
     std::fprintf(stderr, "calibration-rig calibrate: %s\n", e.c_str());
     return 1;
   };
-  const std::string model_path =
-      model_name.find('/') != std::string::npos ? model_name : sim::DefaultRobotsDir() + "/" + model_name + ".yaml";
-  auto model = io::LoadRobotModel(model_path);
+  auto model = LoadRigModel(model_name);
   if (!model) return fail(model.error());
   auto reference = io::LoadTrajectory(trajectory_path);
   if (!reference) return fail(reference.error());

@@ -9,7 +9,7 @@
 
 namespace sonarfleet::rig {
 
-Status WriteCalibrationLog(const std::string& path, const sim::CalibrationSim& run) {
+Status WriteRigLog(const std::string& path, const std::string& id, const RigRecording& r) {
   namespace ch = bridge::channels;
   struct Event {
     int64_t utime;
@@ -22,11 +22,10 @@ Status WriteCalibrationLog(const std::string& path, const sim::CalibrationSim& r
     msg.encode(buf.data(), 0, static_cast<int>(buf.size()));
     events.push_back({utime, channel, std::move(buf)});
   };
-  const std::string& id = run.robot.id;
-  for (const auto& m : run.odometry) add(m.utime, ch::Odometry(id), bridge::ToLcm(m, id));
-  for (const auto& s : run.input.sonar) add(s.utime, ch::Sonar(id), bridge::ToLcm(s, id));
-  for (const auto& s : run.input.scans) add(s.utime, ch::Laser(id), bridge::ToLcm(s, id));
-  for (const auto& g : run.ground_truth) add(g.utime, ch::GroundTruth(id), bridge::ToLcm(g, id));
+  for (const auto& m : *r.odometry) add(m.utime, ch::Odometry(id), bridge::ToLcm(m, id));
+  for (const auto& s : *r.sonar) add(s.utime, ch::Sonar(id), bridge::ToLcm(s, id));
+  for (const auto& s : *r.laser) add(s.utime, ch::Laser(id), bridge::ToLcm(s, id));
+  for (const auto& g : *r.ground_truth) add(g.utime, ch::GroundTruth(id), bridge::ToLcm(g, id));
   std::stable_sort(events.begin(), events.end(), [](const Event& a, const Event& b) { return a.utime < b.utime; });
   lcm::LogFile log(path, "w");
   if (!log.good()) return Status::Failure(path + ": cannot write LCM log");
@@ -41,6 +40,10 @@ Status WriteCalibrationLog(const std::string& path, const sim::CalibrationSim& r
     if (log.writeEvent(&ev) != 0) return Status::Failure(path + ": write failed");
   }
   return OkStatus();
+}
+
+Status WriteCalibrationLog(const std::string& path, const sim::CalibrationSim& run) {
+  return WriteRigLog(path, run.robot.id, {&run.odometry, &run.input.sonar, &run.input.scans, &run.ground_truth});
 }
 
 }  // namespace sonarfleet::rig

@@ -1,5 +1,7 @@
 #include "calibration-rig/node/map_command.h"
 
+#include "calibration-rig/node/rig_model.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -31,12 +33,13 @@ namespace ch = bridge::channels;
 
 constexpr char kUsage[] =
     "usage: calibration-rig map --log IN.lcmlog --trajectory FILE --robot ID [--model NAME|PATH.yaml]\n"
-    "           --out MAP.yaml [--laser-out MAP.yaml] [--octomap MAP.bt] [--report FILE.json]\n"
+    "           [--calibration CAL.yaml] --out MAP.yaml [--laser-out MAP.yaml] [--octomap MAP.bt] [--report FILE.json]\n"
     "           [--resolution M] [--passes 1|2]\n"
     "Builds the sonar map of robot ID from the SONAR_<ID> scans of an LCM log, placing each reading\n"
     "at the trajectory's pose at its firing time (lines `timestamp_s x y theta`, e.g. from\n"
     "`calibration-rig slam --trajectory`) with the sonar mounts of the robot model (default:\n"
-    "config/robots/reference.yaml; give the calibrated model once there is one). LASER_<ID> scans,\n"
+    "config/robots/reference.yaml) and, with --calibration, the robot's calibration (from\n"
+    "`calibration-rig calibrate --out`) applied to it. LASER_<ID> scans,\n"
     "if any, make a laser map for comparison. Maps are ROS map_server files with a format version.\n";
 
 // Progress on stderr as a bar that redraws itself, at most every percent.
@@ -117,6 +120,7 @@ int RunMap(int argc, char** argv) {
   const std::string trajectory_path = flags.String("trajectory", "");
   const std::string robot_id = flags.String("robot", "");
   const std::string model_arg = flags.String("model", "reference");
+  const std::string calibration_path = flags.String("calibration", "");
   const std::string out_path = flags.String("out", "");
   const std::string laser_out = flags.String("laser-out", "");
   const std::string octomap_path = flags.String("octomap", "");
@@ -139,10 +143,7 @@ int RunMap(int argc, char** argv) {
     return 2;
   }
 
-  const std::string model_path = model_arg.size() > 5 && model_arg.substr(model_arg.size() - 5) == ".yaml"
-                                     ? model_arg
-                                     : sim::DefaultRobotsDir() + "/" + model_arg + ".yaml";
-  auto model = io::LoadRobotModel(model_path);
+  auto model = LoadRigModel(model_arg, calibration_path);
   if (!model) {
     std::fprintf(stderr, "calibration-rig map: %s\n", model.error().c_str());
     return 1;
@@ -226,7 +227,7 @@ int RunMap(int argc, char** argv) {
     std::ofstream out(report_path);
     out << "{\"format_version\": 1, \"command\": \"calibration-rig map\", \"log\": " << JsonString(log_path)
         << ", \"trajectory\": " << JsonString(trajectory_path) << ", \"robot\": " << JsonString(robot_id)
-        << ", \"model\": " << JsonString(model_path) << ", \"poses\": " << trajectory.size()
+        << ", \"model\": " << JsonString(ResolveModelPath(model_arg)) << ", \"calibration\": " << JsonString(calibration_path) << ", \"poses\": " << trajectory.size()
         << ", \"trajectory_length_m\": " << trajectory.LengthM() << ", \"sonar_scans\": " << sonar.size()
         << ", \"laser_scans\": " << laser.size() << ", \"readings\": " << st.readings << ", \"echoes\": " << st.echoes
         << ", \"no_echo\": " << st.no_echo << ", \"too_close\": " << st.too_close << ", \"no_pose\": " << st.no_pose

@@ -4,9 +4,13 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
+#include "calibration-rig/node/rig_model.h"
+#include "calibration-rig/node/slam_reference.h"
 #include "core/common/flags.h"
+#include "core/io/trajectory_io.h"
 
 namespace sonarfleet::rig {
 
@@ -85,20 +89,98 @@ std::string SlamScoresJson(const SlamScores& s, const SlamRun& run) {
          ", \"ms_per_scan_median\": " + Num(s.ms_per_scan_median, 3) + ", " + RunJson(run) + "}";
 }
 
+namespace {
+
+// The JSON report, if one was asked for; false (said on stderr) when it cannot be written.
+bool WriteReport(const std::string& path, const std::string& json) {
+  if (path.empty()) return true;
+  std::ofstream r(path);
+  r << json << "\n";
+  if (!r) std::fprintf(stderr, "calibration-rig slam: cannot write %s\n", path.c_str());
+  return static_cast<bool>(r);
+}
+
+// "X,Y,THETA_DEG" -> pose; nullopt when it is not three finite numbers.
+std::optional<geometry::Pose2> ParseStart(const std::string& text) {
+  double x, y, deg;
+  char tail;
+  if (std::sscanf(text.c_str(), "%lf,%lf,%lf%c", &x, &y, &deg, &tail) != 3) return std::nullopt;
+  if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(deg)) return std::nullopt;
+  return geometry::Pose2(x, y, geometry::NormalizeAngle(deg * M_PI / 180.0));
+}
+
+int RunRigSlam(Flags& flags, const std::string& log, const std::string& carmen, const std::string& robot,
+               const std::string& trajectory, const std::string& report) {
+  const std::string model_arg = flags.String("model", "reference");
+  const std::string calibration = flags.String("calibration", "");
+  const std::string start_text = flags.String("start", "0,0,0");
+  SlamReferenceOptions options;
+  options.refine_on_walls = !flags.Bool("no-wall-refinement");
+  std::string errors = flags.Errors();
+  const auto start = ParseStart(start_text);
+  if (errors.empty() && (log.empty() || !carmen.empty())) errors = "--rig needs --log IN.lcmlog (and no --carmen)";
+  if (errors.empty() && trajectory.empty()) errors = "--trajectory OUT is required";
+  if (errors.empty() && !start) errors = "--start '" + start_text + "' is not X,Y,THETA_DEG";
+  if (!errors.empty()) {
+    std::fprintf(stderr, "calibration-rig slam: %s (--help for usage)\n", errors.c_str());
+    return 2;
+  }
+  auto model = LoadRigModel(model_arg, calibration);
+  if (!model) {
+    std::fprintf(stderr, "calibration-rig slam: %s\n", model.error().c_str());
+    return 1;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  auto run = SlamReferenceFromLog(log, robot, model->kinematics, options, *start);
+  const double cpu_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!run) {
+    std::fprintf(stderr, "calibration-rig slam: %s\n", run.error().c_str());
+    return 1;
+  }
+  if (auto saved = io::SaveTrajectory(trajectory, run->trajectory, "calibration-rig slam --rig " + log); !saved) {
+    std::fprintf(stderr, "calibration-rig slam: %s\n", saved.error().c_str());
+    return 1;
+  }
+  const auto& st = run->stats;
+  char json[512];
+  std::snprintf(json, sizeof json,
+                "{\"scans\": %d, \"poses\": %zu, \"degenerate\": %d, \"poor\": %d, \"failed\": %d, \"walls\": %d, "
+                "\"wall_refinement\": %s, \"rejected_messages\": %lld, \"wall_s\": %.2f}",
+                st.scans, run->trajectory.size(), st.degenerate, st.poor, st.failed, st.walls.walls,
+                options.refine_on_walls ? "true" : "false", static_cast<long long>(run->rejected_messages), cpu_s);
+  if (!WriteReport(report, json)) return 1;
+  std::fprintf(stderr, "slam: %zu poses from %d scans (%d degenerate, %d poor, %d failed), %d walls, %.1f s -> %s\n",
+               run->trajectory.size(), st.scans, st.degenerate, st.poor, st.failed, st.walls.walls, cpu_s,
+               trajectory.c_str());
+  std::printf("%s\n", json);
+  return 0;
+}
+
+}  // namespace
+
 int RunSlamCommand(int argc, char** argv) {
-  Flags flags(argc, argv, {"no-odometry", "help"});
+  Flags flags(argc, argv, {"no-odometry", "rig", "no-wall-refinement", "help"});
   if (flags.Bool("help")) {
     std::printf(
         "usage: calibration-rig slam --carmen IN | --log IN.lcmlog [--robot ID] --trajectory OUT\n"
         "                            [--report FILE.json] [--no-odometry]\n"
+        "       calibration-rig slam --rig --log IN.lcmlog [--robot ID] --trajectory OUT [--model NAME|PATH]\n"
+        "                            [--calibration CAL.yaml] [--start X,Y,THETA_DEG] [--no-wall-refinement]\n"
+        "                            [--report FILE.json]\n"
         "Laser SLAM front end over a recorded log. OUT: one line per scan, `timestamp x y theta`.\n"
-        "With --carmen the report scores the run against the log's corrected poses.\n");
+        "With --carmen the report scores the run against the log's corrected poses.\n"
+        "--rig: the reference robot's own log (10 Hz scans, encoder ticks): the ticks dead reckoned\n"
+        "with the model's wheels (calibrated with --calibration) are the prior, the trajectory is\n"
+        "refined on the room's walls, and --start (default 0,0,0) is the rig's pose at its first\n"
+        "scan in the map frame. This is the trajectory `calibrate` and `map` take.\n");
     return 0;
   }
   const std::string carmen = flags.String("carmen", ""), lcm_log = flags.String("log", "");
   const std::string robot = flags.String("robot", "r0");
   const std::string trajectory = flags.String("trajectory", ""), report = flags.String("report", "");
   const bool no_odometry = flags.Bool("no-odometry");
+  const bool rig = flags.Bool("rig");
+  if (rig) return RunRigSlam(flags, lcm_log, carmen, robot, trajectory, report);
   std::string errors = flags.Errors();
   if (errors.empty() && carmen.empty() == lcm_log.empty()) errors = "give exactly one of --carmen IN or --log IN";
   if (errors.empty() && trajectory.empty()) errors = "--trajectory OUT is required";
@@ -138,14 +220,7 @@ int RunSlamCommand(int argc, char** argv) {
   }
   if (json.empty())
     json = "{\"ms_per_scan_median\": " + Num(Median(run->ms_per_scan), 3) + ", " + RunJson(*run) + "}";
-  if (!report.empty()) {
-    std::ofstream r(report);
-    r << json << "\n";
-    if (!r) {
-      std::fprintf(stderr, "calibration-rig slam: cannot write %s\n", report.c_str());
-      return 1;
-    }
-  }
+  if (!WriteReport(report, json)) return 1;
   std::fprintf(stderr, "slam: %zu scans, %d degenerate, %d poor, %d map updates -> %s\n", run->poses.size(),
                run->num_degenerate, run->num_poor, run->num_map_updates, trajectory.c_str());
   std::printf("%s\n", json.c_str());

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "calibration-rig/node/calibrate_command.h"
+
 namespace sonarfleet::rig {
 
 slam::SlamFrontEndOptions CalibrationSlamOptions() {
@@ -39,6 +41,34 @@ std::vector<geometry::StampedPose> SlamReference(const std::vector<sensors::Lase
   }
   if (options.refine_on_walls) out = calibration::RefineTrajectoryOnWalls(scans, out, options.walls, &stats->walls);
   return out;
+}
+
+Result<RigSlamResult> SlamReferenceFromLog(const std::string& log_path, const std::string& robot_id,
+                                           const kinematics::DiffDriveParams& kinematics,
+                                           const SlamReferenceOptions& options, const geometry::Pose2& start) {
+  auto log = ReadCalibrationLog(log_path, robot_id);
+  if (!log) return Result<RigSlamResult>::Failure(log.error());
+  if (log->input.encoders.empty())
+    return Result<RigSlamResult>::Failure(log_path + ": no odometry of robot '" + robot_id + "'");
+  if (log->input.scans.empty())
+    return Result<RigSlamResult>::Failure(log_path + ": no laser scans of robot '" + robot_id + "'");
+  std::vector<sensors::OdometryMeasurement> odometry;
+  for (const auto& p : calibration::IntegrateEncoders(log->input.encoders, kinematics)) {
+    sensors::OdometryMeasurement m;
+    m.utime = p.utime;
+    m.pose = p.pose;
+    odometry.push_back(m);
+  }
+  RigSlamResult r;
+  r.rejected_messages = log->rejected.Total();
+  r.trajectory = SlamReference(log->input.scans, odometry, options, &r.stats);
+  if (r.trajectory.empty()) return Result<RigSlamResult>::Failure(log_path + ": no scan could be matched");
+  const geometry::Pose2 map_from_slam = start * r.trajectory.front().pose.Inverse();
+  for (auto& p : r.trajectory) {
+    const geometry::Pose2 w = map_from_slam * p.pose;
+    p.pose = {w.x, w.y, geometry::NormalizeAngle(w.theta)};
+  }
+  return r;
 }
 
 }  // namespace sonarfleet::rig

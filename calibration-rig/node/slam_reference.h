@@ -3,10 +3,12 @@
 // per laser scan, with the raw odometry (nominal kinematics) interpolated at the scan's
 // time as the prior, then refined on the room's walls (calibration::RefineTrajectoryOnWalls).
 // This is what `calibration-rig slam --trajectory` writes, in memory.
+#include <string>
 #include <vector>
 
 #include "core/calibration/encoder_track.h"
 #include "core/calibration/wall_refinement.h"
+#include "core/common/result.h"
 #include "core/slam/slam_front_end.h"
 #include "core/sensors/measurements.h"
 
@@ -35,5 +37,23 @@ struct SlamReferenceStats {
 std::vector<geometry::StampedPose> SlamReference(const std::vector<sensors::LaserScan>& scans,
                                                   const std::vector<sensors::OdometryMeasurement>& odometry,
                                                   const SlamReferenceOptions& options, SlamReferenceStats* stats);
+
+}  // namespace sonarfleet::rig
+
+namespace sonarfleet::rig {
+
+// `calibration-rig slam --rig`: the reference robot's own LCM log (LASER_, ODOM_<id>):
+// the encoder ticks dead reckoned with `kinematics` (the calibrated ones, once there are
+// some) as the prior, then SlamReference. The trajectory is put in the map frame by
+// `start`, the rig's pose at its first scan (the building's frame: the rig starts at a
+// known spot). Fails when the log cannot be read or has no odometry or laser scans.
+struct RigSlamResult {
+  std::vector<geometry::StampedPose> trajectory;
+  SlamReferenceStats stats;
+  int64_t rejected_messages = 0;
+};
+Result<RigSlamResult> SlamReferenceFromLog(const std::string& log_path, const std::string& robot_id,
+                                           const kinematics::DiffDriveParams& kinematics,
+                                           const SlamReferenceOptions& options, const geometry::Pose2& start);
 
 }  // namespace sonarfleet::rig
