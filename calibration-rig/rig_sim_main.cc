@@ -6,7 +6,8 @@
 //                           8 sonars mounted off their nominal poses (sim::RunCalibrationSim);
 //   DIR/survey.lcmlog       a covering drive of the same robot through WORLD (lattice goals
 //                           over the free space, sim::RunCoverage);
-//   DIR/survey-start.txt    "x,y,theta_deg": where the rig was put down for the survey (the
+//   DIR/calibration-start.txt, DIR/survey-start.txt
+//                           "x,y,theta_deg": where the rig was put down for each drive (the
 //                           known spot that fixes the map frame, `calibration-rig slam --start`).
 // NOT the rig's online mode (which is not built yet): both drives are steered on the
 // simulator's true pose, standing in for the SLAM pose the rig would steer on. Everything
@@ -24,6 +25,16 @@
 #include "sim/engine/world.h"
 
 using namespace sonarfleet;
+
+namespace {
+
+void WriteStart(const std::string& path, const geometry::Pose2& p) {
+  std::ofstream out(path);
+  out.precision(9);
+  out << p.x << "," << p.y << "," << p.theta * 180.0 / M_PI << "\n";
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   Flags flags(argc, argv, {"help"});
@@ -68,6 +79,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "rig-sim: %s\n", w.error().c_str());
     return 1;
   }
+  const geometry::Pose2 cal_start = cal->ground_truth.empty() ? cal->robot.start : cal->ground_truth.front().pose;
+  const std::string cal_start_path = out_dir + "/calibration-start.txt";
+  WriteStart(cal_start_path, cal_start);
   std::fprintf(stderr, "rig-sim: calibration manoeuvre: %.0f s of sim time, %zu laser scans, %zu sonar scans, %d collisions\n",
                cal->sim_s, cal->input.scans.size(), cal->input.sonar.size(), cal->collisions);
 
@@ -96,10 +110,11 @@ int main(int argc, char** argv) {
     return 1;
   }
   const std::string start_path = out_dir + "/survey-start.txt";
-  std::ofstream(start_path) << ref.start.x << "," << ref.start.y << "," << ref.start.theta * 180.0 / M_PI << "\n";
+  WriteStart(start_path, ref.start);
   std::fprintf(stderr, "rig-sim: survey of %s: %.0f m in %.0f s of sim time, %d/%d goals reached, %d collisions\n",
                world_name.c_str(), run.distance_m, run.sim_time_s, run.goals_reached, run.goals, run.collisions);
-  std::printf("wrote: %s\nwrote: %s\nwrote: %s\n", cal_log.c_str(), survey_log.c_str(), start_path.c_str());
+  std::printf("wrote: %s\nwrote: %s\nwrote: %s\nwrote: %s\n", cal_log.c_str(), cal_start_path.c_str(), survey_log.c_str(),
+              start_path.c_str());
   std::printf("{\"robot\": \"%s\", \"calibration_sim_s\": %.1f, \"survey_m\": %.1f, \"survey_sim_s\": %.1f, "
               "\"survey_goals\": %d, \"survey_goals_reached\": %d, \"collisions\": %d}\n",
               ref.id.c_str(), cal->sim_s, run.distance_m, run.sim_time_s, run.goals, run.goals_reached,

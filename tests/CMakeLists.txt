@@ -69,6 +69,10 @@ add_test(NAME multiprocess.map_upload
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/map_upload_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
 set_tests_properties(multiprocess.map_upload PROPERTIES LABELS multiprocess TIMEOUT 300 RUN_SERIAL TRUE)
 # Issue 6 item 3: fleet-log --split-mb rotates (fleet-logger), nothing lost at the switches.
+# scripts/demo's pipeline (rig -> server -> agents), small.
+add_test(NAME multiprocess.demo_pipeline
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/demo_pipeline_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+set_tests_properties(multiprocess.demo_pipeline PROPERTIES LABELS multiprocess TIMEOUT 400 RUN_SERIAL TRUE)
 add_test(NAME multiprocess.fleet_log_rotation
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fleet_log_rotation_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
 set_tests_properties(multiprocess.fleet_log_rotation PROPERTIES LABELS multiprocess TIMEOUT 120 RUN_SERIAL TRUE)

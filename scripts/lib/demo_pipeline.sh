@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# scripts/lib/demo_pipeline.sh --bin BIN_DIR --out DIR [--world NAME] [--robots N] [--tasks T]
+#                              [--seed S] [--map rig|truth]
+# scripts/demo's work once everything is built (scripts/demo installs and builds first; the
+# test multiprocess.demo_pipeline runs this directly). See scripts/demo --help.
+set -euo pipefail
+ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
+log() { echo "[sonarfleet] $*" >&2; }
+
+bin="" world=classroom robots=4 tasks=12 out="" seed=1 map=rig
+while [ $# -gt 0 ]; do
+  case "$1" in -h|--help) sed -n '2,14p' "$ROOT/scripts/demo" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
+  [ $# -ge 2 ] || { echo "demo: '$1' needs a value (see --help)" >&2; exit 2; }
+  case "$1" in
+    --world) world="$2" ;; --robots) robots="$2" ;; --tasks) tasks="$2" ;;
+    --out) out="$2" ;; --seed) seed="$2" ;; --map) map="$2" ;; --bin) bin="$2" ;;
+    *) echo "demo: unknown option '$1' (see --help)" >&2; exit 2 ;;
+  esac
+  shift 2
+done
+[[ "$robots" =~ ^[0-9]+$ ]] && [ "$robots" -ge 1 ] || { echo "demo: --robots needs a positive integer" >&2; exit 2; }
+[[ "$tasks" =~ ^[0-9]+$ ]] && [ "$tasks" -ge 1 ] || { echo "demo: --tasks needs a positive integer" >&2; exit 2; }
+[[ "$seed" =~ ^[0-9]+$ ]] || { echo "demo: --seed needs a non-negative integer" >&2; exit 2; }
+case "$map" in rig|truth) ;; *) echo "demo: --map must be rig or truth, not '$map'" >&2; exit 2 ;; esac
+
+[ -n "$bin" ] && [ -x "$bin/rig-sim" ] || { echo "demo: --bin must be the build's bin directory" >&2; exit 2; }
+[ -n "$out" ] || { echo "demo: --out DIR is required" >&2; exit 2; }
+mkdir -p "$out"
+out="$(cd "$out" && pwd)"
+bin="$(cd "$bin" && pwd)"
+rig="$out/rig"
+rm -rf "$rig" "$out/fleet"
+mkdir -p "$rig"
+
+log "1/3 the rig: calibration drive in the calibration room, then a survey of '$world' (simulated, recorded as LCM logs)"
+"$bin/rig-sim" --out "$rig" --world "$world" --seed "$seed" >"$rig/rig-sim.json" 2>"$rig/rig-sim.log" ||
+  { cat "$rig/rig-sim.log" >&2; exit 1; }
+tail -n 2 "$rig/rig-sim.log" >&2
+run_rig() {  # run_rig NAME CMD...: one rig step, its output kept in $rig/NAME.log
+  local name="$1"; shift
+  if ! "$@" >"$rig/$name.log" 2>&1; then
+    cat "$rig/$name.log" >&2; echo "demo: the rig step '$name' failed" >&2; exit 1
+  fi
+}
+log "    laser SLAM over the calibration drive, then the calibration (wheels, 8 sonar mounts)"
+run_rig slam-calibration "$bin/calibration-rig" slam --rig --log "$rig/calibration.lcmlog" --robot ref \
+  --start "$(cat "$rig/calibration-start.txt")" --trajectory "$rig/calibration-trajectory.txt"
+run_rig calibrate "$bin/calibration-rig" calibrate --log "$rig/calibration.lcmlog" --robot ref \
+  --trajectory "$rig/calibration-trajectory.txt" --out "$rig/ref.calibration.yaml" --report "$rig/calibration.json" \
+  --world calibration-eval
+log "    laser SLAM over the survey with the calibrated wheels, then the sonar map with the calibrated mounts"
+run_rig slam-survey "$bin/calibration-rig" slam --rig --log "$rig/survey.lcmlog" --robot ref \
+  --calibration "$rig/ref.calibration.yaml" --start "$(cat "$rig/survey-start.txt")" --trajectory "$rig/survey-trajectory.txt"
+run_rig map "$bin/calibration-rig" map --log "$rig/survey.lcmlog" --robot ref --trajectory "$rig/survey-trajectory.txt" \
+  --calibration "$rig/ref.calibration.yaml" --out "$rig/sonar-map.yaml" --laser-out "$rig/laser-map.yaml" \
+  --octomap "$rig/sonar-map.bt" --report "$rig/map.json"
+
+fleet_map=(--map "$rig/sonar-map.yaml" --calibration "$rig/ref.calibration.yaml")
+if [ "$map" = truth ]; then
+  "$bin/sim-map" --world "$world" --out "$rig/truth-map.yaml" >/dev/null
+  fleet_map=(--map "$rig/truth-map.yaml" --calibration "$rig/ref.calibration.yaml")
+fi
+log "2/3 the fleet: fleet-server, the rig's upload, $robots agents localizing globally, $tasks tasks (fleet-sim in lockstep)"
+FLEET_RUN_LOG_CHANNELS='.*' "$ROOT/tests/fleet_run.sh" "$bin" "$ROOT" --world "$world" --robots "$robots" \
+  --tasks "$tasks" --seed "$seed" "${fleet_map[@]}" --max-sim-s 900 --max-wall-s 600 --out "$out/fleet" \
+  >"$out/fleet.json" 2>"$out/fleet.log" || { tail -n 30 "$out/fleet.log" >&2; exit 1; }
+mv "$out/fleet/events.lcmlog" "$out/run.lcmlog"
+
+log "3/3 the summary and the picture"
+"$bin/fleet-render" "$out/run.lcmlog" --world "$world" --out "$out/run.png" 2>"$out/render.log" ||
+  { cat "$out/render.log" >&2; exit 1; }
+"$bin/fleet-render" "$out/run.lcmlog" --world "$world" --json 2>/dev/null | tail -n 1 >"$out/render.json" || true
+python3 "$ROOT/scripts/lib/demo_summary.py" "$rig" "$out" "$map" | tee "$out/summary.txt" >&2
+echo "wrote: $out/summary.txt"
+echo "wrote: $out/run.lcmlog"
+echo "wrote: $out/run.png"
+echo "wrote: $rig/ref.calibration.yaml"
+echo "wrote: $rig/sonar-map.yaml"
+echo "wrote: $rig/sonar-map.bt"
+echo "wrote: $rig/calibration.lcmlog"
+echo "wrote: $rig/survey.lcmlog"
+echo "wrote: $out/fleet"

@@ -1,0 +1,70 @@
+#!/usr/bin/env python3
+"""demo_summary.py RIG_DIR OUT_DIR MAP: scripts/demo's closing summary, in plain words.
+
+Reads what the demo's steps wrote: RIG_DIR/rig-sim.json, calibration.json, map.json,
+OUT_DIR/fleet.json (tests/fleet_run.sh) and render.json (fleet-render --json). A missing
+or unreadable file is said, not fatal: the summary then shows what there is."""
+import json
+import os
+import sys
+
+
+def load(path):
+    """The file as one JSON object, or else its last line as one (a tool's stdout)."""
+    try:
+        with open(path) as f:
+            text = f.read()
+        try:
+            return json.loads(text)
+        except ValueError:
+            return json.loads(text.strip().splitlines()[-1])
+    except (OSError, ValueError, IndexError) as e:
+        print(f"  ({os.path.basename(path)}: not readable: {e})")
+        return None
+
+
+def main():
+    if len(sys.argv) != 4:
+        sys.exit("usage: demo_summary.py RIG_DIR OUT_DIR rig|truth")
+    rig, out, which = sys.argv[1:]
+    print("== sonarfleet demo summary")
+    sim = load(os.path.join(rig, "rig-sim.json"))
+    if sim:
+        print(f"rig drives (simulated): calibration {sim['calibration_sim_s']:.0f} s, survey {sim['survey_m']:.0f} m "
+              f"in {sim['survey_sim_s']:.0f} s ({sim['survey_goals_reached']}/{sim['survey_goals']} survey goals), "
+              f"{sim['collisions']} collisions")
+    cal = load(os.path.join(rig, "calibration.json"))
+    if cal:
+        k = cal.get("kinematics") or {}
+        wheels = [k[n]["error_pct"] for n in ("wheel_radius_left_m", "wheel_radius_right_m") if n in k]
+        sonars = [s for s in cal.get("sonars", []) if "error_m" in s]
+        line = "calibration of 'ref' against the simulator's truth:"
+        if wheels:
+            line += f" wheel radii {max(wheels):.3f} % off, baseline {k['baseline_m']['error_pct']:.3f} % off;"
+        if sonars:
+            line += (f" {len(sonars)}/{len(cal['sonars'])} sonars within {max(s['error_m'] for s in sonars) * 100:.2f} cm"
+                     f" / {max(s['error_deg'] for s in sonars):.2f} deg")
+        print(line)
+    m = load(os.path.join(rig, "map.json"))
+    if m:
+        g = m["map"]
+        print(f"sonar map: {g['width']} x {g['height']} cells of {g['resolution_m']} m, {g['occupied_cells']} occupied, "
+              f"from {m['readings']} readings along {m['trajectory_length_m']:.0f} m of SLAM trajectory")
+    print("the fleet worked on: " + ("the rig's sonar map (uploaded to fleet-server)" if which == "rig" else
+                                     "the world's ground truth (--map truth), not the rig's map"))
+    f = load(os.path.join(out, "fleet.json"))
+    if f:
+        print(f"tasks: {f['tasks_done']}/{f['tasks']} done, {f['tasks_failed']} failed, {f['deadlocks']} unfinished; "
+              f"mean task {f['mean_task_s']} s; {f['sim_s']} s of sim time in {f['wall_s']} s; "
+              f"collisions: {f['wall_collisions']} with walls, {f['robot_collisions']} between robots")
+    r = load(os.path.join(out, "render.json"))
+    if r:
+        for rid, s in sorted(r.get("robots", {}).items()):
+            err = s.get("mean_error_localized_m")
+            err_text = f"{err:.2f} m" if isinstance(err, (int, float)) else "-"
+            print(f"  {rid}: localized {100 * s.get('localized_fraction', 0):.0f} % of the time, mean error while "
+                  f"localized {err_text}, {s.get('goals', 0)} goals reached, {s.get('collisions', 0)} collisions")
+
+
+if __name__ == "__main__":
+    main()
