@@ -142,6 +142,11 @@ int main(int argc, char** argv) {
       map_from_server ? "version " + std::to_string(options.map_version) + " from the fleet server" : map_path;
   const auto t0 = std::chrono::steady_clock::now();
   auto table = std::make_shared<const localization::SonarRangeTable>(*map_grid, model->sonar.model);
+  if (table->robot_cells().empty()) {
+    std::fprintf(stderr, "fleet-agent %s: map %s has no free space where the robot fits\n", options.robot_id.c_str(),
+                 map_name.c_str());
+    return 1;
+  }
   std::fprintf(stderr, "fleet-agent %s: map %s, sonar tables %.1f MB in %.1f s\n", options.robot_id.c_str(),
                map_name.c_str(), table->memory_bytes() / 1e6,
                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
@@ -194,6 +199,11 @@ int main(int argc, char** argv) {
         // A new version: the localizer keeps its particles; building the tables takes a
         // moment, during which a lockstep simulator waits and a real robot's watchdog stops it.
         auto new_table = std::make_shared<const localization::SonarRangeTable>(newer->grid, model->sonar.model);
+        if (new_table->robot_cells().empty()) {
+          std::fprintf(stderr, "fleet-agent %s: map version %lld refused: no free space where the robot fits\n",
+                       options.robot_id.c_str(), static_cast<long long>(newer->payload.description.version));
+          continue;
+        }
         node.SetMap(newer->grid, new_table, newer->payload.description.version);
         std::fprintf(stderr, "fleet-agent %s: map version %lld taken (localization %s kept)\n",
                      options.robot_id.c_str(), static_cast<long long>(newer->payload.description.version),

@@ -1,5 +1,6 @@
 #include "agents/node/replay.h"
 
+#include <cmath>
 #include <cstdio>
 #include <lcm/lcm-cpp.hpp>
 #include <sonarfleet/odometry_t.hpp>
@@ -37,14 +38,18 @@ Result<ReplayStats> ReplayLocalization(const std::string& log_path, const std::s
                                        std::shared_ptr<const localization::SonarRangeTable> table,
                                        const robot::RobotModel& model,
                                        const localization::SonarLocalizerOptions& options, uint64_t seed,
-                                       const std::string& trajectory_path) {
+                                       const std::string& trajectory_path, int64_t start_utime,
+                                       const std::optional<geometry::Pose2>& initial_pose) {
   lcm::LogFile log(log_path, "r");
   if (!log.good()) return Result<ReplayStats>::Failure(log_path + ": cannot open LCM log");
-  std::FILE* out = std::fopen(trajectory_path.c_str(), "w");
-  if (out == nullptr) return Result<ReplayStats>::Failure(trajectory_path + ": cannot write trajectory");
-  std::fprintf(out, "# timestamp_s x_m y_m theta_rad localized  (fleet-agent --replay %s, robot %s, seed %llu)\n",
+  std::FILE* out = trajectory_path.empty() ? nullptr : std::fopen(trajectory_path.c_str(), "w");
+  if (out == nullptr && !trajectory_path.empty())
+    return Result<ReplayStats>::Failure(trajectory_path + ": cannot write trajectory");
+  if (out != nullptr)
+    std::fprintf(out, "# timestamp_s x_m y_m theta_rad localized  (fleet-agent --replay %s, robot %s, seed %llu)\n",
                log_path.c_str(), robot_id.c_str(), static_cast<unsigned long long>(seed));
   localization::SonarLocalizer localizer(std::move(table), model, options, seed);
+  if (initial_pose) localizer.mcl().InitializeGaussian(*initial_pose, {0.1, 0.1, 3.0 * M_PI / 180.0}, options.mcl.max_particles);
   const std::string odom_channel = ch::Odometry(robot_id), sonar_channel = ch::Sonar(robot_id);
   ReplayStats stats;
   while (const lcm::LogEvent* ev = log.readNextEvent()) {
@@ -52,12 +57,12 @@ Result<ReplayStats> ReplayLocalization(const std::string& log_path, const std::s
     int64_t utime = -1;
     if (ev->channel == odom_channel) {
       sensors::OdometryMeasurement m;
-      if (!DecodeEvent<odometry_t>(*ev, &stats, &m)) continue;
+      if (!DecodeEvent<odometry_t>(*ev, &stats, &m) || m.utime < start_utime) continue;
       localizer.OnOdometry(m);
       utime = m.utime;
     } else if (ev->channel == sonar_channel) {
       sensors::SonarScan m;
-      if (!DecodeEvent<sonar_scan_t>(*ev, &stats, &m)) continue;
+      if (!DecodeEvent<sonar_scan_t>(*ev, &stats, &m) || m.utime < start_utime) continue;
       localizer.OnSonar(m);
       utime = m.utime;
     } else {
@@ -69,9 +74,11 @@ Result<ReplayStats> ReplayLocalization(const std::string& log_path, const std::s
     const bool localized = e.state == localization::MclState::kLocalized;
     ++stats.updates;
     stats.localized_updates += localized;
-    std::fprintf(out, "%.6f %.4f %.4f %.5f %d\n", utime * 1e-6, e.pose.x, e.pose.y, e.pose.theta, localized ? 1 : 0);
+    stats.trajectory.push_back({utime, e.pose, localized});
+    if (out != nullptr)
+      std::fprintf(out, "%.6f %.4f %.4f %.5f %d\n", utime * 1e-6, e.pose.x, e.pose.y, e.pose.theta, localized ? 1 : 0);
   }
-  std::fclose(out);
+  if (out != nullptr) std::fclose(out);
   return stats;
 }
 

@@ -85,22 +85,6 @@ std::string JsonString(const std::string& s) {
   return out + "\"";
 }
 
-// The grid covering the trajectory and everything its sensors reach.
-grid::GridGeometry GeometryAround(const mapping::Trajectory& t, double reach_m, double resolution_m) {
-  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
-  for (const auto& p : t.poses()) {
-    x0 = std::min(x0, p.pose.x), y0 = std::min(y0, p.pose.y);
-    x1 = std::max(x1, p.pose.x), y1 = std::max(y1, p.pose.y);
-  }
-  grid::GridGeometry g;
-  g.resolution_m = resolution_m;
-  g.origin = {std::floor((x0 - reach_m) / resolution_m) * resolution_m,
-              std::floor((y0 - reach_m) / resolution_m) * resolution_m, 0.0};
-  g.width = static_cast<int>(std::ceil((x1 + reach_m - g.origin.x) / resolution_m));
-  g.height = static_cast<int>(std::ceil((y1 + reach_m - g.origin.y) / resolution_m));
-  return g;
-}
-
 int64_t CountState(const grid::OccupancyGrid& g, grid::CellState state) {
   int64_t n = 0;
   for (int cy = 0; cy < g.height(); ++cy)
@@ -188,7 +172,7 @@ int RunMap(int argc, char** argv) {
   }
 
   const double reach = std::max(model->sonar.model.max_range_m, model->laser ? model->laser->model.range_max_m : 0.0) + 0.5;
-  const grid::GridGeometry geometry = GeometryAround(trajectory, reach, resolution);
+  const grid::GridGeometry geometry = mapping::CoveringGeometry(trajectory, reach, resolution);
   const mapping::SonarMapperOptions options;
   Progress mapping_progress("sonar map");
   std::unique_ptr<mapping::SonarMapper> mapper;

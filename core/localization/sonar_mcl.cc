@@ -84,6 +84,9 @@ void SonarMcl::SetTable(std::shared_ptr<const SonarRangeTable> table) {
 Particle SonarMcl::RandomParticle() {
   const auto& cells = table_->robot_cells();
   const auto& g = table_->geometry();
+  if (cells.empty())  // no room anywhere (a map the agent refuses): the whole map, never a crash
+    return {static_cast<float>(g.origin.x + rng_.Uniform() * g.width_m()),
+            static_cast<float>(g.origin.y + rng_.Uniform() * g.height_m()), (rng_.Uniform() - 0.5f) * kTwoPi, 0.f};
   const int32_t c = cells[rng_.Below(static_cast<uint32_t>(cells.size()))];
   const int cx = c % g.width, cy = c / g.width;
   const float cell = static_cast<float>(g.resolution_m);
@@ -100,7 +103,8 @@ void SonarMcl::InitializeUniform(int n) {
   const auto& g = table_->geometry();
   const float cell = static_cast<float>(g.resolution_m);
   const double per_particle = static_cast<double>(cells.size()) / particles_.size();
-  for (size_t i = 0; i < particles_.size(); ++i) {
+  for (size_t i = 0; i < particles_.size() && cells.empty(); ++i) particles_[i] = RandomParticle();
+  for (size_t i = 0; i < particles_.size() && !cells.empty(); ++i) {
     const size_t k = std::min(cells.size() - 1, static_cast<size_t>((i + rng_.Uniform()) * per_particle));
     const int cx = cells[k] % g.width, cy = cells[k] / g.width;
     particles_[i] = {static_cast<float>(g.origin.x) + (cx + rng_.Uniform()) * cell,

@@ -168,6 +168,36 @@ TEST_F(SonarMclTest, ATightCloudThatTheReadingsContradictIsNotLocalized) {
   }
 }
 
+// A map with no free space where the robot fits (a sparse sonar map: thin free cones in
+// unknown space) has no cells to sample: the filter spreads over the whole map instead of
+// indexing an empty list (this crashed on the real-log maps).
+TEST(SonarMclNoRoom, UniformInitializationWithoutRobotCellsStaysOnTheMap) {
+  grid::GridGeometry g;
+  g.resolution_m = 0.05;
+  g.width = 40, g.height = 30;
+  grid::OccupancyGrid map(g);
+  for (int cx = 10; cx < 30; ++cx) map.SetProbability(cx, 15, 0.05);  // one free row in unknown
+  const robot::RobotModel model = Model();
+  auto table = std::make_shared<SonarRangeTable>(map, model.sonar.model);
+  ASSERT_TRUE(table->robot_cells().empty());
+  SonarMcl mcl(table, model, {}, 5);
+  mcl.InitializeUniform(500);
+  ASSERT_EQ(mcl.particles().size(), 500u);
+  for (const auto& p : mcl.particles()) {
+    EXPECT_GE(p.x, g.origin.x);
+    EXPECT_LE(p.x, g.origin.x + g.width_m());
+    EXPECT_GE(p.y, g.origin.y);
+    EXPECT_LE(p.y, g.origin.y + g.height_m());
+  }
+  // Random injection draws from the same (empty) list.
+  const std::vector<SonarObservation> obs = {{0, 1.0, true}, {1, 1.0, true}};
+  for (int i = 0; i < 20; ++i) {
+    mcl.Predict({0.05, 0.0, 0.0});
+    mcl.Correct(obs);
+  }
+  EXPECT_FALSE(mcl.particles().empty());
+}
+
 TEST(FastRandom, NormalTableHasUnitVarianceAndUniformIsInRange) {
   FastRandom rng(3);
   double sum = 0, sum2 = 0;

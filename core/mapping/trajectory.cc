@@ -1,6 +1,9 @@
 #include "core/mapping/trajectory.h"
 
 #include <algorithm>
+#include <cmath>
+
+#include <algorithm>
 #include <cassert>
 
 namespace sonarfleet::mapping {
@@ -36,6 +39,21 @@ double Trajectory::LengthM() const {
   for (size_t i = 1; i < poses_.size(); ++i)
     length += (poses_[i].pose.translation() - poses_[i - 1].pose.translation()).norm();
   return length;
+}
+
+grid::GridGeometry CoveringGeometry(const Trajectory& t, double reach_m, double resolution_m) {
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (const auto& p : t.poses()) {
+    x0 = std::min(x0, p.pose.x), y0 = std::min(y0, p.pose.y);
+    x1 = std::max(x1, p.pose.x), y1 = std::max(y1, p.pose.y);
+  }
+  grid::GridGeometry g;
+  g.resolution_m = resolution_m;
+  g.origin = {std::floor((x0 - reach_m) / resolution_m) * resolution_m,
+              std::floor((y0 - reach_m) / resolution_m) * resolution_m, 0.0};
+  g.width = static_cast<int>(std::ceil((x1 + reach_m - g.origin.x) / resolution_m));
+  g.height = static_cast<int>(std::ceil((y1 + reach_m - g.origin.y) / resolution_m));
+  return g;
 }
 
 }  // namespace sonarfleet::mapping

@@ -8,6 +8,7 @@
 
 #include "core/geometry/pose2.h"
 #include "core/geometry/stamped_pose.h"
+#include "core/grid/grid_geometry.h"
 
 namespace sonarfleet::mapping {
 
@@ -41,5 +42,9 @@ class Trajectory {
   std::vector<geometry::StampedPose> poses_;
   TrajectoryOptions options_;
 };
+
+// The grid (cells of resolution_m, aligned to multiples of it) covering the trajectory
+// and everything within reach_m of it: where its sensors can have seen.
+grid::GridGeometry CoveringGeometry(const Trajectory& trajectory, double reach_m, double resolution_m);
 
 }  // namespace sonarfleet::mapping

@@ -49,3 +49,19 @@ TEST(TrajectoryTest, EndsAndGaps) {
 
 }  // namespace
 }  // namespace sonarfleet::mapping
+
+namespace sonarfleet::mapping {
+namespace {
+
+TEST(CoveringGeometryTest, CoversThePosesAndTheReachOnTheResolutionGrid) {
+  const Trajectory t({{0, {1.02, -0.5, 0.0}}, {1000000, {3.0, 2.01, 1.0}}});
+  const grid::GridGeometry g = CoveringGeometry(t, 1.0, 0.1);
+  EXPECT_NEAR(g.origin.x, 0.0, 1e-9);
+  EXPECT_NEAR(g.origin.y, -1.5, 1e-9);
+  EXPECT_GE(g.origin.x + g.width_m(), 4.0 - 1e-9);
+  EXPECT_GE(g.origin.y + g.height_m(), 3.01 - 1e-9);
+  EXPECT_LE(g.origin.x + g.width_m(), 4.1 + 1e-9);
+}
+
+}  // namespace
+}  // namespace sonarfleet::mapping
