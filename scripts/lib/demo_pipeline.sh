@@ -29,31 +29,10 @@ mkdir -p "$out"
 out="$(cd "$out" && pwd)"
 bin="$(cd "$bin" && pwd)"
 rig="$out/rig"
-rm -rf "$rig" "$out/fleet"
-mkdir -p "$rig"
+rm -rf "$out/fleet"
 
 log "1/3 the rig: calibration drive in the calibration room, then a survey of '$world' (simulated, recorded as LCM logs)"
-"$bin/rig-sim" --out "$rig" --world "$world" --seed "$seed" >"$rig/rig-sim.json" 2>"$rig/rig-sim.log" ||
-  { cat "$rig/rig-sim.log" >&2; exit 1; }
-tail -n 2 "$rig/rig-sim.log" >&2
-run_rig() {  # run_rig NAME CMD...: one rig step, its output kept in $rig/NAME.log
-  local name="$1"; shift
-  if ! "$@" >"$rig/$name.log" 2>&1; then
-    cat "$rig/$name.log" >&2; echo "demo: the rig step '$name' failed" >&2; exit 1
-  fi
-}
-log "    laser SLAM over the calibration drive, then the calibration (wheels, 8 sonar mounts)"
-run_rig slam-calibration "$bin/calibration-rig" slam --rig --log "$rig/calibration.lcmlog" --robot ref \
-  --start "$(cat "$rig/calibration-start.txt")" --trajectory "$rig/calibration-trajectory.txt"
-run_rig calibrate "$bin/calibration-rig" calibrate --log "$rig/calibration.lcmlog" --robot ref \
-  --trajectory "$rig/calibration-trajectory.txt" --out "$rig/ref.calibration.yaml" --report "$rig/calibration.json" \
-  --world calibration-eval
-log "    laser SLAM over the survey with the calibrated wheels, then the sonar map with the calibrated mounts"
-run_rig slam-survey "$bin/calibration-rig" slam --rig --log "$rig/survey.lcmlog" --robot ref \
-  --calibration "$rig/ref.calibration.yaml" --start "$(cat "$rig/survey-start.txt")" --trajectory "$rig/survey-trajectory.txt"
-run_rig map "$bin/calibration-rig" map --log "$rig/survey.lcmlog" --robot ref --trajectory "$rig/survey-trajectory.txt" \
-  --calibration "$rig/ref.calibration.yaml" --out "$rig/sonar-map.yaml" --laser-out "$rig/laser-map.yaml" \
-  --octomap "$rig/sonar-map.bt" --report "$rig/map.json"
+"$ROOT/scripts/lib/rig_pipeline.sh" "$bin" "$rig" "$world" "$seed"
 
 fleet_map=(--map "$rig/sonar-map.yaml" --calibration "$rig/ref.calibration.yaml")
 if [ "$map" = truth ]; then
