@@ -218,6 +218,14 @@ void FleetAgentNode::OnDirective(const lcm::ReceiveBuffer* rbuf, const std::stri
       }
       case robot_directive_t::MODE_PAUSE: navigator_.SetPaused(true); break;
       case robot_directive_t::MODE_IDLE:
+        // No task for this robot: the server has taken in how the last one ended, so the
+        // status stops repeating it, and a later assignment of the same task (a retry after
+        // a failure) is new work, not a repeat.
+        if (task_id_.empty()) {
+          finished_task_id_.clear();
+          error_code_ = robot_status_t::ERROR_NONE;
+          error_detail_.clear();
+        }
         if (!route_.empty()) {
           // No task, but a route: it is in another robot's way and moves aside.
           navigator_.SetPaused(false);
@@ -376,8 +384,9 @@ void FleetAgentNode::PublishStatus(int64_t utime) {
   s.task_id = task_id_;
   // Stateless: until the next task, the status keeps saying how the last one ended, so a
   // server that missed the one status of the arrival still learns it.
+  // (kLocalizing without a task: standing still until localized, which must not hide it.)
   const bool at_rest = nav_state_ == NavState::kIdle || nav_state_ == NavState::kArrived ||
-                       nav_state_ == NavState::kFailed;
+                       nav_state_ == NavState::kFailed || nav_state_ == NavState::kLocalizing;
   if (task_id_.empty() && !finished_task_id_.empty() && at_rest && !stopped_) {
     s.task_id = finished_task_id_;
     s.navigation_state = finished_ok_ ? robot_status_t::NAV_ARRIVED : robot_status_t::NAV_STUCK;

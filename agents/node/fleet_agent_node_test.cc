@@ -314,5 +314,46 @@ TEST_F(FleetAgentNodeTest, HoldsPositionWhenDirectivesStopAndResumesWhenTheyRetu
   EXPECT_NE(resumed.navigation_state, robot_status_t::NAV_PAUSED);
 }
 
+// A task the robot failed is repeated by every directive until the server has taken the
+// failure in: those repeats are ignored, and the status keeps reporting the failure. An idle
+// directive (no task for the robot) clears it, so when the server assigns the same task
+// again (a retry) the robot takes it up as new work.
+TEST_F(FleetAgentNodeTest, RetriesAFailedTaskAssignedAgainAfterAnIdleDirective) {
+  lcm::LCM lcm("memq://");
+  FleetAgentNode node(lcm, model_, map_, table_, options_);
+  Listener listener;
+  lcm.subscribe(ch::Status("r0"), &Listener::OnStatus, &listener);
+  auto drain = [&] {
+    while (lcm.handleTimeout(0) > 0) {
+    }
+  };
+  int64_t now = 5 * kS;
+  auto send = [&](int8_t mode, const std::string& task) {
+    auto d = Directive("r0", mode, 100.0, 100.0, task);  // far outside the map: the goal fails
+    d.utime = now;
+    d = Signed(d);
+    lcm.publish(ch::Directive("r0"), &d);
+    drain();
+    for (int k = 0; k < 4; ++k) node.Tick(now += 50'000);
+    drain();
+    return listener.status.back();
+  };
+  node.Tick(now);
+  robot_status_t s = send(robot_directive_t::MODE_RUN, "t1");
+  EXPECT_EQ(node.rejected().Get("invalid_goal"), 1);
+  EXPECT_EQ(s.task_id, "t1");
+  EXPECT_EQ(s.navigation_state, robot_status_t::NAV_STUCK);
+  EXPECT_NE(s.error_code, robot_status_t::ERROR_NONE);
+  s = send(robot_directive_t::MODE_RUN, "t1");  // the same assignment, repeated
+  EXPECT_EQ(node.rejected().Get("invalid_goal"), 1) << "a repeat is not retried";
+  EXPECT_EQ(s.navigation_state, robot_status_t::NAV_STUCK);
+  s = send(robot_directive_t::MODE_IDLE, "");
+  EXPECT_EQ(s.task_id, "");
+  EXPECT_EQ(s.error_code, robot_status_t::ERROR_NONE) << s.error_detail;
+  EXPECT_NE(s.navigation_state, robot_status_t::NAV_STUCK);
+  send(robot_directive_t::MODE_RUN, "t1");  // assigned again after the idle one: a retry
+  EXPECT_EQ(node.rejected().Get("invalid_goal"), 2);
+}
+
 }  // namespace
 }  // namespace sonarfleet::agents

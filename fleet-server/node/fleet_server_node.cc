@@ -13,6 +13,7 @@
 #include "core/bridge/channels.h"
 #include "core/bridge/decode.h"
 #include "core/bridge/sensor_conversions.h"
+#include "core/fleet/assignment.h"
 #include "core/fleet/dispatcher.h"
 
 namespace sonarfleet::server {
@@ -319,8 +320,14 @@ void FleetServerNode::Dispatch(int64_t utime) {
   if (free.empty()) return;
   const auto queue = book_.Queue();
   if (queue.empty()) return;
-  const auto plan = fleet::PlanDispatch(
-      free, queue, [&](const fleet::RobotView& r, const fleet::TaskSpec& t) { return PathCost(r.pose, t.target); });
+  const auto plan = fleet::PlanDispatch(free, queue, [&](const fleet::RobotView& r, const fleet::TaskSpec& t) {
+    // A robot whose status still says it failed this very task ignores it as a repeat until
+    // an idle directive has cleared that (the next one it gets): not until then.
+    const auto it = robots_.find(r.id);
+    if (it != robots_.end() && it->second.reported_task == t.id && it->second.nav_state == robot_status_t::NAV_STUCK)
+      return fleet::kInfeasible;
+    return PathCost(r.pose, t.target);
+  });
   for (const auto& d : plan) {
     if (book_.Assign(d.task_id, d.robot_id, utime)) events_.Increment("assignments");
   }

@@ -126,6 +126,50 @@ TEST_F(FleetServerTest, AssignsByPathCostFinishesAndRedispatchesWhenARobotGoesSi
   EXPECT_EQ(heard_.directive["DIRECTIVE_r0"].task.task_id, "near-r1");
 }
 
+// A robot that failed a task keeps reporting the failure until an idle directive clears it
+// (it ignores repeats of the task meanwhile), so the server re-queues the task and does not
+// hand it straight back to that robot: it sends it idle first and retries it after.
+TEST_F(FleetServerTest, AFailedTaskGoesBackToItsOnlyRobotOnlyAfterAnIdleDirective) {
+  FleetServerNode server(lcm_, map_, nullptr, options_, 1000);
+  int64_t t = 10 * kS;
+  ASSERT_TRUE(Free(2.0, 2.0));
+  Report("r0", 2.0, 2.0, t);
+  const task_t far = Task("far", 8.5, 2.0, t);
+  lcm_.publish(ch::kTaskSubmit, &far);
+  Drain();
+  server.Tick(t);
+  Drain();
+  ASSERT_EQ(server.tasks().Find("far")->robot_id, "r0");
+  auto fail = [&](int64_t utime) {
+    robot_status_t s{};
+    s.utime = utime;
+    s.robot_id = "r0";
+    s.pose.x_m = 2.0, s.pose.y_m = 2.0;
+    s.localization_state = robot_status_t::LOC_LOCALIZED;
+    s.navigation_state = robot_status_t::NAV_STUCK;
+    s.task_id = "far";
+    s.error_code = robot_status_t::ERROR_PLAN_FAILED;
+    s.error_detail = "no path";
+    s.num_counters = 0;
+    lcm_.publish(ch::Status("r0"), &s);
+    Drain();
+    server.Tick(utime);
+    Drain();
+  };
+  for (int k = 0; k < 4; ++k) fail(t += kS / 2);
+  const auto* task = server.tasks().Find("far");
+  EXPECT_EQ(task->state, fleet::TaskState::kQueued) << "not assigned back while r0 still reports the failure";
+  EXPECT_EQ(task->attempts, 1);
+  EXPECT_EQ(heard_.directive["DIRECTIVE_r0"].mode, robot_directive_t::MODE_IDLE);
+  t += kS / 2;
+  Report("r0", 2.0, 2.0, t);  // the idle directive cleared it
+  Drain();
+  server.Tick(t);
+  Drain();
+  EXPECT_EQ(server.tasks().Find("far")->robot_id, "r0") << "retried by the only robot";
+  EXPECT_EQ(server.tasks().Find("far")->attempts, 2);
+}
+
 // Traffic: every directive of a robot with a task carries its reserved route (waypoints
 // with reservation times), ending near its target; an idle robot's carries none.
 TEST_F(FleetServerTest, DirectivesCarryTheReservedRoute) {
