@@ -51,6 +51,9 @@ class FleetAgentNodeTest : public ::testing::Test {
     d.utime = utime;
     d = Signed(d);
     memq_.publish(ch::Directive("r0"), &d);
+    Drain();
+  }
+  void Drain() {
     while (memq_.handleTimeout(0) > 0) {
     }
   }
@@ -319,23 +322,14 @@ TEST_F(FleetAgentNodeTest, HoldsPositionWhenDirectivesStopAndResumesWhenTheyRetu
 // directive (no task for the robot) clears it, so when the server assigns the same task
 // again (a retry) the robot takes it up as new work.
 TEST_F(FleetAgentNodeTest, RetriesAFailedTaskAssignedAgainAfterAnIdleDirective) {
-  lcm::LCM lcm("memq://");
-  FleetAgentNode node(lcm, model_, map_, table_, options_);
+  FleetAgentNode node(memq_, model_, map_, table_, options_);
   Listener listener;
-  lcm.subscribe(ch::Status("r0"), &Listener::OnStatus, &listener);
-  auto drain = [&] {
-    while (lcm.handleTimeout(0) > 0) {
-    }
-  };
+  memq_.subscribe(ch::Status("r0"), &Listener::OnStatus, &listener);
   int64_t now = 5 * kS;
   auto send = [&](int8_t mode, const std::string& task) {
-    auto d = Directive("r0", mode, 100.0, 100.0, task);  // far outside the map: the goal fails
-    d.utime = now;
-    d = Signed(d);
-    lcm.publish(ch::Directive("r0"), &d);
-    drain();
+    Send(Directive("r0", mode, 100.0, 100.0, task), now);  // far outside the map: the goal fails
     for (int k = 0; k < 4; ++k) node.Tick(now += 50'000);
-    drain();
+    Drain();
     return listener.status.back();
   };
   node.Tick(now);

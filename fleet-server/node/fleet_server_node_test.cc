@@ -41,7 +41,7 @@ class FleetServerTest : public ::testing::Test {
     }
   }
   void Report(const std::string& id, double x, double y, int64_t utime, const std::string& task = "",
-              int8_t nav = robot_status_t::NAV_IDLE) {
+              int8_t nav = robot_status_t::NAV_IDLE, int8_t error = robot_status_t::ERROR_NONE) {
     robot_status_t s{};
     s.utime = utime;
     s.robot_id = id;
@@ -50,7 +50,8 @@ class FleetServerTest : public ::testing::Test {
     s.localization_state = robot_status_t::LOC_LOCALIZED;
     s.navigation_state = nav;
     s.task_id = task;
-    s.error_code = robot_status_t::ERROR_NONE;
+    s.error_code = error;
+    if (error != robot_status_t::ERROR_NONE) s.error_detail = "failed";
     s.num_counters = 0;
     lcm_.publish(ch::Status(id), &s);
   }
@@ -141,17 +142,7 @@ TEST_F(FleetServerTest, AFailedTaskGoesBackToItsOnlyRobotOnlyAfterAnIdleDirectiv
   Drain();
   ASSERT_EQ(server.tasks().Find("far")->robot_id, "r0");
   auto fail = [&](int64_t utime) {
-    robot_status_t s{};
-    s.utime = utime;
-    s.robot_id = "r0";
-    s.pose.x_m = 2.0, s.pose.y_m = 2.0;
-    s.localization_state = robot_status_t::LOC_LOCALIZED;
-    s.navigation_state = robot_status_t::NAV_STUCK;
-    s.task_id = "far";
-    s.error_code = robot_status_t::ERROR_PLAN_FAILED;
-    s.error_detail = "no path";
-    s.num_counters = 0;
-    lcm_.publish(ch::Status("r0"), &s);
+    Report("r0", 2.0, 2.0, utime, "far", robot_status_t::NAV_STUCK, robot_status_t::ERROR_PLAN_FAILED);
     Drain();
     server.Tick(utime);
     Drain();
