@@ -9,6 +9,8 @@
 // its localization.
 #include <chrono>
 #include <cstdio>
+#include <future>
+#include <optional>
 #include <lcm/lcm-cpp.hpp>
 #include <random>
 #include <sstream>
@@ -191,23 +193,39 @@ int main(int argc, char** argv) {
   // robot and the agent ticks on the wall clock.
   const auto start = std::chrono::steady_clock::now();
   auto next_tick = start + std::chrono::seconds(1);
+  struct PendingMap {
+    bridge::ReceivedMap map;
+    std::future<std::shared_ptr<const localization::SonarRangeTable>> table;
+  };
+  std::optional<PendingMap> pending_map;
   while (!stop.load()) {
     lcm.handleTimeout(10);
     heartbeat.MaybePublish(bridge::WallUtime());
     if (map_client) {
-      if (auto newer = map_client->Poll()) {
-        // A new version: the localizer keeps its particles; building the tables takes a
-        // moment, during which a lockstep simulator waits and a real robot's watchdog stops it.
-        auto new_table = std::make_shared<const localization::SonarRangeTable>(newer->grid, model->sonar.model);
+      // A new version: its tables are built on a worker thread (seconds for a big map) while
+      // the agent goes on localizing, driving and answering a lockstep simulator on the old
+      // one; then it is taken and the localizer keeps its particles.
+      if (!pending_map) {
+        if (auto newer = map_client->Poll()) {
+          pending_map.emplace();
+          pending_map->map = std::move(*newer);
+          pending_map->table = std::async(std::launch::async, [grid = pending_map->map.grid, sonar = model->sonar.model] {
+            return std::make_shared<const localization::SonarRangeTable>(grid, sonar);
+          });
+        }
+      }
+      if (pending_map && pending_map->table.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
+        auto new_table = pending_map->table.get();
+        const long long version = static_cast<long long>(pending_map->map.payload.description.version);
         if (new_table->robot_cells().empty()) {
           std::fprintf(stderr, "fleet-agent %s: map version %lld refused: no free space where the robot fits\n",
-                       options.robot_id.c_str(), static_cast<long long>(newer->payload.description.version));
-          continue;
+                       options.robot_id.c_str(), version);
+        } else {
+          node.SetMap(pending_map->map.grid, new_table, version);
+          std::fprintf(stderr, "fleet-agent %s: map version %lld taken (localization %s kept)\n",
+                       options.robot_id.c_str(), version, localization::MclStateName(node.estimate().state));
         }
-        node.SetMap(newer->grid, new_table, newer->payload.description.version);
-        std::fprintf(stderr, "fleet-agent %s: map version %lld taken (localization %s kept)\n",
-                     options.robot_id.c_str(), static_cast<long long>(newer->payload.description.version),
-                     localization::MclStateName(node.estimate().state));
+        pending_map.reset();
       }
     }
     // Without a simulator clock (a real robot) the agent ticks on the wall clock.
