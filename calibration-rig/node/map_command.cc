@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <lcm/lcm-cpp.hpp>
 #include <sonarfleet/laser_scan_t.hpp>
 #include <sonarfleet/sonar_scan_t.hpp>
@@ -22,6 +23,7 @@
 #include "core/io/robot_model_io.h"
 #include "core/io/trajectory_io.h"
 #include "core/mapping/laser_mapper.h"
+#include "core/mapping/navigation_map.h"
 #include "core/mapping/sonar_mapper.h"
 #include "sim/engine/world.h"
 
@@ -34,13 +36,18 @@ namespace ch = bridge::channels;
 constexpr char kUsage[] =
     "usage: calibration-rig map --log IN.lcmlog --trajectory FILE --robot ID [--model NAME|PATH.yaml]\n"
     "           [--calibration CAL.yaml] --out MAP.yaml [--laser-out MAP.yaml] [--octomap MAP.bt] [--report FILE.json]\n"
-    "           [--resolution M] [--passes 1|2]\n"
+    "           [--sonar-out MAP.yaml] [--resolution M] [--passes 1|2|3]\n"
     "Builds the sonar map of robot ID from the SONAR_<ID> scans of an LCM log, placing each reading\n"
     "at the trajectory's pose at its firing time (lines `timestamp_s x y theta`, e.g. from\n"
     "`calibration-rig slam --trajectory`) with the sonar mounts of the robot model (default:\n"
     "config/robots/reference.yaml) and, with --calibration, the robot's calibration (from\n"
     "`calibration-rig calibrate --out`) applied to it. LASER_<ID> scans,\n"
-    "if any, make a laser map for comparison. Maps are ROS map_server files with a format version.\n";
+    "if any, make a laser map and, with it, the navigation map written to --out: the laser's walls and\n"
+    "free space, the sonar's obstacles the laser cannot see (glass; table tops, closed over the legs the\n"
+    "laser sees), nothing where the rig drove (core/mapping/navigation_map.h). Without laser scans --out\n"
+    "is the sonar map; --sonar-out writes the sonar map as well. --passes N maps the sonar N times, each\n"
+    "pass placing every echo where the previous pass's arcs cross (default 3).\n"
+    "Maps are ROS map_server files with a format version.\n";
 
 // Progress on stderr as a bar that redraws itself, at most every percent.
 class Progress {
@@ -123,10 +130,11 @@ int RunMap(int argc, char** argv) {
   const std::string calibration_path = flags.String("calibration", "");
   const std::string out_path = flags.String("out", "");
   const std::string laser_out = flags.String("laser-out", "");
+  const std::string sonar_out = flags.String("sonar-out", "");
   const std::string octomap_path = flags.String("octomap", "");
   const std::string report_path = flags.String("report", "");
   const double resolution = flags.Double("resolution", 0.05);
-  const int passes = static_cast<int>(flags.Int("passes", 1));
+  const int passes = static_cast<int>(flags.Int("passes", 3));
   std::string usage_error = flags.Errors();
   if (usage_error.empty()) {
     if (log_path.empty() || trajectory_path.empty() || robot_id.empty() || out_path.empty())
@@ -135,8 +143,8 @@ int RunMap(int argc, char** argv) {
       usage_error = "--robot '" + robot_id + "' is not a robot id ([A-Za-z0-9-]{1,32})";
     else if (!(resolution >= 0.01 && resolution <= 1.0))
       usage_error = "--resolution must be between 0.01 and 1 m";
-    else if (passes < 1 || passes > 2)
-      usage_error = "--passes must be 1 or 2";
+    else if (passes < 1 || passes > 3)
+      usage_error = "--passes must be 1, 2 or 3";
   }
   if (!usage_error.empty()) {
     std::fprintf(stderr, "calibration-rig map: %s\n%s", usage_error.c_str(), kUsage);
@@ -194,8 +202,10 @@ int RunMap(int argc, char** argv) {
   std::unique_ptr<mapping::SonarMapper> mapper;
   for (int pass = 0; pass < passes; ++pass) {
     auto structure = mapper ? std::make_shared<const grid::OccupancyGrid>(mapper->map()) : nullptr;
+    auto support = mapper ? std::make_shared<const std::vector<float>>(mapper->arc_votes()) : nullptr;
     mapper = std::make_unique<mapping::SonarMapper>(geometry, *model, options);
     if (structure) mapper->SetStructureMap(structure);
+    if (support) mapper->SetArcSupport(support);
     for (size_t i = 0; i < sonar.size(); ++i) {
       mapper->Integrate(sonar[i], trajectory);
       if (i % 512 == 0) mapping_progress.Update((pass + static_cast<double>(i) / sonar.size()) / passes);
@@ -213,12 +223,36 @@ int RunMap(int argc, char** argv) {
     std::fprintf(stderr, "calibration-rig map: %s\n", what.c_str());
     ++failures;
   };
-  if (const auto saved = io::SaveRosMap(mapper->map(), out_path); !saved) fail(saved.error());
+  // With the laser: the navigation map (laser walls and free space, sonar-only obstacles).
+  std::optional<mapping::NavigationMap> navigation;
+  if (laser_mapper) {
+    std::vector<Eigen::Vector2d> path;
+    for (const auto& p : trajectory.poses()) path.push_back(p.pose.translation());
+    mapping::NavigationMapOptions no;
+    no.swept_radius_m = model->radius_m;
+    auto finished = mapping::FinishNavigationMap(mapper->map(), laser_mapper->map(), path, no);
+    if (finished) {
+      navigation = std::move(*finished);
+      const auto& n = navigation->stats;
+      std::fprintf(stderr,
+                   "calibration-rig map: navigation map: %lld laser obstacle cells; sonar obstacle cells: %lld left to "
+                   "the laser, %lld where the rig passed, %lld in stray clusters, %lld at %d table tops, %lld kept as "
+                   "heard\n",
+                   static_cast<long long>(n.laser_occupied), static_cast<long long>(n.sonar_explained),
+                   static_cast<long long>(n.sonar_swept), static_cast<long long>(n.sonar_dropped),
+                   static_cast<long long>(n.sonar_on_tables), n.tables, static_cast<long long>(n.sonar_only));
+    }
+    else fail(finished.error());
+  }
+  const grid::OccupancyGrid& out_map = navigation ? navigation->map : mapper->map();
+  if (const auto saved = io::SaveRosMap(out_map, out_path); !saved) fail(saved.error());
+  if (!sonar_out.empty())
+    if (const auto saved = io::SaveRosMap(mapper->map(), sonar_out); !saved) fail(saved.error());
   if (laser_mapper && !laser_out.empty())
     if (const auto saved = io::SaveRosMap(laser_mapper->map(), laser_out); !saved) fail(saved.error());
   if (!laser_out.empty() && !laser_mapper) fail("--laser-out: the log has no " + laser_channel + " scans");
   if (!octomap_path.empty())
-    if (const auto w = io::WriteBt(io::GridToOcTree(mapper->map(), {}, resolution), octomap_path); !w) fail(w.error());
+    if (const auto w = io::WriteBt(io::GridToOcTree(out_map, {}, resolution), octomap_path); !w) fail(w.error());
 
   const auto& st = mapper->stats();
   const int64_t occupied = CountState(mapper->map(), grid::CellState::kOccupied);
@@ -233,6 +267,8 @@ int RunMap(int argc, char** argv) {
         << ", \"no_echo\": " << st.no_echo << ", \"too_close\": " << st.too_close << ", \"no_pose\": " << st.no_pose
         << ", \"unknown_sonar\": " << st.unknown_sonar << ", \"invalid\": " << st.invalid
         << ", \"rejected_messages\": " << rejected.Total() << ", \"passes\": " << passes
+        << ", \"arc_cells_dropped\": " << st.arc_cells_dropped << ", \"navigation_map\": " << (navigation ? "true" : "false")
+        << ", \"tables\": " << (navigation ? navigation->stats.tables : 0)
         << ", \"map\": {\"path\": " << JsonString(out_path) << ", \"width\": " << geometry.width
         << ", \"height\": " << geometry.height << ", \"resolution_m\": " << geometry.resolution_m
         << ", \"origin\": [" << geometry.origin.x << ", " << geometry.origin.y << "], \"occupied_cells\": " << occupied
@@ -250,7 +286,7 @@ int RunMap(int argc, char** argv) {
                geometry.resolution_m, static_cast<long long>(occupied), static_cast<long long>(free_cells));
   if (st.no_pose > st.readings / 2)
     std::fprintf(stderr, "calibration-rig map: warning: most readings had no trajectory pose; does the trajectory cover the log's time?\n");
-  for (const std::string& p : {out_path, laser_out, octomap_path, report_path})
+  for (const std::string& p : {out_path, sonar_out, laser_out, octomap_path, report_path})
     if (!p.empty() && std::filesystem::exists(p)) std::printf("wrote: %s\n", p.c_str());
   return failures ? 1 : 0;
 }

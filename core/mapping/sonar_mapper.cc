@@ -25,6 +25,7 @@ SonarMapper::SonarMapper(const grid::GridGeometry& geometry, const robot::RobotM
     : model_(model),
       options_(options),
       map_(geometry, GridOptions(options)),
+      votes_(static_cast<size_t>(std::max(0, geometry.num_cells())), 0.f),
       stamp_(static_cast<size_t>(std::max(0, geometry.num_cells())), 0) {
   cos_critical_ = std::cos(std::max(0.0, model_.sonar.model.critical_angle_rad - options_.critical_angle_margin_rad));
 }
@@ -32,6 +33,11 @@ SonarMapper::SonarMapper(const grid::GridGeometry& geometry, const robot::RobotM
 void SonarMapper::SetStructureMap(std::shared_ptr<const grid::OccupancyGrid> structure) {
   assert(!structure || structure->geometry() == map_.geometry());
   structure_ = std::move(structure);
+}
+
+void SonarMapper::SetArcSupport(std::shared_ptr<const std::vector<float>> support) {
+  assert(!support || support->size() == votes_.size());
+  support_ = std::move(support);
 }
 
 bool SonarMapper::IsWall(int cx, int cy) const {
@@ -106,6 +112,7 @@ void SonarMapper::IntegrateReading(const geometry::Pose2& sensor_in_map, double 
   // pulse grazed, or a late multi-path echo's arc) learns nothing from this reading. Each
   // cell is updated once per reading, with the weights of its own centre.
   ++reading_id_;
+  arc_.clear();
   const grid::GridGeometry unit = UnitGeometry();
   const Eigen::Vector2d axis(std::cos(th), std::sin(th));
   const double free_ref = echo ? range_c : reach_c;
@@ -134,7 +141,8 @@ void SonarMapper::IntegrateReading(const geometry::Pose2& sensor_in_map, double 
         // The echo came from somewhere on the arc; hardly from a cell known to be empty.
         const grid::OccupancyGrid& known = structure_ ? *structure_ : map_;
         const double w_known = known.LogOdds(cx, cy) < free_below ? options_.arc_weight_on_free : 1.0;
-        map_.AddLogOdds(cx, cy, static_cast<float>(options_.occupied_log_odds * w_angle * w_known));
+        arc_.push_back({i, static_cast<float>(options_.occupied_log_odds * w_angle * w_known),
+                        static_cast<float>(w_angle)});
         return true;
       }
       if (wall && options_.protect_grazing_walls && IsGrazing(s, cx, cy)) {
@@ -150,6 +158,26 @@ void SonarMapper::IntegrateReading(const geometry::Pose2& sensor_in_map, double 
       }
       return true;
     });
+  }
+  PaintArc();
+}
+
+void SonarMapper::PaintArc() {
+  if (arc_.empty()) return;
+  float total = 0.f, best = 0.f;
+  for (const ArcCell& c : arc_) {
+    total += c.weight;
+    if (support_) best = std::max(best, (*support_)[static_cast<size_t>(c.index)]);
+  }
+  const float keep_from = static_cast<float>(options_.arc_support_fraction) * best;
+  const int width = map_.width();
+  for (const ArcCell& c : arc_) {
+    if (total > 0.f) votes_[static_cast<size_t>(c.index)] += c.weight / total;
+    if (support_ && best > 0.f && (*support_)[static_cast<size_t>(c.index)] < keep_from) {
+      ++stats_.arc_cells_dropped;
+      continue;
+    }
+    map_.AddLogOdds(c.index % width, c.index / width, c.log_odds);
   }
 }
 
@@ -189,8 +217,10 @@ std::unique_ptr<SonarMapper> BuildSonarMap(const grid::GridGeometry& geometry, c
   for (const auto& scan : scans) mapper->Integrate(scan, trajectory);
   for (int pass = 1; pass < passes; ++pass) {
     auto structure = std::make_shared<const grid::OccupancyGrid>(mapper->map());
+    auto support = std::make_shared<const std::vector<float>>(mapper->arc_votes());
     mapper = std::make_unique<SonarMapper>(geometry, model, options);
     mapper->SetStructureMap(std::move(structure));
+    mapper->SetArcSupport(std::move(support));
     for (const auto& scan : scans) mapper->Integrate(scan, trajectory);
   }
   return mapper;

@@ -56,6 +56,12 @@ struct SonarMapperOptions {
   // An echo arc cell the map already knows to be free gets this fraction of the occupied
   // evidence: the echo more likely came from the arc's unknown or occupied part.
   double arc_weight_on_free = 0.2;
+  // With an arc support (SetArcSupport), an echo puts its occupied evidence only on the
+  // arc cells whose support is at least this fraction of the best-supported cell on its
+  // arc: the echo came from ONE place on the arc, most likely where other echoes' arcs
+  // cross (the arc-intersection idea of Moravec & Elfes 1985 and Choset's arc carving);
+  // the rest of the arc, across an aisle, gets nothing from it.
+  double arc_support_fraction = 0.5;
 };
 
 struct SonarMapperStats {
@@ -68,6 +74,7 @@ struct SonarMapperStats {
   int64_t invalid = 0;           // NaN / negative range, bad status
   int64_t cells_protected = 0;   // free updates withheld from grazing walls
   int64_t rays_stopped = 0;      // cone rays that ended at a known wall before the echo
+  int64_t arc_cells_dropped = 0; // echo arc cells left out for lack of support
 };
 
 class SonarMapper {
@@ -81,6 +88,11 @@ class SonarMapper {
   // reading on (two-pass offline mapping). Must have the same geometry (asserted).
   void SetStructureMap(std::shared_ptr<const grid::OccupancyGrid> structure);
 
+  // Per-cell support for placing echoes on their arcs (see arc_support_fraction), one
+  // float per cell in row-major order: arc_votes() of an earlier pass over the same data.
+  // Size must match the geometry (asserted).
+  void SetArcSupport(std::shared_ptr<const std::vector<float>> support);
+
   // One reading of a sonar at `sensor_in_map` (x along the cone's axis).
   void IntegrateReading(const geometry::Pose2& sensor_in_map, double range_m, sensors::SonarStatus status);
   // A scan with the robot at a known pose.
@@ -91,6 +103,10 @@ class SonarMapper {
   const grid::OccupancyGrid& map() const { return map_; }
   const SonarMapperStats& stats() const { return stats_; }
   const SonarMapperOptions& options() const { return options_; }
+  // Unsaturated arc votes: every painted echo arc adds w / sum(w) to each of its cells (w
+  // the cone's angular weight), so one echo is worth 1 in total, spread over its arc, and
+  // cells where many arcs cross collect the most.
+  const std::vector<float>& arc_votes() const { return votes_; }
 
  private:
   void IntegrateMounted(const sensors::SonarMeasurement& m, const geometry::Pose2& robot_in_map);
@@ -99,11 +115,21 @@ class SonarMapper {
   // beyond the critical angle, so the sonar could not have heard it.
   bool IsGrazing(const Eigen::Vector2d& sensor, int cx, int cy) const;
   grid::GridGeometry UnitGeometry() const;
+  // Adds the current echo's arc (arc_) to the votes and, where supported, to the map.
+  void PaintArc();
 
   robot::RobotModel model_;
   SonarMapperOptions options_;
   grid::OccupancyGrid map_;
   std::shared_ptr<const grid::OccupancyGrid> structure_;
+  std::shared_ptr<const std::vector<float>> support_;
+  std::vector<float> votes_;
+  struct ArcCell {
+    int index;
+    float log_odds;  // occupied evidence for this cell from the current echo
+    float weight;    // cone weight, for the votes
+  };
+  std::vector<ArcCell> arc_;  // the current echo's arc cells
   SonarMapperStats stats_;
   double cos_critical_ = 0.0;
   std::vector<uint32_t> stamp_;  // reading that last updated each cell
@@ -111,7 +137,8 @@ class SonarMapper {
 };
 
 // Offline: integrates `scans` along `trajectory` `passes` times (1 or 2); the second pass
-// starts from an empty map and uses the first pass's map as its structure map.
+// starts from an empty map and uses the first pass's map as its structure map and the first
+// pass's arc votes as its arc support.
 std::unique_ptr<SonarMapper> BuildSonarMap(const grid::GridGeometry& geometry, const robot::RobotModel& model,
                                            const SonarMapperOptions& options,
                                            const std::vector<sensors::SonarScan>& scans,

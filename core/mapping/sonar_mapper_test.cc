@@ -216,5 +216,55 @@ TEST(SonarMapperTest, SecondPassUsesTheFirstPassWalls) {
   EXPECT_TRUE(two->map().IsOccupied(g.WorldToCell({4.0, 6.0}).x(), row));
 }
 
+TEST(SonarMapperTest, ArcSupportPutsEachEchoWhereTheArcsCross) {
+  // A post (one point) passed by a sonar looking sideways: every echo's arc is 2 r tan(15
+  // deg) wide, so one pass smears an occupied band across the cone; with the first pass's
+  // votes as support each echo goes to the part of its arc where the arcs cross: the post.
+  const Eigen::Vector2d post(5.0, 6.0);
+  const double beta = robot::RobotModel().sonar.model.half_angle_rad;
+  std::vector<sensors::SonarScan> scans;
+  std::vector<geometry::StampedPose> poses;
+  int64_t t = 0;
+  for (double x = 3.5; x <= 6.5; x += 0.02) {
+    const geometry::Pose2 p{x, 4.5, M_PI / 2};
+    const Eigen::Vector2d v = post - p.translation();
+    const bool heard = std::abs(std::atan2(v.x(), v.y())) <= beta;
+    poses.push_back({t, p});
+    sensors::SonarScan s;
+    s.utime = t;
+    s.readings = {{0, heard ? v.norm() : 4.0, heard ? sensors::SonarStatus::kValid : sensors::SonarStatus::kNoEcho, t}};
+    scans.push_back(s);
+    t += 100000;
+  }
+  const Trajectory trajectory(poses);
+  const grid::GridGeometry g = Geometry();
+  // Occupied cells more than two cells from the post: the smear.
+  auto smear = [&](const SonarMapper& m) {
+    int n = 0;
+    for (int cy = 0; cy < g.height; ++cy)
+      for (int cx = 0; cx < g.width; ++cx)
+        n += m.map().IsOccupied(cx, cy) && (g.CellCenter(cx, cy) - post).norm() > 2.5 * kRes;
+    return n;
+  };
+  const auto one = BuildSonarMap(g, OneSonar(), {}, scans, trajectory, 1);
+  const auto two = BuildSonarMap(g, OneSonar(), {}, scans, trajectory, 2);
+  // The arc at 1.5 m is 2 * 1.5 * tan(15 deg) = 0.8 m (16 cells) wide: one pass paints a
+  // band of the arcs; two passes keep the post, a few cells at the ends of the sweep
+  // (where the post is at the cone's edge and few arcs cross) aside.
+  EXPECT_GT(smear(*one), 10);
+  EXPECT_LE(smear(*two), 5);
+  const Eigen::Vector2i c = g.WorldToCell(post);
+  bool found = false;
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx) found = found || two->map().IsOccupied(c.x() + dx, c.y() + dy);
+  EXPECT_TRUE(found);
+  EXPECT_GT(two->stats().arc_cells_dropped, 0);
+  // One echo is worth one vote in total, spread over its arc.
+  const auto& votes = one->arc_votes();
+  double total = 0.0;
+  for (float v : votes) total += v;
+  EXPECT_NEAR(total, static_cast<double>(one->stats().echoes), 1e-3 * one->stats().echoes);
+}
+
 }  // namespace
 }  // namespace sonarfleet::mapping

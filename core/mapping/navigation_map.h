@@ -1,0 +1,68 @@
+#pragma once
+// The map the fleet navigates on, finished from the rig's two maps of the same drive
+// (seed 002: sonar and laser integrated, each for what it sees well). The laser map gives
+// the walls and the free space exactly; the sonar map adds what the laser cannot see
+// (table tops above the laser's plane, glass), nothing else:
+// - a sonar obstacle near a laser obstacle is the laser's (the laser places it exactly);
+// - no obstacle where the rig's own body passed (its footprint swept the cells free at
+//   every height): echo arcs smeared across an aisle the rig drove through go;
+// - a table is a top the sonar hears over legs the laser sees: two small laser blobs are
+//   legs of one top when the sonar heard an obstacle along enough of the line between them
+//   and the rig never crossed that line; the convex hull of each group of joined legs is
+//   occupied as the top's outline, so the map has no gap in a top the sonar heard only
+//   from some sides, and the phantom arcs around it go;
+// - other sonar-only obstacles (glass, furniture without legs) stay as heard, except stray
+//   clusters of a few cells.
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "core/common/result.h"
+#include "core/grid/occupancy_grid.h"
+
+namespace sonarfleet::mapping {
+
+struct NavigationMapOptions {
+  int laser_explains_cells = 2;     // a sonar obstacle within this many cells of a laser one is the laser's
+  double swept_radius_m = 0.15;     // the rig's footprint radius (robot model radius_m)
+  int max_leg_cells = 12;            // a laser blob of at most this many cells may be a table leg
+  // A table's legs: the sides of their rectangle between these, corners within this cosine
+  // of square, the fourth leg within leg_snap_m of where the other three put it.
+  double min_table_side_m = 0.3;
+  double max_table_side_m = 1.7;
+  double max_corner_cos = 0.1;
+  double leg_snap_m = 0.1;
+  // A top may stand on three legs the laser saw (the fourth hidden or cleared by the free
+  // rays passing it); those are chosen after the tops on four.
+  bool allow_missing_leg = true;
+  // At least this fraction of a top's outline within two cells of a sonar obstacle: the
+  // sonar heard a top there.
+  double min_heard_fraction = 0.1;
+  int cluster_join_cells = 3;        // sonar-only cells this near (Chebyshev) are one cluster
+  int min_cluster_cells = 6;         // smaller sonar-only clusters are dropped (a stray echo)
+};
+
+struct NavigationMapStats {
+  int64_t laser_occupied = 0;       // cells occupied from the laser map
+  int64_t sonar_only = 0;           // sonar obstacles the laser does not explain, kept
+  int64_t sonar_explained = 0;      // sonar obstacles left to the laser
+  int64_t sonar_swept = 0;          // sonar obstacles where the rig's body passed
+  int64_t sonar_dropped = 0;        // in clusters too small to keep
+  int64_t sonar_on_tables = 0;      // at a table top (replaced by its outline)
+  int tables = 0;                   // table tops closed over four legs
+};
+
+struct NavigationMap {
+  grid::OccupancyGrid map;
+  NavigationMapStats stats;
+};
+
+// `sonar` and `laser` must have the same geometry (else an error saying so); `path` is the
+// rig's trajectory in the map frame (positions, any spacing: the footprint is swept
+// between consecutive ones). The result has the sonar map's geometry and options; its
+// cells are saturated (log_odds_max occupied, log_odds_min free, 0 unknown).
+Result<NavigationMap> FinishNavigationMap(const grid::OccupancyGrid& sonar, const grid::OccupancyGrid& laser,
+                                          const std::vector<Eigen::Vector2d>& path,
+                                          const NavigationMapOptions& options = {});
+
+}  // namespace sonarfleet::mapping
