@@ -99,18 +99,24 @@ Result<NavigationMap> FinishNavigationMap(const grid::OccupancyGrid& sonar, cons
   };
   std::vector<Top> candidates;
   const auto cell = [](const cv::Point2d& p) { return cv::Point(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y))); };
+  // Every leg of a rectangle with its corner at b, and every leg inside it, is within the
+  // longest diagonal of b.
+  std::vector<std::vector<size_t>> near(legs.size());
+  for (size_t i = 0; i < legs.size(); ++i)
+    for (size_t j = 0; j < legs.size(); ++j)
+      if (j != i && cv::norm(legs[i] - legs[j]) <= std::sqrt(2.0) * max_side + snap) near[i].push_back(j);
   for (size_t b = 0; b < legs.size(); ++b)
-    for (size_t a = 0; a < legs.size(); ++a)
-      for (size_t c = a + 1; c < legs.size(); ++c) {
-        if (a == b || c == b) continue;
+    for (size_t ia = 0; ia < near[b].size(); ++ia)
+      for (size_t ic = ia + 1; ic < near[b].size(); ++ic) {
+        const size_t a = near[b][ia], c = near[b][ic];
         const cv::Point2d u = legs[a] - legs[b], v = legs[c] - legs[b];
         const double lu = cv::norm(u), lv = cv::norm(v);
         if (lu < min_side || lu > max_side || lv < min_side || lv > max_side) continue;
         if (std::abs(u.dot(v)) > o.max_corner_cos * lu * lv) continue;
         const cv::Point2d p = legs[a] + v;
         size_t d = legs.size();
-        for (size_t k = 0; k < legs.size(); ++k)
-          if (k != a && k != b && k != c && cv::norm(legs[k] - p) <= snap) d = k;
+        for (size_t k : near[b])
+          if (k != a && k != c && cv::norm(legs[k] - p) <= snap) d = k;
         // Each rectangle once: from the lower of its corners b, d. Without a fourth leg, from
         // the corner opposite the missing one, which only one (b, a < c) reaches.
         if (d < legs.size() ? b > d : !o.allow_missing_leg) continue;
@@ -118,18 +124,22 @@ Result<NavigationMap> FinishNavigationMap(const grid::OccupancyGrid& sonar, cons
         const std::vector<cv::Point2d> poly{legs[b], legs[a], pd, legs[c]};
         const std::vector<cv::Point2f> fpoly(poly.begin(), poly.end());
         bool ok = true;
-        for (size_t k = 0; k < legs.size() && ok; ++k)
-          if (k != a && k != b && k != c && k != d && cv::pointPolygonTest(fpoly, cv::Point2f(legs[k]), true) > -1.5) ok = false;
+        for (size_t k : near[b])
+          if (k != a && k != c && k != d && cv::pointPolygonTest(fpoly, cv::Point2f(legs[k]), true) > -1.5) ok = false;
         if (!ok) continue;
         // The rig's body never went under it, and the sonar heard some of it.
-        cv::Mat area(g.height, g.width, CV_8U, cv::Scalar(0));
         std::vector<cv::Point> ipoly;
         for (const auto& q : poly) ipoly.push_back(cell(q));
-        cv::fillConvexPoly(area, ipoly, cv::Scalar(255), cv::LINE_8);
-        if (cv::countNonZero(area & swept) > 0) continue;
+        const cv::Rect box = cv::boundingRect(ipoly) & cv::Rect(0, 0, g.width, g.height);
+        if (box.empty()) continue;
+        cv::Mat area(box.size(), CV_8U, cv::Scalar(0));
+        std::vector<cv::Point> local;
+        for (const cv::Point& q : ipoly) local.push_back(q - box.tl());
+        cv::fillConvexPoly(area, local, cv::Scalar(255), cv::LINE_8);
+        if (cv::countNonZero(area & swept(box)) > 0) continue;
         int samples = 0, heard = 0;
         for (int e = 0; e < 4; ++e)
-          for (cv::LineIterator it(area, ipoly[static_cast<size_t>(e)], ipoly[static_cast<size_t>((e + 1) % 4)], 8); it.count > 0; --it.count, ++it) {
+          for (cv::LineIterator it(heard_mask, ipoly[static_cast<size_t>(e)], ipoly[static_cast<size_t>((e + 1) % 4)], 8); it.count > 0; --it.count, ++it) {
             ++samples;
             heard += heard_mask.at<uint8_t>(it.pos()) != 0;
           }
