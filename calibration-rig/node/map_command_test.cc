@@ -72,14 +72,17 @@ int RunCommand(std::vector<std::string> args) {
 TEST(MapCommandTest, BuildsTheMapsFromALogAndATrajectory) {
   testing_support::ScratchDir dir("map_command_");
   const Recording rec = Record(dir);
-  const std::string out = dir.Path("sonar.yaml"), laser = dir.Path("laser.yaml"), bt = dir.Path("sonar.bt"),
-                    report = dir.Path("report.json");
+  const std::string out = dir.Path("nav.yaml"), sonar_out = dir.Path("sonar.yaml"), laser = dir.Path("laser.yaml"),
+                    bt = dir.Path("nav.bt"), report = dir.Path("report.json");
   ASSERT_EQ(RunCommand({"--log", rec.log, "--trajectory", rec.trajectory, "--robot", "ref", "--out", out, "--laser-out", laser,
-                 "--octomap", bt, "--report", report}),
+                 "--sonar-out", sonar_out, "--octomap", bt, "--report", report}),
             0);
-  const auto sonar = io::LoadRosMap(out);
+  // With laser scans in the log --out is the navigation map; --sonar-out the sonar map.
+  const auto nav = io::LoadRosMap(out);
+  ASSERT_TRUE(nav.ok()) << nav.error();
+  EXPECT_EQ(nav->meta.format_version, io::kRosMapFormatVersion);
+  const auto sonar = io::LoadRosMap(sonar_out);
   ASSERT_TRUE(sonar.ok()) << sonar.error();
-  EXPECT_EQ(sonar->meta.format_version, io::kRosMapFormatVersion);
   const auto laser_map = io::LoadRosMap(laser);
   ASSERT_TRUE(laser_map.ok()) << laser_map.error();
   ASSERT_TRUE(io::ReadBt(bt).ok());
@@ -90,26 +93,30 @@ TEST(MapCommandTest, BuildsTheMapsFromALogAndATrajectory) {
   auto world = sim::LoadWorld(sim::ResolveWorldPath("classroom"), {sim::DefaultRobotsDir()});
   ASSERT_TRUE(world.ok());
   const grid::OccupancyGrid truth = sim::SonarGroundTruthMap(*world);
-  const grid::OccupancyGrid& m = sonar->grid;
-  int occupied = 0, near = 0;
-  for (int cy = 0; cy < m.height(); ++cy)
-    for (int cx = 0; cx < m.width(); ++cx) {
-      if (!m.IsOccupied(cx, cy)) continue;
-      ++occupied;
-      const Eigen::Vector2d p = m.geometry().CellCenter(cx, cy);
-      bool hit = false;
-      for (int dy = -3; dy <= 3 && !hit; ++dy)
-        for (int dx = -3; dx <= 3 && !hit; ++dx)
-          hit = truth.StateAt(p + Eigen::Vector2d(dx, dy) * m.geometry().resolution_m) == grid::CellState::kOccupied;
-      near += hit;
-    }
-  EXPECT_GT(occupied, 100);
-  EXPECT_GT(near, 0.6 * occupied) << near << " of " << occupied;
+  for (const auto* map : {&sonar->grid, &nav->grid}) {
+    const grid::OccupancyGrid& m = *map;
+    int occupied = 0, near = 0;
+    for (int cy = 0; cy < m.height(); ++cy)
+      for (int cx = 0; cx < m.width(); ++cx) {
+        if (!m.IsOccupied(cx, cy)) continue;
+        ++occupied;
+        const Eigen::Vector2d p = m.geometry().CellCenter(cx, cy);
+        bool hit = false;
+        for (int dy = -3; dy <= 3 && !hit; ++dy)
+          for (int dx = -3; dx <= 3 && !hit; ++dx)
+            hit = truth.StateAt(p + Eigen::Vector2d(dx, dy) * m.geometry().resolution_m) == grid::CellState::kOccupied;
+        near += hit;
+      }
+    EXPECT_GT(occupied, 100);
+    EXPECT_GT(near, 0.6 * occupied) << near << " of " << occupied << (map == &nav->grid ? " (navigation map)" : "");
+  }
   std::ifstream in(report);
   std::stringstream text;
   text << in.rdbuf();
   EXPECT_NE(text.str().find("\"sonar_scans\": 801"), std::string::npos) << text.str();
   EXPECT_NE(text.str().find("\"no_pose\": 0"), std::string::npos) << text.str();
+  EXPECT_NE(text.str().find("\"navigation_map\": true"), std::string::npos) << text.str();
+  EXPECT_NE(text.str().find("\"passes\": 3"), std::string::npos) << text.str();
 }
 
 TEST(MapCommandTest, RejectsBadUsageAndBadInputWithAReason) {
