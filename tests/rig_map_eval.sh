@@ -1,27 +1,20 @@
 #!/usr/bin/env bash
-# The rig's offline chain end to end (docs/rig-map.md): rig-sim records the calibration and
-# survey drives, calibration-rig slam / calibrate / slam / map turn them into the navigation
-# map, then map-score scores it against the world's sonar-view ground truth and
+# The rig's offline chain end to end (docs/rig-map.md): scripts/lib/rig_pipeline.sh (rig-sim
+# records the calibration and survey drives, calibration-rig slam / calibrate / slam / map
+# turn them into the navigation map, as in scripts/demo), then map-score scores it against the world's sonar-view ground truth and
 # localize-eval runs the same seeded sonar MCL runs on it and on the ground truth.
 # tests/rig_map_eval.sh BIN [WORLD] [RUNS] [SEED]: the last line is ONE JSON object
 # (scripts/eval rig-map): map_f1 / precision / recall / free agreement, tables closed, and
 # the localize-eval figures on the rig's map (rig_*) and on the ground truth (truth_*).
 set -euo pipefail
 bin="$1"; world="${2:-classroom}"; runs="${3:-30}"; seed="${4:-1}"
-d="$(mktemp -d)"
-trap 'rm -rf "$d"' EXIT
-"$bin/rig-sim" --out "$d" --world "$world" --seed "$seed" >&2
-"$bin/calibration-rig" slam --rig --log "$d/calibration.lcmlog" --robot ref --trajectory "$d/cal-traj.txt" >&2
-"$bin/calibration-rig" calibrate --log "$d/calibration.lcmlog" --trajectory "$d/cal-traj.txt" --robot ref \
-  --out "$d/ref.calibration.yaml" >&2
-"$bin/calibration-rig" slam --rig --log "$d/survey.lcmlog" --robot ref --calibration "$d/ref.calibration.yaml" \
-  --start "$(cat "$d/survey-start.txt")" --trajectory "$d/survey-traj.txt" >&2
-"$bin/calibration-rig" map --log "$d/survey.lcmlog" --trajectory "$d/survey-traj.txt" --robot ref \
-  --calibration "$d/ref.calibration.yaml" --out "$d/map.yaml" --report "$d/report.json" >&2
-score="$("$bin/map-score" --map "$d/map.yaml" --world "$world" --trajectory "$d/survey-traj.txt" | tail -n 1)"
-rig="$("$bin/localize-eval" --worlds "$world" --runs "$runs" --map "$d/map.yaml" 2>/dev/null | tail -n 1)"
+d="$(mktemp -d)/rig"
+trap 'rm -rf "$(dirname "$d")"' EXIT
+"$(dirname "$0")/../scripts/lib/rig_pipeline.sh" "$bin" "$d" "$world" "$seed"
+score="$("$bin/map-score" --map "$d/sonar-map.yaml" --world "$world" --trajectory "$d/survey-trajectory.txt" | tail -n 1)"
+rig="$("$bin/localize-eval" --worlds "$world" --runs "$runs" --map "$d/sonar-map.yaml" 2>/dev/null | tail -n 1)"
 truth="$("$bin/localize-eval" --worlds "$world" --runs "$runs" 2>/dev/null | tail -n 1)"
-python3 - "$score" "$rig" "$truth" "$world" "$d/report.json" <<'PY'
+python3 - "$score" "$rig" "$truth" "$world" "$d/map.json" <<'PY'
 import json, sys
 score, rig, truth, world = json.loads(sys.argv[1]), json.loads(sys.argv[2])[sys.argv[4]], json.loads(sys.argv[3])[sys.argv[4]], sys.argv[4]
 report = json.load(open(sys.argv[5]))
