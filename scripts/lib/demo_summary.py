@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""demo_summary.py RIG_DIR OUT_DIR MAP: scripts/demo's closing summary, in plain words.
+"""demo_summary.py RIG_DIR OUT_DIR MAP [--json]: scripts/demo's closing summary, in plain words
+(with --json: the same figures as ONE JSON object, scripts/eval demo).
 
 Reads what the demo's steps wrote: RIG_DIR/rig-sim.json, calibration.json, map.json,
 OUT_DIR/fleet.json (tests/fleet_run.sh) and render.json (fleet-render --json). A missing
@@ -23,10 +24,37 @@ def load(path):
         return None
 
 
+def figures(rig, out, which):
+    """The summary's numbers: calibration errors, map, tasks, each robot's localization."""
+    cal, m, f, r = (load(os.path.join(d, n)) for d, n in
+                    ((rig, "calibration.json"), (rig, "map.json"), (out, "fleet.json"), (out, "render.json")))
+    k = (cal or {}).get("kinematics", {})
+    sonars = [x for x in (cal or {}).get("sonars", []) if "error_m" in x]
+    return {
+        "map": which,
+        "wheel_err_pct_max": max((k[n]["error_pct"] for n in ("wheel_radius_left_m", "wheel_radius_right_m") if n in k),
+                                 default=None),
+        "baseline_err_pct": k.get("baseline_m", {}).get("error_pct"),
+        "sonars_calibrated": len(sonars),
+        "sonar_pos_err_m_max": max((x["error_m"] for x in sonars), default=None),
+        "sonar_ang_err_deg_max": max((x["error_deg"] for x in sonars), default=None),
+        "map_occupied_cells": (m or {}).get("map", {}).get("occupied_cells"),
+        **{key: (f or {}).get(key) for key in ("tasks", "tasks_done", "tasks_failed", "deadlocks", "wall_collisions",
+                                                  "robot_collisions", "mean_task_s", "sim_s", "wall_s")},
+        "robots": {rid: {"localized_fraction": v.get("localized_fraction"),
+                         "mean_error_localized_m": v.get("mean_error_localized_m"), "goals": v.get("goals")}
+                   for rid, v in sorted((r or {}).get("robots", {}).items())},
+    }
+
+
 def main():
-    if len(sys.argv) != 4:
-        sys.exit("usage: demo_summary.py RIG_DIR OUT_DIR rig|truth")
-    rig, out, which = sys.argv[1:]
+    args = [a for a in sys.argv[1:] if a != "--json"]
+    if len(args) != 3:
+        sys.exit("usage: demo_summary.py RIG_DIR OUT_DIR rig|truth [--json]")
+    rig, out, which = args
+    if "--json" in sys.argv:
+        print(json.dumps(figures(rig, out, which)))
+        return
     print("== sonarfleet demo summary")
     sim = load(os.path.join(rig, "rig-sim.json"))
     if sim:
