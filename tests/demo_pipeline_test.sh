@@ -4,8 +4,9 @@
 # at each hand-over: the rig's calibration within the floors (wheels 0.3 %, sonars
 # 1 cm / 0.5 deg, against the simulator's truth), its map served by fleet-server as version
 # 1 with the calibration, every agent on that served map, the run recorded, drawn and
-# summarised. It does not assert that the tasks get done: on the rig's map they do not yet
-# reliably (README, *Demo*); multiprocess.fleet_classroom asserts that on the ground truth.
+# summarised. It does not assert that every task gets done: on the rig's map a robot is
+# sometimes "localized" at a wrong place (README, *What the demo shows today*: 11/12 in one
+# of five runs); multiprocess.fleet_classroom asserts that on the ground truth.
 # tests/demo_pipeline_test.sh BIN ROOT
 set -euo pipefail
 bin="$1"; root="$2"

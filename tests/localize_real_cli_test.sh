@@ -3,7 +3,7 @@
 # and a missing log are refused with their exit codes, and on the real FR079 log (dense
 # scans) the agent's filter, started at the corrected pose, tracks (converges) from at
 # least 2 of 3 starts. Global localization on the real logs is NOT asserted: it does not
-# work yet (README, *Localization on real logs*).
+# work yet (README, *Localization results*, *On real logs*).
 set -uo pipefail
 bin="$1"; root="$2"
 tmp="$(mktemp -d)"
