@@ -95,6 +95,7 @@ int main(int argc, char** argv) {
   localization::MclOptions& mcl = localizer.mcl;
   mcl.max_particles = static_cast<int>(flags.Int("max-particles", mcl.max_particles));
   mcl.localized_updates = static_cast<int>(flags.Int("localized-updates", mcl.localized_updates));
+  mcl.localized_min_travel_m = flags.Double("localized-min-travel", mcl.localized_min_travel_m);
   mcl.likelihood_exponent = flags.Double("likelihood-exponent", mcl.likelihood_exponent);
   mcl.max_injection_fraction = flags.Double("max-injection", mcl.max_injection_fraction);
   mcl.min_particles = static_cast<int>(flags.Int("min-particles", mcl.min_particles));

@@ -114,6 +114,8 @@ void SonarMcl::InitializeUniform(int n) {
   weights_.assign(particles_.size(), 1.0 / particles_.size());
   w_slow_ = w_fast_ = 0.0;
   localized_streak_ = 0;
+  tight_ = false;
+  tight_travel_m_ = 0.0;
   consistency_ewma_ = lenient_consistency_ewma_ = 0.0;
   UpdateEstimate();
   estimate_.state = MclState::kGlobal;
@@ -135,6 +137,7 @@ void SonarMcl::InitializeGaussian(const geometry::Pose2& mean, const Eigen::Vect
 void SonarMcl::Predict(const geometry::Pose2& d) {
   // Odometry model (Probabilistic Robotics table 5.6) on the delta: rot1, trans, rot2.
   const double trans = std::hypot(d.x, d.y);
+  if (tight_) tight_travel_m_ += trans + 0.2 * std::abs(geometry::NormalizeAngle(d.theta));
   const double rot1 = trans < 1e-4 ? 0.0 : std::atan2(d.y, d.x);
   const double rot2 = geometry::NormalizeAngle(d.theta - rot1);
   // Driving backwards: the model measures rot1 from the backward direction.
@@ -434,6 +437,8 @@ void SonarMcl::UpdateEstimate() {
   const double std_theta = std::sqrt(cov(2, 2));
   const bool tight = std_xy < options_.localized_std_xy_m && std_theta < options_.localized_std_theta_rad;
   localized_streak_ = tight ? localized_streak_ + 1 : 0;
+  tight_ = tight;
+  if (!tight) tight_travel_m_ = 0.0;
   MclState& s = estimate_.state;
   if (s == MclState::kLocalized) {
     if (std_xy > options_.lost_std_xy_m) {
@@ -441,7 +446,8 @@ void SonarMcl::UpdateEstimate() {
       estimate_.lost_reason = MclLostReason::kSpread;
     }
   } else if (localized_streak_ >= options_.localized_updates &&
-             consistency_ewma_ >= options_.localized_min_consistency) {
+             consistency_ewma_ >= options_.localized_min_consistency &&
+             tight_travel_m_ >= options_.localized_min_travel_m) {
     s = MclState::kLocalized;
   } else if (s != MclState::kUninitialized && std_xy < 1.0) {
     s = MclState::kConverging;

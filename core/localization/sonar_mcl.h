@@ -54,6 +54,11 @@ struct MclOptions {
   double localized_std_xy_m = 0.2;
   double localized_std_theta_rad = 8.0 * M_PI / 180.0;
   int localized_updates = 5;
+  // ...and has stayed tight over this much travel (translation plus turning x 0.2 m/rad):
+  // readings from one viewpoint, repeated, are not independent evidence, and a wrong twin
+  // place shows itself as the robot moves (classroom: false "localized" before the
+  // kidnapping 8.1 -> 4.5 %, on the rig's map 35 -> 17 %; 0: off).
+  double localized_min_travel_m = 2.0;
   double lost_std_xy_m = 0.6;  // localized until the cloud spreads beyond this...
   double lost_injection_fraction = 0.05;  // ...or the readings stop fitting (kidnapped)...
   int lost_injection_updates = 25;        // ...for this many updates in a row (not one passing robot)
@@ -187,6 +192,8 @@ class SonarMcl {
   mutable uint32_t stamp_ = 0;
   double w_slow_ = 0.0, w_fast_ = 0.0;
   int localized_streak_ = 0;
+  bool tight_ = false;           // the last update's cloud was tight (localized_std_*)
+  double tight_travel_m_ = 0.0;  // travel while the cloud stayed tight (localized_min_travel_m)
   int misfit_streak_ = 0;
   double consistency_ewma_ = 0.0;          // shorter readings disagree
   double lenient_consistency_ewma_ = 0.0;  // shorter readings agree

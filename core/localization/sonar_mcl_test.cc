@@ -92,6 +92,35 @@ TEST_F(SonarMclTest, GlobalLocalizationFromAUniformPrior) {
   }
 }
 
+// Readings from one viewpoint, repeated while the robot stands still, are not independent
+// evidence: however tight the cloud gets, "localized" waits for localized_min_travel_m of
+// travel (with the gate off, the same standing updates are enough).
+TEST_F(SonarMclTest, LocalizedOnlyAfterTravellingWithATightCloud) {
+  std::mt19937_64 rng(4);
+  const geometry::Pose2 standing(1.2, 1.2, 0.0);
+  for (const double min_travel : {0.0, MclOptions{}.localized_min_travel_m}) {
+    MclOptions o;
+    o.localized_min_travel_m = min_travel;
+    SonarMcl mcl(table_, model_, o, 4);
+    mcl.InitializeGaussian(standing, {0.05, 0.05, 0.02}, 2000);
+    // (15: well past localized_updates, short of lost_injection_updates.)
+    for (int k = 0; k < 15; ++k) {
+      mcl.Predict({0.0, 0.0, 0.0});
+      mcl.Correct(Observe(scene_, model_, standing, rng));
+    }
+    if (min_travel == 0.0) {
+      EXPECT_EQ(mcl.estimate().state, MclState::kLocalized) << "the gate off: standing updates suffice";
+      continue;
+    }
+    EXPECT_GE(min_travel, 1.0);
+    EXPECT_NE(mcl.estimate().state, MclState::kLocalized) << "15 standing updates";
+  }
+  // Driving, the gated filter localizes: GlobalLocalizationFromAUniformPrior and
+  // TrackingFromAKnownPoseStaysAccurate run with the default gate. (Driving off after many
+  // standing updates meets random injection first: those updates raised w_slow, a fit a
+  // moving robot's readings do not keep up.)
+}
+
 TEST_F(SonarMclTest, TrackingFromAKnownPoseStaysAccurate) {
   SonarMcl mcl(table_, model_, MclOptions{}, 7);
   mcl.InitializeGaussian({1.2, 1.2, 0.0}, {0.1, 0.1, 0.05}, 2000);
