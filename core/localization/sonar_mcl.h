@@ -54,11 +54,12 @@ struct MclOptions {
   double localized_std_xy_m = 0.2;
   double localized_std_theta_rad = 8.0 * M_PI / 180.0;
   int localized_updates = 5;
-  // ...and has stayed tight over this much travel (translation plus turning x 0.2 m/rad):
-  // readings from one viewpoint, repeated, are not independent evidence, and a wrong twin
-  // place shows itself as the robot moves (classroom: false "localized" before the
-  // kidnapping 8.1 -> 4.5 %, on the rig's map 35 -> 17 %; 0: off).
-  double localized_min_travel_m = 2.0;
+  // ...and, when > 0, has stayed tight over this much travel (translation plus turning x
+  // 0.2 m/rad): readings repeated from one viewpoint are not independent evidence, and a
+  // wrong twin shows itself as the robot moves. Off by default: 2 m halved the false
+  // confidence in localize-sim but slowed the agents' localization in the fleet tests
+  // (README, *Localization results*).
+  double localized_min_travel_m = 0.0;
   double lost_std_xy_m = 0.6;  // localized until the cloud spreads beyond this...
   double lost_injection_fraction = 0.05;  // ...or the readings stop fitting (kidnapped)...
   int lost_injection_updates = 25;        // ...for this many updates in a row (not one passing robot)

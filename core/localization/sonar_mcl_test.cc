@@ -93,12 +93,13 @@ TEST_F(SonarMclTest, GlobalLocalizationFromAUniformPrior) {
 }
 
 // Readings from one viewpoint, repeated while the robot stands still, are not independent
-// evidence: however tight the cloud gets, "localized" waits for localized_min_travel_m of
-// travel (with the gate off, the same standing updates are enough).
+// evidence: with MclOptions::localized_min_travel_m (off by default), however tight the
+// cloud gets, "localized" waits for that much travel (with the gate off, the same standing
+// updates are enough); driving, it comes (GlobalLocalizationWithTheTravelGate).
 TEST_F(SonarMclTest, LocalizedOnlyAfterTravellingWithATightCloud) {
   std::mt19937_64 rng(4);
   const geometry::Pose2 standing(1.2, 1.2, 0.0);
-  for (const double min_travel : {0.0, MclOptions{}.localized_min_travel_m}) {
+  for (const double min_travel : {0.0, 2.0}) {
     MclOptions o;
     o.localized_min_travel_m = min_travel;
     SonarMcl mcl(table_, model_, o, 4);
@@ -112,13 +113,20 @@ TEST_F(SonarMclTest, LocalizedOnlyAfterTravellingWithATightCloud) {
       EXPECT_EQ(mcl.estimate().state, MclState::kLocalized) << "the gate off: standing updates suffice";
       continue;
     }
-    EXPECT_GE(min_travel, 1.0);
     EXPECT_NE(mcl.estimate().state, MclState::kLocalized) << "15 standing updates";
   }
-  // Driving, the gated filter localizes: GlobalLocalizationFromAUniformPrior and
-  // TrackingFromAKnownPoseStaysAccurate run with the default gate. (Driving off after many
-  // standing updates meets random injection first: those updates raised w_slow, a fit a
-  // moving robot's readings do not keep up.)
+  // (Driving off after many standing updates meets random injection first: those updates
+  // raised w_slow, a fit a moving robot's readings do not keep up.)
+}
+
+TEST_F(SonarMclTest, GlobalLocalizationWithTheTravelGate) {
+  MclOptions o;
+  o.localized_min_travel_m = 2.0;
+  SonarMcl mcl(table_, model_, o, 2);
+  mcl.InitializeUniform(20000);
+  const Outcome out = DriveLoop(mcl, 2, 400);
+  EXPECT_EQ(out.state, MclState::kLocalized);
+  EXPECT_LT(out.err_xy, 0.15);
 }
 
 TEST_F(SonarMclTest, TrackingFromAKnownPoseStaysAccurate) {
