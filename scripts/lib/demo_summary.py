@@ -36,6 +36,7 @@ def figures(rig, out, which):
                                  default=None),
         "baseline_err_pct": k.get("baseline_m", {}).get("error_pct"),
         "sonars_calibrated": len(sonars),
+        "sonars_total": len((cal or {}).get("sonars", [])),
         "sonar_pos_err_m_max": max((x["error_m"] for x in sonars), default=None),
         "sonar_ang_err_deg_max": max((x["error_deg"] for x in sonars), default=None),
         "map_occupied_cells": (m or {}).get("map", {}).get("occupied_cells"),
@@ -61,18 +62,14 @@ def main():
         print(f"rig drives (simulated): calibration {sim['calibration_sim_s']:.0f} s, survey {sim['survey_m']:.0f} m "
               f"in {sim['survey_sim_s']:.0f} s ({sim['survey_goals_reached']}/{sim['survey_goals']} survey goals), "
               f"{sim['collisions']} collisions")
-    cal = load(os.path.join(rig, "calibration.json"))
-    if cal:
-        k = cal.get("kinematics") or {}
-        wheels = [k[n]["error_pct"] for n in ("wheel_radius_left_m", "wheel_radius_right_m") if n in k]
-        sonars = [s for s in cal.get("sonars", []) if "error_m" in s]
-        line = "calibration of 'ref' against the simulator's truth:"
-        if wheels:
-            line += f" wheel radii {max(wheels):.3f} % off, baseline {k['baseline_m']['error_pct']:.3f} % off;"
-        if sonars:
-            line += (f" {len(sonars)}/{len(cal['sonars'])} sonars within {max(s['error_m'] for s in sonars) * 100:.2f} cm"
-                     f" / {max(s['error_deg'] for s in sonars):.2f} deg")
-        print(line)
+    fig = figures(rig, out, which)
+    line = "calibration of 'ref' against the simulator's truth:"
+    if fig["wheel_err_pct_max"] is not None:
+        line += f" wheel radii {fig['wheel_err_pct_max']:.3f} % off, baseline {fig['baseline_err_pct']:.3f} % off;"
+    if fig["sonars_calibrated"]:
+        line += (f" {fig['sonars_calibrated']}/{fig['sonars_total']} sonars within "
+                 f"{fig['sonar_pos_err_m_max'] * 100:.2f} cm / {fig['sonar_ang_err_deg_max']:.2f} deg")
+    print(line)
     m = load(os.path.join(rig, "map.json"))
     if m:
         g = m["map"]
