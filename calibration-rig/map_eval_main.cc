@@ -41,13 +41,6 @@ using namespace sonarfleet;
 
 namespace {
 
-std::vector<Eigen::Vector2d> Positions(const std::vector<geometry::StampedPose>& poses, double spacing_m) {
-  std::vector<Eigen::Vector2d> out;
-  for (const auto& p : poses)
-    if (out.empty() || (p.pose.translation() - out.back()).norm() >= spacing_m) out.push_back(p.pose.translation());
-  return out;
-}
-
 std::string Fmt(const char* format, double v) {
   char buf[64];
   std::snprintf(buf, sizeof(buf), format, v);
@@ -229,7 +222,7 @@ int main(int argc, char** argv) {
     // References: the world as a sonar sees it (walls, glass, table tops) and as the laser
     // sees it (walls only); recall counts what was in line of sight within 4 m.
     const grid::OccupancyGrid sonar_truth = sim::SonarGroundTruthMap(*world);
-    const auto positions = Positions(run.truth, 0.25);
+    const auto positions = mapping::SpacedPositions(run.truth, 0.25);
     // What a sonar could echo from: in line of sight within its range and facing it within
     // its critical angle. The line-of-sight mask alone is reported too.
     const auto sonar_mask = mapping::VisibleMask(sonar_truth, positions, model->sonar.model.max_range_m,

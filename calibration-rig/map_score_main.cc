@@ -16,6 +16,7 @@
 #include "core/io/trajectory_io.h"
 #include "core/mapping/map_comparison.h"
 #include "core/mapping/map_figure.h"
+#include "core/mapping/trajectory.h"
 #include "sim/engine/world.h"
 
 using namespace sonarfleet;
@@ -67,10 +68,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "map-score: %s\n", model.error().c_str());
       return 1;
     }
-    std::vector<Eigen::Vector2d> positions;
-    for (const auto& p : *poses)
-      if (positions.empty() || (p.pose.translation() - positions.back()).norm() >= 0.25)
-        positions.push_back(p.pose.translation());
+    const std::vector<Eigen::Vector2d> positions = mapping::SpacedPositions(*poses, 0.25);
     mask = mapping::VisibleMask(truth, positions, model->sonar.model.max_range_m, model->sonar.model.critical_angle_rad);
   }
   const auto* mask_ptr = mask.empty() ? nullptr : &mask;

@@ -56,4 +56,11 @@ grid::GridGeometry CoveringGeometry(const Trajectory& t, double reach_m, double 
   return g;
 }
 
+std::vector<Eigen::Vector2d> SpacedPositions(const std::vector<geometry::StampedPose>& poses, double spacing_m) {
+  std::vector<Eigen::Vector2d> out;
+  for (const auto& p : poses)
+    if (out.empty() || (p.pose.translation() - out.back()).norm() >= spacing_m) out.push_back(p.pose.translation());
+  return out;
+}
+
 }  // namespace sonarfleet::mapping

@@ -6,6 +6,8 @@
 #include <optional>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "core/geometry/pose2.h"
 #include "core/geometry/stamped_pose.h"
 #include "core/grid/grid_geometry.h"
@@ -46,5 +48,9 @@ class Trajectory {
 // The grid (cells of resolution_m, aligned to multiples of it) covering the trajectory
 // and everything within reach_m of it: where its sensors can have seen.
 grid::GridGeometry CoveringGeometry(const Trajectory& trajectory, double reach_m, double resolution_m);
+
+// The poses' positions thinned to one every spacing_m along the path (the first kept):
+// the viewpoints of a drive, e.g. for mapping::VisibleMask.
+std::vector<Eigen::Vector2d> SpacedPositions(const std::vector<geometry::StampedPose>& poses, double spacing_m);
 
 }  // namespace sonarfleet::mapping

@@ -63,5 +63,15 @@ TEST(CoveringGeometryTest, CoversThePosesAndTheReachOnTheResolutionGrid) {
   EXPECT_LE(g.origin.x + g.width_m(), 4.1 + 1e-9);
 }
 
+TEST(SpacedPositionsTest, KeepsOnePositionPerSpacingAlongThePath) {
+  const std::vector<geometry::StampedPose> poses = {
+      {0, {0.0, 0.0, 0.0}}, {1, {0.1, 0.0, 0.0}}, {2, {0.3, 0.0, 0.0}}, {3, {0.4, 0.0, 0.0}}, {4, {0.6, 0.0, 0.0}}};
+  const auto kept = SpacedPositions(poses, 0.25);
+  ASSERT_EQ(kept.size(), 3u);
+  EXPECT_DOUBLE_EQ(kept[1].x(), 0.3);
+  EXPECT_DOUBLE_EQ(kept[2].x(), 0.6);
+  EXPECT_TRUE(SpacedPositions({}, 0.25).empty());
+}
+
 }  // namespace
 }  // namespace sonarfleet::mapping
