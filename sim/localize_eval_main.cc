@@ -2,6 +2,7 @@
 //               [--kidnap-after-m M]   (travel tracked after convergence, before the kidnapping)
 //               [--map MAP.yaml]   (localize on this map, e.g. the rig's sonar map; one world)
 //               [--png-dir DIR]   (a picture of every run: trajectories and particle clouds)
+//               [--samples-dir DIR]   (every run's updates as CSV: t, travel, truth, estimate, state)
 //               [--compare-laser [--laser-sigma M] [--laser-exponent E] [--laser-beams N]]
 //                 (a laser likelihood-field localizer on the same runs: extra laser_* keys)
 // Global sonar localization in the simulator: for each world, N seeded runs from a
@@ -72,6 +73,17 @@ struct Tally {
   double RecoveredRate() const { return kidnapped ? static_cast<double>(recovered) / kidnapped : 0.0; }
 };
 
+// One line per update: t_s, travel_m, true x y theta, estimated x y theta, MCL state.
+bool WriteSamples(const std::string& path, const std::vector<sim::LocalizationSample>& samples) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) return false;
+  std::fprintf(f, "t_s,travel_m,x,y,theta,est_x,est_y,est_theta,state\n");
+  for (const auto& s : samples)
+    std::fprintf(f, "%.3f,%.3f,%.3f,%.3f,%.4f,%.3f,%.3f,%.4f,%s\n", s.t_s, s.travel_m, s.truth.x, s.truth.y,
+                 s.truth.theta, s.estimate.x, s.estimate.y, s.estimate.theta, localization::MclStateName(s.state));
+  return std::fclose(f) == 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -83,6 +95,7 @@ int main(int argc, char** argv) {
   // Travel after convergence before the kidnapping (or the end): how long tracking is tested.
   const double kidnap_after_m = flags.Double("kidnap-after-m", sim::LocalizationRunOptions{}.kidnap_after_m);
   const std::string png_dir = flags.String("png-dir", "");
+  const std::string samples_dir = flags.String("samples-dir", "");
   const bool wander = flags.Bool("wander");
   // The laser comparison: the reference robot's laser (config/robots/reference.yaml) on
   // the same runs, through the same filter with a likelihood field (extra laser_* keys).
@@ -104,6 +117,10 @@ int main(int argc, char** argv) {
   mcl.alpha_slow = flags.Double("alpha-slow", mcl.alpha_slow);
   mcl.lost_injection_fraction = flags.Double("lost-injection-fraction", mcl.lost_injection_fraction);
   mcl.localized_min_consistency = flags.Double("min-consistency", mcl.localized_min_consistency);
+  mcl.lost_min_consistency = flags.Double("lost-consistency", mcl.lost_min_consistency);
+  mcl.lost_global_particles = static_cast<int>(flags.Int("lost-global-particles", mcl.lost_global_particles));
+  mcl.lost_confirm_updates = static_cast<int>(flags.Int("lost-confirm-updates", mcl.lost_confirm_updates));
+  mcl.consistency_near_m = flags.Double("consistency-near", mcl.consistency_near_m);
   const std::string map_path = flags.String("map", "");
   if (!map_path.empty() && worlds.size() != 1) {
     std::fprintf(stderr, "localize-eval: --map needs exactly one world in --worlds\n");
@@ -176,6 +193,10 @@ int main(int argc, char** argv) {
         in.title = "sonar MCL, world '" + name + "', seed " + std::to_string(o.seed);
         const std::string path = png_dir + "/localize-" + name + "-" + std::to_string(o.seed) + ".png";
         if (!cv::imwrite(path, viz::RenderLocalization(in))) std::fprintf(stderr, "localize-eval: cannot write %s\n", path.c_str());
+      }
+      if (!samples_dir.empty()) {
+        const std::string path = samples_dir + "/localize-" + name + "-" + std::to_string(o.seed) + ".csv";
+        if (!WriteSamples(path, r.samples)) std::fprintf(stderr, "localize-eval: cannot write %s\n", path.c_str());
       }
       sonar_tally.Add(r);
       if (r.laser) {

@@ -18,7 +18,7 @@ fail() { echo "FAIL: $*"; exit 1; }
     >"$tmp/live/out.txt" 2>&1 &
   livepid=$!
   sleep 0.3
-  "$root/scripts/lib/run_fleet.sh" --bin "$bin" --world classroom --robots 2 --duration 8 --seed 3 \
+  "$root/scripts/lib/run_fleet.sh" --bin "$bin" --world classroom --robots 2 --duration 12 --seed 3 \
     --speed 5 --out "$tmp/orig" >"$tmp/orig/run.txt" 2>&1
   kill -TERM "$livepid" 2>/dev/null || true
   wait "$livepid" || true

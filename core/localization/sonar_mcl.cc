@@ -117,6 +117,8 @@ void SonarMcl::InitializeUniform(int n) {
   tight_ = false;
   tight_travel_m_ = 0.0;
   consistency_ewma_ = lenient_consistency_ewma_ = 0.0;
+  fresh_begin_ = SIZE_MAX;
+  scatter_armed_ = false;
   UpdateEstimate();
   estimate_.state = MclState::kGlobal;
 }
@@ -130,6 +132,8 @@ void SonarMcl::InitializeGaussian(const geometry::Pose2& mean, const Eigen::Vect
   weights_.assign(particles_.size(), 1.0 / particles_.size());
   w_slow_ = w_fast_ = 0.0;
   localized_streak_ = 0;
+  fresh_begin_ = SIZE_MAX;
+  scatter_armed_ = false;
   UpdateEstimate();
   estimate_.state = MclState::kConverging;
 }
@@ -250,27 +254,48 @@ void SonarMcl::FinishCorrection(float max_lw, double w_avg,
   estimate_.consistency = agreement.strict;
   consistency_ewma_ += options_.consistency_alpha * (agreement.strict - consistency_ewma_);
   lenient_consistency_ewma_ += options_.consistency_alpha * (agreement.lenient - lenient_consistency_ewma_);
-  if (estimate_.state == MclState::kLocalized &&
-      lenient_consistency_ewma_ < options_.localized_min_consistency - options_.consistency_hysteresis) {
+  const double lost_below = options_.lost_min_consistency >= 0.0
+                                ? options_.lost_min_consistency
+                                : options_.localized_min_consistency - options_.consistency_hysteresis;
+  if (estimate_.state == MclState::kLocalized && lenient_consistency_ewma_ < lost_below) {
     // The cloud is tight, but the map does not agree with the readings there.
-    estimate_.state = MclState::kLost;
-    estimate_.lost_reason = MclLostReason::kDisagree;
-    localized_streak_ = 0;
+    BecomeLost(MclLostReason::kDisagree);
   }
+  // Lost, and the readings still disagree with the map at the estimate: kidnapped (or
+  // wrong all along), not a passing dip.
+  disagree_streak_ = estimate_.state != MclState::kLocalized && lenient_consistency_ewma_ < lost_below
+                         ? disagree_streak_ + 1 : 0;
   const bool too_many = static_cast<int>(particles_.size()) > options_.max_particles;
-  if (too_many || ess < options_.resample_ess_fraction * particles_.size() || injection > 0.0) {
-    Resample(injection);
-  }
+  fresh_begin_ = SIZE_MAX;  // weighed once, the injected particles are part of the belief
+  const bool resample = too_many || ess < options_.resample_ess_fraction * particles_.size() || injection > 0.0;
+  if (resample) Resample(injection);
   // The readings stopped fitting the cloud (w_fast << w_slow): whatever its spread,
   // the filter no longer knows where it is.
   misfit_streak_ = injection > options_.lost_injection_fraction ? misfit_streak_ + 1 : 0;
   if (misfit_streak_ >= options_.lost_injection_updates) {
     localized_streak_ = 0;
-    if (estimate_.state == MclState::kLocalized) {
-      estimate_.state = MclState::kLost;
-      estimate_.lost_reason = MclLostReason::kMisfit;
-    }
+    if (estimate_.state == MclState::kLocalized) BecomeLost(MclLostReason::kMisfit);
   }
+  const bool scatter = scatter_armed_ && (disagree_streak_ >= options_.lost_confirm_updates ||
+                                       (estimate_.lost_reason == MclLostReason::kMisfit &&
+                                        estimate_.state != MclState::kLocalized &&
+                                        misfit_streak_ >= options_.lost_injection_updates + options_.lost_confirm_updates));
+  if (scatter && options_.lost_global_particles > 0) {
+    scatter_armed_ = false;
+    if (!resample) Resample(0.0);  // equal weights, so the uniform ones weigh as much
+    fresh_begin_ = std::min(fresh_begin_, particles_.size());
+    for (int k = 0; k < options_.lost_global_particles; ++k) particles_.push_back(RandomParticle());
+    weights_.assign(particles_.size(), 1.0 / particles_.size());
+  }
+}
+
+void SonarMcl::BecomeLost(MclLostReason reason) {
+  scatter_armed_ = true;
+  disagree_streak_ = 0;
+  estimate_.state = MclState::kLost;
+  estimate_.lost_reason = reason;
+  localized_streak_ = 0;
+  tight_travel_m_ = 0.0;
 }
 
 ReadingAgreement SonarMcl::ConsistencyAt(const geometry::Pose2& pose, const std::vector<SonarObservation>& observations) const {
@@ -370,6 +395,7 @@ void SonarMcl::Resample(double injection_fraction) {
     scratch_.push_back(p);
     target += step;
   }
+  fresh_begin_ = scratch_.size();
   for (int k = 0; k < injected; ++k) scratch_.push_back(RandomParticle());
   particles_.swap(scratch_);
 }
@@ -441,10 +467,7 @@ void SonarMcl::UpdateEstimate() {
   if (!tight) tight_travel_m_ = 0.0;
   MclState& s = estimate_.state;
   if (s == MclState::kLocalized) {
-    if (std_xy > options_.lost_std_xy_m) {
-      s = MclState::kLost;
-      estimate_.lost_reason = MclLostReason::kSpread;
-    }
+    if (std_xy > options_.lost_std_xy_m) BecomeLost(MclLostReason::kSpread);
   } else if (localized_streak_ >= options_.localized_updates &&
              consistency_ewma_ >= options_.localized_min_consistency &&
              tight_travel_m_ >= options_.localized_min_travel_m) {

@@ -7,6 +7,7 @@
 // as arguments; every random draw comes from the seed.
 #include <Eigen/Core>
 #include <algorithm>
+#include <cstdint>
 #include <limits>
 #include <functional>
 #include <memory>
@@ -54,12 +55,10 @@ struct MclOptions {
   double localized_std_xy_m = 0.2;
   double localized_std_theta_rad = 8.0 * M_PI / 180.0;
   int localized_updates = 5;
-  // ...and, when > 0, has stayed tight over this much travel (translation plus turning x
-  // 0.2 m/rad): readings repeated from one viewpoint are not independent evidence, and a
-  // wrong twin shows itself as the robot moves. Off by default: 2 m halved the false
-  // confidence in localize-sim but slowed the agents' localization in the fleet tests
-  // (README, *Localization results*).
-  double localized_min_travel_m = 0.0;
+  // ...and has stayed tight over this much travel (translation plus turning x 0.2 m/rad;
+  // 0: off): readings repeated from one viewpoint are not independent evidence, and a
+  // wrong twin shows itself as the robot moves (README, *Localization results*).
+  double localized_min_travel_m = 2.0;
   double lost_std_xy_m = 0.6;  // localized until the cloud spreads beyond this...
   double lost_injection_fraction = 0.05;  // ...or the readings stop fitting (kidnapped)...
   int lost_injection_updates = 25;        // ...for this many updates in a row (not one passing robot)
@@ -80,6 +79,19 @@ struct MclOptions {
   // --min-consistency 0.8 measures it.
   double localized_min_consistency = -1.0;
   double consistency_hysteresis = 0.05;
+  // To stay localized, on its own: a localized filter is lost when the lenient share
+  // (shorter readings within consistency_near_m agree, so robots and people in front do
+  // not count) falls below this; < 0 uses localized_min_consistency - consistency_hysteresis.
+  // This is what notices a kidnapping: the per-reading fit of augmented MCL hardly drops.
+  double lost_min_consistency = -1.0;
+  // When a localized filter found the readings no longer fit or agree (kMisfit or
+  // kDisagree: kidnapped, or it was wrong) and they still do not for lost_confirm_updates
+  // more updates (not a passing dip), it adds this many particles uniform over the free
+  // space to its cloud, once, so the right place has particles near it again; random
+  // injection alone re-converged onto the nearest look-alike place. 0: injection only.
+  int lost_global_particles = 5000;
+  int lost_confirm_updates = 10;
+
   // Readings of one update are not independent (same walls, same errors): their
   // log-likelihoods are scaled by this (< 1 flattens the posterior, keeping more hypotheses).
   double likelihood_exponent = 0.5;
@@ -141,13 +153,19 @@ class SonarMcl {
     if (particles_.empty()) return;
     float max_lw = -std::numeric_limits<float>::infinity();
     double sum_fit = 0.0;
-    for (auto& p : particles_) {
+    // The fit augmented MCL averages is the belief's: the particles injected at random
+    // by the last resampling are left out (counted in, they lower the average by the
+    // share injected, which called for as much injection again: a loop that kept a
+    // correctly tracking filter injecting 25 % for a hundred updates).
+    const size_t belief = std::min(fresh_begin_, particles_.size());
+    for (size_t i = 0; i < particles_.size(); ++i) {
+      Particle& p = particles_[i];
       double fit = 0.0;
       p.log_weight += weigh(static_cast<const Particle&>(p), &fit);
       max_lw = std::max(max_lw, p.log_weight);
-      sum_fit += fit;
+      if (i < belief) sum_fit += fit;
     }
-    FinishCorrection(max_lw, sum_fit / particles_.size(), consistency);
+    FinishCorrection(max_lw, sum_fit / std::max<size_t>(1, belief), consistency);
   }
   // A new map (e.g. a new version from the fleet server): the particles are kept, so a
   // converged filter stays converged where the maps agree.
@@ -172,6 +190,8 @@ class SonarMcl {
   void FinishCorrection(float max_lw, double w_avg,
                         const std::function<ReadingAgreement(const geometry::Pose2&)>& consistency);
   void Resample(double injection_fraction);
+  // Localized -> lost: the confirmation (streak, travel) starts over.
+  void BecomeLost(MclLostReason reason);
   // Normalized weights into weights_ (from log weights relative to their max).
   void ComputeWeights();
   void UpdateEstimate();
@@ -196,6 +216,9 @@ class SonarMcl {
   bool tight_ = false;           // the last update's cloud was tight (localized_std_*)
   double tight_travel_m_ = 0.0;  // travel while the cloud stayed tight (localized_min_travel_m)
   int misfit_streak_ = 0;
+  int disagree_streak_ = 0;  // updates not localized with the readings disagreeing (lost_min_consistency)
+  bool scatter_armed_ = false;  // lost since localized, lost_global_particles not added yet
+  size_t fresh_begin_ = SIZE_MAX;  // particles from here on were injected at random by the last resampling
   double consistency_ewma_ = 0.0;          // shorter readings disagree
   double lenient_consistency_ewma_ = 0.0;  // shorter readings agree
   int updates_ = 0;

@@ -42,14 +42,16 @@ class SonarMclTest : public ::testing::Test {
     MclState state;
   };
   // `after_update` (optional) sees every update with the true pose.
+  // It starts at `start`, heading for corner `first_corner` of the loop.
   Outcome DriveLoop(SonarMcl& mcl, uint64_t seed, int steps,
-                    const std::function<void(const geometry::Pose2&)>& after_update = {}) {
+                    const std::function<void(const geometry::Pose2&)>& after_update = {},
+                    const geometry::Pose2& start = {1.2, 1.2, 0.0}, int first_corner = 1) {
     std::mt19937_64 rng(seed);
     std::normal_distribution<double> slip(0.0, 0.01);
     // A rectangle in the L's long part, 5 cm steps.
     const std::vector<Eigen::Vector2d> corners = {{1.2, 1.2}, {6.5, 1.2}, {6.5, 2.8}, {1.2, 2.8}};
-    geometry::Pose2 truth(1.2, 1.2, 0.0);
-    int corner = 1;
+    geometry::Pose2 truth = start;
+    int corner = first_corner;
     for (int k = 0; k < steps; ++k) {
       const Eigen::Vector2d to = corners[corner] - truth.translation();
       geometry::Pose2 step;
@@ -93,7 +95,7 @@ TEST_F(SonarMclTest, GlobalLocalizationFromAUniformPrior) {
 }
 
 // Readings from one viewpoint, repeated while the robot stands still, are not independent
-// evidence: with MclOptions::localized_min_travel_m (off by default), however tight the
+// evidence: with MclOptions::localized_min_travel_m (2 m by default), however tight the
 // cloud gets, "localized" waits for that much travel (with the gate off, the same standing
 // updates are enough); driving, it comes (GlobalLocalizationWithTheTravelGate).
 TEST_F(SonarMclTest, LocalizedOnlyAfterTravellingWithATightCloud) {
@@ -202,6 +204,36 @@ TEST_F(SonarMclTest, ATightCloudThatTheReadingsContradictIsNotLocalized) {
       false_localized += e.state == MclState::kLocalized && (e.pose.translation() - truth.translation()).norm() > 1.0;
     });
     EXPECT_LE(false_localized, 1) << "seed " << seed << ", " << updates << " updates";
+  }
+}
+
+// A kidnapping (the robot carried 5.5 m, from the loop's far corner back to its start, while
+// localized):
+// the readings stop agreeing with the map at the old estimate, so the filter goes lost,
+// spreads uniform particles (lost_global_particles) and is localized again at the true
+// place only after travelling localized_min_travel_m with a tight cloud there.
+TEST_F(SonarMclTest, AKidnappedFilterGoesLostAndIsLocalizedAgainWhereTheRobotIs) {
+  MclOptions o;
+  o.localized_min_travel_m = 2.0;
+  o.lost_min_consistency = 0.75;
+  o.lost_global_particles = 10000;
+  for (uint64_t seed : {1, 2}) {
+    SonarMcl mcl(table_, model_, o, seed);
+    mcl.InitializeGaussian({1.2, 1.2, 0.0}, {0.05, 0.05, 0.02}, 2000);
+    ASSERT_EQ(DriveLoop(mcl, seed, 150).state, MclState::kLocalized) << "seed " << seed;
+    int false_localized = 0, lost = 0;
+    MclState was = MclState::kLocalized;
+    const Outcome after = DriveLoop(mcl, seed + 10, 400, [&](const geometry::Pose2& truth) {
+      const auto& e = mcl.estimate();
+      false_localized += e.state == MclState::kLocalized && (e.pose.translation() - truth.translation()).norm() > 1.0;
+      lost += was == MclState::kLocalized && e.state == MclState::kLost;
+      was = e.state;
+    }, {1.2, 1.2, 0.0}, 1);
+    EXPECT_GE(lost, 1) << "seed " << seed;
+    // The consistency average needs a few updates to fall (consistency_alpha 0.2).
+    EXPECT_LE(false_localized, 15) << "seed " << seed;
+    EXPECT_EQ(after.state, MclState::kLocalized) << "seed " << seed;
+    EXPECT_LT(after.err_xy, 0.15) << "seed " << seed;
   }
 }
 
