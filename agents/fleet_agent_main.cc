@@ -1,18 +1,21 @@
 // fleet-agent --robot ID [--map MAP.yaml|server] [--model NAME] [--seed S] [--url URL]
 //             [--patrol "x,y;x,y;..."] [--patrol-random N] [--robots-dir DIR]
-//             [--fleet-key KEYS.yaml] [--allow-unsigned]
+//             [--fleet-key KEYS.yaml] [--allow-unsigned] [--calibration CAL.yaml]
 // fleet-agent --replay LOG --robot ID --map MAP.yaml --trajectory OUT [--model NAME] [--seed S]
 // Localizes the robot globally on its sonars (no initial guess), then drives it to the
 // goals of its directive (DIRECTIVE_<id>) or, without one, around its patrol list.
 // Without --map (or with --map server) it takes the map the fleet server serves, verified
 // with the server key of --fleet-key, and every newer version later without resetting
-// its localization.
+// its localization; the version it uses is the one the directive names (until one does, the
+// newest). The robot's calibration comes from CALIBRATION_<id> (signed by the server) or
+// --calibration CAL.yaml (offline), checked against the nominal model (agents/node/agent_calibration.h).
 #include <chrono>
 #include <cstdio>
 #include <future>
 #include <optional>
 #include <lcm/lcm-cpp.hpp>
 #include <random>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -57,11 +60,13 @@ int main(int argc, char** argv) {
   if (flags.Has("help")) {
     std::printf("usage: fleet-agent --robot ID [--map MAP.yaml|server] [--model NAME] [--seed S] [--url URL]\n"
                 "                   [--patrol \"x,y;x,y\"] [--patrol-random N] [--robots-dir DIR]\n"
-                "                   [--fleet-key KEYS.yaml] [--allow-unsigned]\n"
+                "                   [--fleet-key KEYS.yaml] [--allow-unsigned] [--calibration CAL.yaml]\n"
                 "  Directives (DIRECTIVE_<id>) are obeyed only when signed by a server key of KEYS.yaml;\n"
                 "  --allow-unsigned also obeys unsigned ones (a bench without a fleet server).\n"
                 "  Without --map (or --map server) the map is the fleet server's (needs --fleet-key); newer\n"
-                "  versions are taken as they come. --map-timeout-s S: how long to wait for it (default 120).\n"
+                "  version used is the one the server's directive names (the newest until one does).\n"
+                "  --map-timeout-s S: how long to wait for it (default 120).\n"
+                "  --calibration CAL.yaml: this robot's calibration (else the one served on CALIBRATION_<id>).\n"
                 "       fleet-agent --replay LOG --robot ID --map MAP.yaml --trajectory OUT [--model NAME] [--seed S]\n");
     return 0;
   }
@@ -79,6 +84,7 @@ int main(int argc, char** argv) {
   const std::string trajectory = flags.String("trajectory", "");
   const std::string robots_dir = flags.String("robots-dir", std::string(SONARFLEET_SOURCE_DIR) + "/config/robots");
   const std::string key_file = flags.String("fleet-key", "");
+  const std::string calibration_path = flags.String("calibration", "");
   options.allow_unsigned_directives = flags.Bool("allow-unsigned");
   if (const std::string e = flags.Errors(); !e.empty()) {
     std::fprintf(stderr, "fleet-agent: %s\n", e.c_str());
@@ -153,6 +159,20 @@ int main(int argc, char** argv) {
                map_name.c_str(), table->memory_bytes() / 1e6,
                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   if (!replay.empty()) {
+    if (!calibration_path.empty()) {
+      // The replay takes the calibrated sonar mounts (its odometry is the log's, nominal).
+      auto c = io::LoadCalibration(calibration_path);
+      if (!c) {
+        std::fprintf(stderr, "fleet-agent: %s\n", c.error().c_str());
+        return 1;
+      }
+      const agents::CalibrationCheck check = agents::CheckCalibration(*model, options.robot_id, *c, options.calibration_limits);
+      if (!check.ok) {
+        std::fprintf(stderr, "fleet-agent: %s: %s\n", calibration_path.c_str(), check.detail.c_str());
+        return 1;
+      }
+      *model = check.model;
+    }
     if (trajectory.empty()) {
       std::fprintf(stderr, "fleet-agent: --replay needs --trajectory OUT\n");
       return 2;
@@ -188,6 +208,7 @@ int main(int argc, char** argv) {
   }
   lcm::LCM& lcm = *lcm_owner;
   agents::FleetAgentNode node(lcm, *model, *map_grid, table, options);
+  if (!calibration_path.empty() && !node.ApplyCalibrationFile(calibration_path)) return 1;
   bridge::HeartbeatPublisher heartbeat(lcm, "fleet-agent", options.robot_id);
   // A simulator announces itself with SIM_CLOCK; without one for a second this is a real
   // robot and the agent ticks on the wall clock.
@@ -198,6 +219,7 @@ int main(int argc, char** argv) {
     std::future<std::shared_ptr<const localization::SonarRangeTable>> table;
   };
   std::optional<PendingMap> pending_map;
+  std::set<int64_t> refused_versions;
   while (!stop.load()) {
     lcm.handleTimeout(10);
     heartbeat.MaybePublish(bridge::WallUtime());
@@ -206,7 +228,9 @@ int main(int argc, char** argv) {
       // the agent goes on localizing, driving and answering a lockstep simulator on the old
       // one; then it is taken and the localizer keeps its particles.
       if (!pending_map) {
-        if (auto newer = map_client->Poll()) {
+        auto newer = map_client->Select(node.directed_map_version(), node.map_version());
+        if (newer && refused_versions.count(newer->payload.description.version)) newer.reset();
+        if (newer) {
           pending_map.emplace();
           pending_map->map = std::move(*newer);
           pending_map->table = std::async(std::launch::async, [grid = pending_map->map.grid, sonar = model->sonar.model] {
@@ -220,10 +244,13 @@ int main(int argc, char** argv) {
         if (new_table->robot_cells().empty()) {
           std::fprintf(stderr, "fleet-agent %s: map version %lld refused: no free space where the robot fits\n",
                        options.robot_id.c_str(), version);
+          refused_versions.insert(version);
         } else {
           node.SetMap(pending_map->map.grid, new_table, version);
-          std::fprintf(stderr, "fleet-agent %s: map version %lld taken (localization %s kept)\n",
-                       options.robot_id.c_str(), version, localization::MclStateName(node.estimate().state));
+          std::fprintf(stderr, "fleet-agent %s: map version %lld taken (%s; localization %s kept)\n",
+                       options.robot_id.c_str(), version,
+                       node.directed_map_version() > 0 ? "named by the directive" : "the newest, no directive names one",
+                       localization::MclStateName(node.estimate().state));
         }
         pending_map.reset();
       }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <sonarfleet/calibration_t.hpp>
 #include <sonarfleet/drive_command_t.hpp>
 #include <sonarfleet/odometry_t.hpp>
 #include <sonarfleet/particle_cloud_t.hpp>
@@ -12,6 +13,7 @@
 #include <sonarfleet/sim_clock_t.hpp>
 #include <sonarfleet/sonar_scan_t.hpp>
 
+#include "core/bridge/calibration_conversions.h"
 #include "core/bridge/channels.h"
 #include "core/bridge/decode.h"
 #include "core/bridge/sensor_conversions.h"
@@ -79,16 +81,19 @@ FleetAgentNode::FleetAgentNode(lcm::LCM& lcm, const robot::RobotModel& model, co
                                std::shared_ptr<const localization::SonarRangeTable> table,
                                const FleetAgentOptions& options)
     : lcm_(lcm),
+      nominal_(model),
       model_(model),
       options_(options),
       localizer_(table, model, options.localizer, options.seed),
       navigator_(map, model, options.navigator, options.seed + 1),
       directive_verifier_(options.fleet_keys, options.replay),
+      calibration_verifier_(options.fleet_keys, options.replay),
       drive_channel_(ch::Drive(options.robot_id)) {
   lcm_.subscribe(ch::Odometry(options_.robot_id), &FleetAgentNode::OnOdometry, this);
   lcm_.subscribe(ch::Sonar(options_.robot_id), &FleetAgentNode::OnSonar, this);
   lcm_.subscribe(ch::kSimClock, &FleetAgentNode::OnClock, this);
   lcm_.subscribe(ch::Directive(options_.robot_id), &FleetAgentNode::OnDirective, this);
+  lcm_.subscribe(ch::Calibration(options_.robot_id), &FleetAgentNode::OnCalibration, this);
 }
 
 void FleetAgentNode::OnOdometry(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
@@ -99,6 +104,17 @@ void FleetAgentNode::OnOdometry(const lcm::ReceiveBuffer* rbuf, const std::strin
       rejected_.Increment(odom ? "robot_id_mismatch" : "malformed");
       return;
     }
+    // Re-integrated from the ticks with the model in use (nominal: the driver's own pose).
+    if (!tick_odometry_ || tick_odometry_tpr_ != odom->ticks_per_revolution) {
+      kinematics::DiffDriveParams p = model_.kinematics;
+      p.ticks_per_revolution = odom->ticks_per_revolution;
+      tick_odometry_.emplace(p);
+      tick_odometry_tpr_ = odom->ticks_per_revolution;
+      if (have_odometry_) tick_odometry_->Reset(odom_pose_);
+    }
+    odom->pose = tick_odometry_->Update(odom->left_ticks, odom->right_ticks);
+    last_ticks_left_ = odom->left_ticks;
+    last_ticks_right_ = odom->right_ticks;
     if (have_odometry_) distance_m_ += (odom->pose.translation() - odom_pose_.translation()).norm();
     odom_pose_ = odom->pose;
     measured_twist_ = {odom->v_mps, odom->omega_radps};
@@ -176,6 +192,7 @@ void FleetAgentNode::OnDirective(const lcm::ReceiveBuffer* rbuf, const std::stri
       return;
     }
     last_directive_utime_ = last_tick_utime_;
+    if (d->map_version > 0) directed_map_version_ = d->map_version;
     if (server_timeout_) {  // the server is back: its directive decides again
       server_timeout_ = false;
       navigator_.SetPaused(false);
@@ -255,6 +272,88 @@ void FleetAgentNode::OnDirective(const lcm::ReceiveBuffer* rbuf, const std::stri
   } catch (const std::exception& e) {
     rejected_.Increment("exception");
   }
+}
+
+void FleetAgentNode::OnCalibration(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  try {
+    auto m = bridge::Decode<calibration_t>(rbuf, channel);
+    if (!m) {
+      rejected_.Increment("calibration_malformed");
+      return;
+    }
+    if (m->auth.key_id == 0 && options_.allow_unsigned_directives) {
+      // accepted like an unsigned directive on a bench without a server
+    } else if (last_tick_utime_ < 0) {
+      return;  // no clock yet to judge freshness by; it comes again within a second
+    } else if (const auto v = calibration_verifier_.Verify(*m, channel, security::KeyRole::kServer, last_tick_utime_);
+               v != security::AuthVerdict::kOk) {
+      rejected_.Increment(std::string("calibration_") + security::AuthVerdictCounter(v));
+      return;
+    }
+    auto record = bridge::FromLcm(*m);
+    if (!record) {
+      rejected_.Increment("calibration_malformed");
+      std::fprintf(stderr, "fleet-agent %s: calibration on %s refused: %s\n", options_.robot_id.c_str(),
+                   channel.c_str(), record.error().c_str());
+      return;
+    }
+    ApplyCalibration(*record, channel);
+  } catch (const std::exception& e) {
+    rejected_.Increment("exception");
+  }
+}
+
+bool FleetAgentNode::ApplyCalibrationFile(const std::string& path) {
+  auto record = io::LoadCalibration(path);
+  if (!record) {
+    rejected_.Increment("calibration_unreadable");
+    std::fprintf(stderr, "fleet-agent %s: calibration refused: %s\n", options_.robot_id.c_str(),
+                 record.error().c_str());
+    return false;
+  }
+  return ApplyCalibration(*record, path);
+}
+
+bool FleetAgentNode::ApplyCalibration(const io::RobotCalibrationRecord& calibration, const std::string& source) {
+  CalibrationCheck check = CheckCalibration(nominal_, options_.robot_id, calibration, options_.calibration_limits);
+  if (!check.ok) {
+    rejected_.Increment("calibration_" + check.reason);
+    // Said once per calibration (the server repeats it every second).
+    if (calibration.calibrated_utime != last_refused_calibration_utime_)
+      std::fprintf(stderr, "fleet-agent %s: calibration from %s refused (model kept): %s\n", options_.robot_id.c_str(),
+                   source.c_str(), check.detail.c_str());
+    last_refused_calibration_utime_ = calibration.calibrated_utime;
+    return false;
+  }
+  const bool same = calibrated_ && calibration.calibrated_utime == calibration_utime_ &&
+                    SameCalibratedParameters(check.model, model_);
+  if (same) return true;  // the served repeat of the calibration in use
+  model_ = std::move(check.model);
+  calibrated_ = true;
+  calibration_utime_ = calibration.calibrated_utime;
+  ++calibrations_applied_;
+  localizer_.mcl().SetMounts(model_.sonar.mounts);  // the particles stay
+  if (tick_odometry_) {
+    // Dead reckoning on from here with the calibrated wheels, continuing the same frame.
+    kinematics::DiffDriveParams p = model_.kinematics;
+    p.ticks_per_revolution = tick_odometry_tpr_;
+    tick_odometry_.emplace(p);
+    tick_odometry_->Reset(odom_pose_);
+    tick_odometry_->Update(last_ticks_left_, last_ticks_right_);  // latches the current ticks
+  }
+  const auto& k = model_.kinematics;
+  std::fprintf(stderr,
+               "fleet-agent %s: calibration %lld from %s applied: wheels %.5f / %.5f m, baseline %.5f m "
+               "(nominal %.5f / %.5f / %.5f), %zu sonar mounts\n",
+               options_.robot_id.c_str(), static_cast<long long>(calibration_utime_), source.c_str(),
+               k.wheel_radius_left_m, k.wheel_radius_right_m, k.baseline_m, nominal_.kinematics.wheel_radius_left_m,
+               nominal_.kinematics.wheel_radius_right_m, nominal_.kinematics.baseline_m, calibration.sonars.size());
+  return true;
+}
+
+kinematics::Twist FleetAgentNode::ForDriver(const kinematics::Twist& twist) const {
+  if (!calibrated_) return twist;
+  return TwistForNominalDriver(nominal_.kinematics, model_.kinematics, twist);
 }
 
 void FleetAgentNode::SetMap(const grid::OccupancyGrid& map, std::shared_ptr<const localization::SonarRangeTable> table,
@@ -366,7 +465,7 @@ void FleetAgentNode::ReportLocalizationChange(int64_t utime) {
 }
 
 void FleetAgentNode::PublishDrive(int64_t utime) {
-  const drive_command_t msg = bridge::ToLcm(command_, utime, options_.robot_id);
+  const drive_command_t msg = bridge::ToLcm(ForDriver(command_), utime, options_.robot_id);
   lcm_.publish(drive_channel_, &msg);
 }
 
@@ -399,7 +498,7 @@ void FleetAgentNode::PublishStatus(int64_t utime) {
                      " s: holding position";
   }
   s.map_version = options_.map_version;
-  s.calibration_utime = 0;
+  s.calibration_utime = calibration_utime_;
   s.battery_fraction = -1.f;
   s.distance_travelled_m = distance_m_;
   for (const auto& [name, value] : rejected_.all()) {

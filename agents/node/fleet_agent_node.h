@@ -4,6 +4,9 @@
 // driver's channels (DRIVE_<id>; the simulator's now, a serial driver later), and
 // publishes STATUS_<id> (10 Hz), PARTICLES_<id> (2 Hz), PATH_<id> and HEARTBEAT. It
 // follows SIM_CLOCK when there is one: in lockstep it answers every tick exactly once.
+// It takes its robot's calibration from CALIBRATION_<id> (signed by the server) or a file
+// (ApplyCalibration): the MCL's sonar mounts, the dead reckoning from the encoder ticks and
+// the wheel speeds it asks the driver for then use the calibrated parameters.
 #include <lcm/lcm-cpp.hpp>
 
 #include <map>
@@ -12,13 +15,17 @@
 #include <string>
 #include <vector>
 
+#include "agents/node/agent_calibration.h"
 #include "core/bridge/auth.h"
 #include "core/common/counters.h"
+#include "core/io/calibration_io.h"
+#include "core/kinematics/diff_drive.h"
 #include "core/localization/sonar_localizer.h"
 #include "core/navigation/navigator.h"
 
 namespace sonarfleet {
 class robot_directive_t;
+class calibration_t;
 }
 
 namespace sonarfleet::agents {
@@ -44,6 +51,9 @@ struct FleetAgentOptions {
   // this long (agent clock) holds the robot where it is, keeping its task, and reports
   // ERROR_SERVER_TIMEOUT until the next valid directive. 0 s: never (patrol without server).
   double directive_timeout_s = 3.0;
+  // Calibrations (CALIBRATION_<id>) must be signed by a server key of fleet_keys (unsigned
+  // ones too with allow_unsigned_directives) and within these limits of the nominal model.
+  CalibrationLimits calibration_limits;
 };
 
 class FleetAgentNode {
@@ -58,6 +68,7 @@ class FleetAgentNode {
   bool follows_sim_clock() const { return last_clock_utime_ >= 0; }
   const Counters& rejected() const { return rejected_; }
   const localization::MclEstimate& estimate() const { return localizer_.estimate(); }
+  const localization::SonarLocalizer& localizer() const { return localizer_; }
   navigation::NavState nav_state() const { return nav_state_; }
   int goals_reached() const { return goals_reached_; }
   // A newer map version (agents/node/map_client.h): the localizer keeps its particles
@@ -66,12 +77,32 @@ class FleetAgentNode {
   void SetMap(const grid::OccupancyGrid& map, std::shared_ptr<const localization::SonarRangeTable> table,
               int64_t version);
   const navigation::Navigator& navigator() const { return navigator_; }
+  // Checks and applies a calibration of this robot (`source` names where it came from, for
+  // the log line). The calibrated model is built from the nominal one: the same calibration
+  // again changes nothing. The MCL keeps its particles. Returns false when refused (counted
+  // as "calibration_<reason>", reason on stderr; the model in use stays).
+  bool ApplyCalibration(const io::RobotCalibrationRecord& calibration, const std::string& source);
+  // The same from a calibration YAML file (core/io/calibration_io.h); an unreadable file or
+  // a wrong format version is counted as "calibration_unreadable".
+  bool ApplyCalibrationFile(const std::string& path);
+  // The model in use: the nominal one until a calibration is applied.
+  const robot::RobotModel& model() const { return model_; }
+  // calibrated_utime of the calibration in use, 0: nominal parameters.
+  int64_t calibration_utime() const { return calibration_utime_; }
+  int calibrations_applied() const { return calibrations_applied_; }
+  // The map version the newest valid directive names (0: none named yet).
+  int64_t directed_map_version() const { return directed_map_version_; }
+  int64_t map_version() const { return options_.map_version; }
 
  private:
   void OnOdometry(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void OnSonar(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void OnClock(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void OnDirective(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void OnCalibration(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  // The driver's wheels turn by the nominal model: the twist that makes them turn as the
+  // calibrated model needs for `twist`.
+  kinematics::Twist ForDriver(const kinematics::Twist& twist) const;
   void ReportLocalizationChange(int64_t utime);
   void PublishDrive(int64_t utime);
   void PublishStatus(int64_t utime);
@@ -85,17 +116,29 @@ class FleetAgentNode {
   void ApplyRoute(int64_t utime);
 
   lcm::LCM& lcm_;
-  robot::RobotModel model_;
+  const robot::RobotModel nominal_;
+  robot::RobotModel model_;  // nominal_ with the calibration applied
   FleetAgentOptions options_;
   localization::SonarLocalizer localizer_;
   localization::MclState reported_state_ = localization::MclState::kUninitialized;
   navigation::Navigator navigator_;
   Counters rejected_;
   bridge::Verifier directive_verifier_;
+  bridge::Verifier calibration_verifier_;
+  int64_t calibration_utime_ = 0;
+  bool calibrated_ = false;
+  int calibrations_applied_ = 0;
+  int64_t last_refused_calibration_utime_ = -1;  // refusals are logged once per calibration
+  int64_t directed_map_version_ = 0;
   std::string drive_channel_;
   // Sensor state.
   bool have_odometry_ = false;
   geometry::Pose2 odom_pose_;
+  // Dead reckoning from the encoder ticks with model_'s kinematics (the driver's pose uses
+  // the nominal ones); its frame stays continuous when the calibration changes.
+  std::optional<kinematics::TickOdometry> tick_odometry_;
+  int tick_odometry_tpr_ = 0;
+  int64_t last_ticks_left_ = 0, last_ticks_right_ = 0;
   kinematics::Twist measured_twist_;
   double distance_m_ = 0.0;
   // Control state.

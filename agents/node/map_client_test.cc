@@ -33,6 +33,16 @@ void Drain(lcm::LCM& lcm) {
   }
 }
 
+// One 50 ms step of the bus: the simulator's clock at t, then the server's Tick.
+void ClockAndServe(lcm::LCM& lcm, bridge::MapPublisher& service, int64_t t) {
+  sim_clock_t clock{};
+  clock.utime = t;
+  lcm.publish(ch::kSimClock, &clock);
+  Drain(lcm);
+  service.Tick(t);
+  Drain(lcm);
+}
+
 struct Heard {
   std::vector<drive_command_t> drives;
   std::vector<map_request_t> requests;
@@ -102,16 +112,11 @@ TEST(MapClient, TakesEveryNewerServedVersion) {
   bridge::MapPublisher service(lcm, ch::kMapDownload, &signer);  // as the fleet server serves
   MapClient client(lcm, "r0", keys);
   int64_t t = 10'000'000;
-  sim_clock_t clock{};
   auto run = [&](double seconds) -> std::vector<bridge::ReceivedMap> {
     std::vector<bridge::ReceivedMap> maps;
     for (int k = 0; k < seconds * 20; ++k) {
       t += 50'000;
-      clock.utime = t;
-      lcm.publish(ch::kSimClock, &clock);
-      Drain(lcm);
-      service.Tick(t);
-      Drain(lcm);
+      ClockAndServe(lcm, service, t);
       if (auto m = client.Poll()) maps.push_back(std::move(*m));
     }
     return maps;
@@ -128,6 +133,56 @@ TEST(MapClient, TakesEveryNewerServedVersion) {
                                     Room(2, 2).description.sha256.data()));
   EXPECT_EQ(client.receiver().rejected().Total(), 0) << client.receiver().rejected().ToString();
   EXPECT_GE(client.receiver().events().Get("repeat"), 2);
+}
+
+TEST(MapClient, ChoosesTheDirectivesVersionElseTheNewest) {
+  EXPECT_EQ(MapClient::ChooseVersion(0, 0, {}), 0);
+  EXPECT_EQ(MapClient::ChooseVersion(0, 1, {1, 2}), 2) << "none named: the newest";
+  EXPECT_EQ(MapClient::ChooseVersion(1, 1, {1, 2}), 1) << "named: that one, not the newest";
+  EXPECT_EQ(MapClient::ChooseVersion(1, 2, {1, 2}), 1) << "named an older one that is kept";
+  EXPECT_EQ(MapClient::ChooseVersion(3, 2, {1, 2}), 2) << "named one not here yet: keep the one in use";
+}
+
+// The fleet server serves versions 1, 2, 3 in turn while its directive names the version the
+// robot must use (fleet_server_node.cc: the served one; here also an older one).
+TEST(MapClient, UsesTheVersionTheDirectiveNamesFetchingItWhenMissing) {
+  lcm::LCM lcm("memq://");
+  const security::Keyring keys = Keys();
+  bridge::Signer signer(*keys.Find(1), 10);
+  bridge::MapPublisher service(lcm, ch::kMapDownload, &signer);
+  MapClientOptions options;
+  options.keep_versions = 1;  // so that an older named version must be fetched again
+  MapClient client(lcm, "r0", keys, options);
+  int64_t t = 10'000'000, in_use = 0;
+  // Runs for `seconds` with the directive naming `directed`; returns the versions switched to.
+  auto run = [&](double seconds, int64_t directed) {
+    std::vector<int64_t> switched;
+    for (int k = 0; k < seconds * 20; ++k) {
+      t += 50'000;
+      ClockAndServe(lcm, service, t);
+      if (auto m = client.Select(directed, in_use)) {
+        in_use = m->payload.description.version;
+        switched.push_back(in_use);
+      }
+    }
+    return switched;
+  };
+  service.Serve(Room(1, 1));
+  EXPECT_EQ(run(2.0, 0), std::vector<int64_t>{1}) << "no directive yet: the newest";
+  service.Serve(Room(2, 2));
+  EXPECT_TRUE(run(3.0, 1).empty()) << "version 2 is announced, but the directive names 1";
+  EXPECT_EQ(client.kept_versions(), std::vector<int64_t>{2}) << "fetched all the same";
+  EXPECT_EQ(run(1.0, 2), std::vector<int64_t>{2}) << "named now: taken at once";
+  EXPECT_TRUE(run(2.0, 3).empty()) << "version 3 is not served yet";
+  service.Serve(Room(3, 3));
+  EXPECT_EQ(run(3.0, 3), std::vector<int64_t>{3});
+  // The server goes back to version 1 (not kept any more): fetched again and used.
+  service.Serve(Room(1, 1));
+  EXPECT_EQ(run(3.0, 1), std::vector<int64_t>{1}) << client.receiver().events().ToString();
+  EXPECT_TRUE(run(2.0, 1).empty()) << "and kept, not fetched over and over";
+  // The one manifest of version 1 heard before the directive's version was looked at.
+  EXPECT_EQ(client.receiver().rejected().Get("old_version"), 1) << client.receiver().rejected().ToString();
+  EXPECT_EQ(client.receiver().rejected().Total(), 1) << client.receiver().rejected().ToString();
 }
 
 }  // namespace

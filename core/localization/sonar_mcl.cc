@@ -56,8 +56,7 @@ SonarMcl::SonarMcl(std::shared_ptr<const SonarRangeTable> table, const robot::Ro
   for (const auto& m : model.sonar.mounts) max_index = std::max(max_index, m.index);
   mounts_.assign(max_index + 1, Mount{0.f, 0.f, -1});
   SetTable(std::move(table));
-  for (const auto& m : model.sonar.mounts)
-    mounts_[m.index] = {static_cast<float>(m.pose.x), static_cast<float>(m.pose.y), table_->HeadingBin(m.pose.theta)};
+  SetMounts(model.sonar.mounts);
   fine_cos_.resize(kFineBins);
   fine_sin_.resize(kFineBins);
   for (int b = 0; b < kFineBins; ++b) {
@@ -66,6 +65,16 @@ SonarMcl::SonarMcl(std::shared_ptr<const SonarRangeTable> table, const robot::Ro
   }
   bin_keys_.assign(1 << 16, 0);
   bin_stamp_.assign(1 << 16, 0);
+}
+
+int SonarMcl::SetMounts(const std::vector<robot::SonarMount>& mounts) {
+  int taken = 0;
+  for (const auto& m : mounts) {
+    if (m.index < 0 || m.index >= static_cast<int>(mounts_.size())) continue;
+    mounts_[m.index] = {static_cast<float>(m.pose.x), static_cast<float>(m.pose.y), table_->HeadingBin(m.pose.theta)};
+    ++taken;
+  }
+  return taken;
 }
 
 void SonarMcl::SetTable(std::shared_ptr<const SonarRangeTable> table) {

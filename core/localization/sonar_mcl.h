@@ -152,6 +152,9 @@ class SonarMcl {
   // A new map (e.g. a new version from the fleet server): the particles are kept, so a
   // converged filter stays converged where the maps agree.
   void SetTable(std::shared_ptr<const SonarRangeTable> table);
+  // New sonar mounts (e.g. a robot's calibration): the particles are kept. Mounts of an
+  // index the filter was not built with are ignored (returns how many were taken).
+  int SetMounts(const std::vector<robot::SonarMount>& mounts);
 
   const MclEstimate& estimate() const { return estimate_; }
   const std::vector<Particle>& particles() const { return particles_; }
