@@ -56,17 +56,19 @@ bool ParsePatrol(const std::string& text, std::vector<navigation::Goal>* goals) 
 }  // namespace
 
 int main(int argc, char** argv) {
-  Flags flags(argc, argv, {"help", "allow-unsigned"});
+  Flags flags(argc, argv, {"help", "allow-unsigned", "no-calibration"});
   if (flags.Has("help")) {
     std::printf("usage: fleet-agent --robot ID [--map MAP.yaml|server] [--model NAME] [--seed S] [--url URL]\n"
                 "                   [--patrol \"x,y;x,y\"] [--patrol-random N] [--robots-dir DIR]\n"
                 "                   [--fleet-key KEYS.yaml] [--allow-unsigned] [--calibration CAL.yaml]\n"
+                "                   [--no-calibration]\n"
                 "  Directives (DIRECTIVE_<id>) are obeyed only when signed by a server key of KEYS.yaml;\n"
                 "  --allow-unsigned also obeys unsigned ones (a bench without a fleet server).\n"
                 "  Without --map (or --map server) the map is the fleet server's (needs --fleet-key); newer\n"
                 "  version used is the one the server's directive names (the newest until one does).\n"
                 "  --map-timeout-s S: how long to wait for it (default 120).\n"
                 "  --calibration CAL.yaml: this robot's calibration (else the one served on CALIBRATION_<id>).\n"
+                "  --no-calibration: ignore CALIBRATION_<id> (nominal parameters; to measure the difference).\n"
                 "       fleet-agent --replay LOG --robot ID --map MAP.yaml --trajectory OUT [--model NAME] [--seed S]\n");
     return 0;
   }
@@ -86,6 +88,7 @@ int main(int argc, char** argv) {
   const std::string key_file = flags.String("fleet-key", "");
   const std::string calibration_path = flags.String("calibration", "");
   options.allow_unsigned_directives = flags.Bool("allow-unsigned");
+  options.apply_served_calibration = !flags.Bool("no-calibration");
   if (const std::string e = flags.Errors(); !e.empty()) {
     std::fprintf(stderr, "fleet-agent: %s\n", e.c_str());
     return 2;

@@ -190,8 +190,9 @@ int main(int argc, char** argv) {
       char b[320];
       std::snprintf(b, sizeof b,
                     "%s\"%s\": {\"mean_error_localized_m\": %.4f, \"max_error_localized_m\": %.4f, "
+                    "\"rmse_localized_m\": %.4f, "
                     "\"localized_fraction\": %.4f, \"no_echo_rate\": %.4f, \"goals\": %d, \"collisions\": %d}",
-                    i ? ", " : "", r.id.c_str(), r.mean_error_localized_m, r.max_error_localized_m,
+                    i ? ", " : "", r.id.c_str(), r.mean_error_localized_m, r.max_error_localized_m, r.rmse_localized_m,
                     r.localized_fraction, r.no_echo_rate, r.goals, r.collisions);
       j += b;
     }

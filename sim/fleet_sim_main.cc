@@ -1,5 +1,7 @@
 // fleet-sim --world FILE|NAME [--seed S] [--lockstep] [--speed X] [--robots N]
 //           [--duration S] [--url URL] [--robots-dir DIR] [--quiet] [--summary FILE]
+//           [--true-like WORLD:ROBOT]
+#include <algorithm>
 #include <cstdio>
 #include <lcm/lcm-cpp.hpp>
 
@@ -16,9 +18,11 @@ int main(int argc, char** argv) {
     std::printf(
         "usage: fleet-sim --world FILE|NAME [--seed S] [--lockstep] [--speed X] [--robots N]\n"
         "                 [--duration S] [--url URL] [--robots-dir DIR] [--quiet] [--list-robots]\n"
-        "                 [--summary FILE]\n"
+        "                 [--summary FILE] [--true-like WORLD:ROBOT]\n"
         "Simulates the world's robots and publishes their sensors over LCM (channels: lcmtypes/README.md).\n"
-        "--speed X: X times real time (default 1); with --lockstep a cap (default: none).\n");
+        "--speed X: X times real time (default 1); with --lockstep a cap (default: none).\n"
+        "--true-like WORLD:ROBOT: every robot's TRUE wheels and sonar mounts are off its nominal model as\n"
+        "  ROBOT's are in WORLD (e.g. calibration-eval:ref, the rig's calibration run), instead of its own.\n");
     return 0;
   }
   const std::string world_arg = flags.String("world", "classroom");
@@ -33,6 +37,7 @@ int main(int argc, char** argv) {
   const bool list_robots = flags.Bool("list-robots");
   const std::string summary_path = flags.String("summary", "");
   const std::string robots_dir = flags.String("robots-dir", sim::DefaultRobotsDir());
+  const std::string true_like = flags.String("true-like", "");
   if (const std::string e = flags.Errors(); !e.empty()) {
     std::fprintf(stderr, "fleet-sim: %s (see --help)\n", e.c_str());
     return 2;
@@ -50,6 +55,29 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (num_robots > 0) world->robots.resize(static_cast<size_t>(num_robots));
+  if (!true_like.empty()) {
+    const size_t colon = true_like.find(':');
+    if (colon == std::string::npos || colon == 0 || colon + 1 == true_like.size()) {
+      std::fprintf(stderr, "fleet-sim: --true-like: expected WORLD:ROBOT, got '%s'\n", true_like.c_str());
+      return 2;
+    }
+    const std::string like_world = true_like.substr(0, colon), like_id = true_like.substr(colon + 1);
+    auto other = sim::LoadWorld(sim::ResolveWorldPath(like_world), {robots_dir});
+    if (!other) {
+      std::fprintf(stderr, "fleet-sim: --true-like: %s\n", other.error().c_str());
+      return 1;
+    }
+    const auto it = std::find_if(other->robots.begin(), other->robots.end(),
+                                 [&](const sim::WorldRobot& r) { return r.id == like_id; });
+    if (it == other->robots.end()) {
+      std::fprintf(stderr, "fleet-sim: --true-like: world '%s' has no robot '%s'\n", like_world.c_str(), like_id.c_str());
+      return 2;
+    }
+    if (auto s = sim::GiveTrueParametersOf(*it, &*world); !s) {
+      std::fprintf(stderr, "fleet-sim: --true-like: %s\n", s.error().c_str());
+      return 1;
+    }
+  }
   if (list_robots) {
     for (const auto& r : world->robots) std::printf("%s\n", r.id.c_str());
     return 0;

@@ -3,8 +3,8 @@
 # the build's binaries (scripts/lib/demo_pipeline.sh). Asserts what the pipeline promises
 # at each hand-over: the rig's calibration within the issue's floors (wheels 0.3 %, sonars
 # 1 cm / 0.5 deg, against the simulator's truth), its map served by fleet-server as version
-# 1 with the calibration, every agent on that served map, the run recorded, drawn and
-# summarised. It does not assert that every task gets done: on the rig's map a robot is
+# 1 with the calibration, every agent on that served map and applying the calibration served
+# for its robot, the run recorded, drawn and summarised. It does not assert that every task gets done: on the rig's map a robot is
 # sometimes "localized" at a wrong place (README, *What the demo shows today*: 11/12 in one
 # of five runs); multiprocess.fleet_classroom asserts that on the ground truth.
 # tests/demo_pipeline_test.sh BIN ROOT
@@ -35,6 +35,9 @@ grep -q "is served as version 1" "$out/fleet/upload.log" || fail "the rig's map 
 grep -q "calibration of ref .* is served" "$out/fleet/upload.log" || fail "the calibration was not served"
 for a in "$out"/fleet/agent-*.log; do
   grep -q "map version 1 from the fleet server" "$a" || fail "$(basename "$a"): not on the served map"
+  # The robots have the rig robot's true parameters (fleet-sim --true-like) and each agent
+  # applies the calibration served for it.
+  grep -q "calibration [0-9]* from CALIBRATION_r[0-9]* applied" "$a" || fail "$(basename "$a"): served calibration not applied"
 done
 [ "$(ls "$out"/fleet/agent-*.log | wc -l)" = 2 ] || fail "expected 2 agents"
 grep -q '"tasks": 3,' "$out/fleet.json" || fail "fleet.json: $(cat "$out/fleet.json")"

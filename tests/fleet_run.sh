@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # tests/fleet_run.sh BIN ROOT [--world W] [--robots N] [--tasks T] [--seed S] [--fault F]
 #                    [--hosts] [--victim ID] [--max-sim-s S] [--max-wall-s S] [--speed X] [--out DIR]
-#                    [--map MAP.yaml [--calibration CAL.yaml]]
+#                    [--map MAP.yaml [--calibration CAL.yaml]] [--fleet-true-like WORLD:ROBOT]
 # The whole fleet as separate processes over real UDP multicast: fleet-sim in lockstep, one
 # Env FLEET_RUN_LOG_CHANNELS: lcm-logger channel regex for events.lcmlog (default SIM_EVENT|TASK_STATUS).
+# Env FLEET_RUN_AGENT_ARGS: extra fleet-agent flags (e.g. --no-calibration).
 # fleet-agent per robot, fleet-server with an SQLite --db, and T tasks at seeded random free
 # targets submitted by fleetctl. Without --hosts every process shares one private network
 # namespace (scripts/isolated); with --hosts each robot's agent runs in its own namespace
@@ -15,6 +16,11 @@
 # hands it MAP.yaml (and CAL.yaml, the rig robot's calibration) and the agents, started with
 # no map, fetch the served version. Task targets are still drawn from the world's ground
 # truth (free spots of the room, as the teacher knows them).
+# --fleet-true-like WORLD:ROBOT: every simulated robot has ROBOT's true wheels and sonar mounts
+# (fleet-sim --true-like; scripts/demo: calibration-eval:ref, the robot the rig calibrated), and
+# CAL.yaml, relabelled for each robot (robot_id, model default: the model the agents run),
+# is uploaded for each of them too, so every agent gets a calibration that is really its own.
+# Each agent gets its own MCL seed: seed * 100 + its index.
 # Faults (--fault), each on one robot fixed by --victim (default: the first robot) and
 # triggered on the fleet's state (the database), not on a wall-clock time:
 #   none;
@@ -37,7 +43,7 @@ set -euo pipefail
 bin="$(cd "$1" && pwd)"; root="$(cd "$2" && pwd)"; shift 2
 args=("$@")
 world=classroom; robots=4; tasks=8; seed=1; fault=none; max_sim_s=600; max_wall_s=200; speed=0; out=""
-hosts=0; victim=""; rig_map=""; rig_calibration=""
+hosts=0; victim=""; rig_map=""; rig_calibration=""; true_like=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --hosts) hosts=1; shift; continue;;
@@ -49,6 +55,7 @@ while [ $# -gt 0 ]; do
     --speed) speed="$2";; --out) out="$2";; --victim) victim="$2";;
     --map) rig_map="$(cd "$(dirname "$2")" && pwd)/$(basename "$2")";;
     --calibration) rig_calibration="$(cd "$(dirname "$2")" && pwd)/$(basename "$2")";;
+    --fleet-true-like) true_like="$2";;
     *) echo "fleet_run.sh: unknown flag '$1'" >&2; exit 2;;
   esac
   shift 2
@@ -107,11 +114,14 @@ agent_map=(--map "$tmp/map.yaml"); server_map=(--map "$tmp/map.yaml")
 [ -z "$rig_map" ] || { agent_map=(); server_map=(); }  # both get the uploaded map from the server
 (on srv lcm-logger -q -c "${FLEET_RUN_LOG_CHANNELS:-SIM_EVENT|TASK_STATUS}" "$tmp/events.lcmlog") &
 logger=$!; pids+=("$logger")
+read -r -a agent_args <<<"${FLEET_RUN_AGENT_ARGS:-}"
+agent_k=0
 for id in $ids; do
   drop_k=$((drop_k + 1))
-  (on "$id" "$bin/fleet-agent" --robot "$id" "${agent_map[@]}" --seed "$seed" --fleet-key "$tmp/keys.yaml") \
-    2>"$tmp/agent-$id.log" &
+  (on "$id" "$bin/fleet-agent" --robot "$id" "${agent_map[@]}" --seed $((seed * 100 + agent_k)) \
+    --fleet-key "$tmp/keys.yaml" "${agent_args[@]}") 2>"$tmp/agent-$id.log" &
   pids+=("$!"); eval "agent_${id//-/_}=$!"
+  agent_k=$((agent_k + 1))
 done
 start_server() {
   drop_k=$((drop_k + 1))
@@ -126,7 +136,16 @@ if [ -n "$rig_map" ]; then
   (on srv "$bin/calibration-rig" upload --server-key "$tmp/keys.yaml" "${upload[@]}" \
     --description "the rig's sonar map" --timeout-s 60) >"$tmp/upload.log" 2>&1 ||
     { echo "fleet_run.sh: the upload of $rig_map failed:" >&2; cat "$tmp/upload.log" >&2; exit 1; }
+  if [ -n "$true_like" ] && [ -n "$rig_calibration" ]; then
+    for id in $ids; do
+      sed -e "s/^robot_id: .*/robot_id: $id/" -e "s/^model: .*/model: default/" "$rig_calibration" >"$tmp/$id.calibration.yaml"
+      (on srv "$bin/calibration-rig" upload --server-key "$tmp/keys.yaml" --calibration "$tmp/$id.calibration.yaml" \
+        --timeout-s 30) >>"$tmp/upload.log" 2>&1 ||
+        { echo "fleet_run.sh: the upload of $id's calibration failed:" >&2; cat "$tmp/upload.log" >&2; exit 1; }
+    done
+  fi
 fi
+sim_truth=(); [ -z "$true_like" ] || sim_truth=(--true-like "$true_like")
 n=0; attempts=3; [ "$fault" = drop20 ] && attempts=6  # a dropped submit or answer is retried
 while read -r x y; do
   n=$((n + 1))
@@ -140,7 +159,7 @@ done <"$tmp/targets.txt"
 # The simulator starts once every task is queued, so that a seeded run is the same run.
 drop_k=$((drop_k + 1))
 (on srv "$bin/fleet-sim" --world "$world" --robots "$robots" --lockstep --speed "$speed" --duration "$max_sim_s" \
-  --seed "$seed" --quiet --summary "$tmp/summary.txt") 2>"$tmp/fleet-sim.log" &
+  --seed "$seed" --quiet --summary "$tmp/summary.txt" "${sim_truth[@]}") 2>"$tmp/fleet-sim.log" &
 sim=$!; pids+=("$sim")
 
 # The victim's body standing still in the simulator (it answers the lockstep clock), on HOST.

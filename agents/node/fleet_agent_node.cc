@@ -93,7 +93,8 @@ FleetAgentNode::FleetAgentNode(lcm::LCM& lcm, const robot::RobotModel& model, co
   lcm_.subscribe(ch::Sonar(options_.robot_id), &FleetAgentNode::OnSonar, this);
   lcm_.subscribe(ch::kSimClock, &FleetAgentNode::OnClock, this);
   lcm_.subscribe(ch::Directive(options_.robot_id), &FleetAgentNode::OnDirective, this);
-  lcm_.subscribe(ch::Calibration(options_.robot_id), &FleetAgentNode::OnCalibration, this);
+  if (options_.apply_served_calibration)
+    lcm_.subscribe(ch::Calibration(options_.robot_id), &FleetAgentNode::OnCalibration, this);
 }
 
 void FleetAgentNode::OnOdometry(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {

@@ -54,6 +54,9 @@ struct FleetAgentOptions {
   // Calibrations (CALIBRATION_<id>) must be signed by a server key of fleet_keys (unsigned
   // ones too with allow_unsigned_directives) and within these limits of the nominal model.
   CalibrationLimits calibration_limits;
+  // false: CALIBRATION_<id> is not listened to (the nominal model stays unless
+  // ApplyCalibration is called): fleet-agent --no-calibration, to measure what it buys.
+  bool apply_served_calibration = true;
 };
 
 class FleetAgentNode {

@@ -77,16 +77,18 @@ RunTimeline RunTimelineBuilder::Build() const {
   for (const auto& [id, r] : robots_) {
     RobotSeries s;
     s.id = id;
-    double sum = 0;
+    double sum = 0, sum_sq = 0;
     int n = 0;
     for (const auto& [utime, e] : r.errors) {
       s.errors.push_back({Seconds(utime, first_), e.first, e.second});
       if (!e.second) continue;
       sum += e.first;
+      sum_sq += e.first * e.first;
       ++n;
       s.max_error_localized_m = std::max(s.max_error_localized_m, e.first);
     }
     s.mean_error_localized_m = n > 0 ? sum / n : 0.0;
+    s.rmse_localized_m = n > 0 ? std::sqrt(sum_sq / n) : 0.0;
     s.localized_fraction = r.statuses > 0 ? static_cast<double>(r.localized) / r.statuses : 0.0;
     s.sonar_readings.assign(bins, 0);
     s.sonar_no_echo.assign(bins, 0);

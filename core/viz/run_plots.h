@@ -42,6 +42,7 @@ struct RobotSeries {
   // Summary.
   double mean_error_localized_m = 0.0;  // over samples with localized, 0 if none
   double max_error_localized_m = 0.0;
+  double rmse_localized_m = 0.0;  // root mean square over the same samples
   double localized_fraction = 0.0;      // of status messages
   double no_echo_rate = 0.0;            // over all readings
   int collisions = 0;

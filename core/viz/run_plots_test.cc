@@ -29,6 +29,7 @@ TEST(RunTimeline, ErrorIsEstimateMinusTheLatestFreshTruth) {
   EXPECT_FALSE(r.errors[1].localized);
   EXPECT_NEAR(r.mean_error_localized_m, 5.0, 1e-12);  // only localized samples
   EXPECT_NEAR(r.max_error_localized_m, 5.0, 1e-12);
+  EXPECT_NEAR(r.rmse_localized_m, 5.0, 1e-12);
   EXPECT_NEAR(r.localized_fraction, 2.0 / 3.0, 1e-12);
   EXPECT_NEAR(t.duration_s, 0.3, 1e-12);
   // Navigation lane: following, then arrived (a goal).

@@ -148,4 +148,29 @@ Result<World> LoadWorld(const std::string& path, const WorldLoadOptions& options
   return world;
 }
 
+robot::TrueOffsets TrueOffsetsOf(const WorldRobot& r) {
+  robot::TrueOffsets o;
+  const auto& n = r.nominal.kinematics;
+  const auto& t = r.truth.kinematics;
+  o.wheel_radius_left_pct = (t.wheel_radius_left_m / n.wheel_radius_left_m - 1.0) * 100.0;
+  o.wheel_radius_right_pct = (t.wheel_radius_right_m / n.wheel_radius_right_m - 1.0) * 100.0;
+  o.baseline_pct = (t.baseline_m / n.baseline_m - 1.0) * 100.0;
+  for (const auto& tm : r.truth.sonar.mounts)
+    for (const auto& nm : r.nominal.sonar.mounts)
+      if (nm.index == tm.index) o.sonars.push_back({tm.index, nm.pose.Inverse() * tm.pose});
+  return o;
+}
+
+Status GiveTrueParametersOf(const WorldRobot& like, World* world) {
+  const robot::TrueOffsets offsets = TrueOffsetsOf(like);
+  for (WorldRobot& r : world->robots) {
+    auto truth = robot::ApplyOffsets(r.nominal, offsets);
+    if (!truth) return Status::Failure("robot " + r.id + " cannot have the true parameters of " + like.id + ": " + truth.error());
+    // Only what the calibration estimates; footprint, limits, slip and sensors stay r's own.
+    r.truth.kinematics = truth->kinematics;
+    r.truth.sonar.mounts = truth->sonar.mounts;
+  }
+  return OkStatus();
+}
+
 }  // namespace sonarfleet::sim

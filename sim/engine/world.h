@@ -44,6 +44,16 @@ Result<World> LoadWorld(const std::string& path, const WorldLoadOptions& options
 // until the calibration rig builds one from real sonar readings.
 grid::OccupancyGrid SonarGroundTruthMap(const World& world);
 
+// How `robot`'s true parameters differ from its nominal model, as offsets (wheel radii and
+// baseline in percent, each sonar's mount delta: true = nominal * delta): to give another
+// robot the same truth (fleet-sim --true-like). ApplyOffsets(r.nominal, TrueOffsetsOf(r))
+// gives r.truth back.
+robot::TrueOffsets TrueOffsetsOf(const WorldRobot& robot);
+
+// Every robot of `world` gets the true parameters of `like` (TrueOffsetsOf applied to its
+// own nominal model). Fails naming the robot and sonar when a model lacks one of like's sonars.
+Status GiveTrueParametersOf(const WorldRobot& like, World* world);
+
 // The robot models directory of the source tree (config/robots).
 std::string DefaultRobotsDir();
 

@@ -71,6 +71,38 @@ void WriteRoomPgm(const ScratchDir& dir) {
   dir.Write("room.pgm", pgm);
 }
 
+// fleet-sim --true-like calibration-eval:ref: the fleet robots get the rig robot's truth
+// (wheels 5 % off, every sonar off its mount), so the rig's calibration is theirs too.
+TEST(World, TheFleetCanHaveTheTrueParametersOfTheCalibratedRobot) {
+  auto cal = LoadWorld(ResolveWorldPath("calibration-eval"), Options());
+  ASSERT_TRUE(cal.ok()) << cal.error();
+  const WorldRobot& ref = cal->robots.at(0);
+  const robot::TrueOffsets o = TrueOffsetsOf(ref);
+  EXPECT_NEAR(o.wheel_radius_left_pct, 5.0, 1e-9);  // as maps/calibration-eval.world.yaml says
+  EXPECT_NEAR(o.wheel_radius_right_pct, -5.0, 1e-9);
+  EXPECT_NEAR(o.baseline_pct, 5.0, 1e-9);
+  ASSERT_EQ(o.sonars.size(), 8u);
+  EXPECT_NEAR(o.sonars[0].delta.x, 0.020, 1e-9);
+  EXPECT_NEAR(o.sonars[0].delta.theta, 3.0 * M_PI / 180, 1e-9);
+  auto world = LoadWorld(ResolveWorldPath("classroom"), Options());
+  ASSERT_TRUE(world.ok()) << world.error();
+  const robot::RobotModel r0_truth = world->robots[0].truth;
+  ASSERT_TRUE(GiveTrueParametersOf(ref, &*world).ok());
+  for (const WorldRobot& r : world->robots) {
+    SCOPED_TRACE(r.id);
+    EXPECT_NEAR(r.truth.kinematics.wheel_radius_left_m, r.nominal.kinematics.wheel_radius_left_m * 1.05, 1e-12);
+    EXPECT_NEAR(r.truth.kinematics.baseline_m, r.nominal.kinematics.baseline_m * 1.05, 1e-12);
+    for (size_t i = 0; i < r.truth.sonar.mounts.size(); ++i) {
+      // Same mounts as the rig robot's where the nominal mounts agree (both are the same platform).
+      EXPECT_NEAR(r.truth.sonar.mounts[i].pose.x, ref.truth.sonar.mounts[i].pose.x, 1e-9);
+      EXPECT_NEAR(r.truth.sonar.mounts[i].pose.theta, ref.truth.sonar.mounts[i].pose.theta, 1e-9);
+    }
+    EXPECT_EQ(r.truth.radius_m, r.nominal.radius_m);
+  }
+  EXPECT_NE(world->robots[0].truth.kinematics.wheel_radius_left_m, r0_truth.kinematics.wheel_radius_left_m)
+      << "its own offsets (+2 %) are replaced";
+}
+
 TEST(World, ErrorsNameTheFileAndTheKey) {
   const ScratchDir dir("sonarfleet_world_test_");
   dir.Write("room.yaml", kMinimalMap);
