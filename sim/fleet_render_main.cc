@@ -187,12 +187,13 @@ int main(int argc, char** argv) {
                     std::to_string(bad.Total()) + ", \"robots\": {";
     for (size_t i = 0; i < tl.robots.size(); ++i) {
       const auto& r = tl.robots[i];
-      char b[320];
+      char b[420];
       std::snprintf(b, sizeof b,
                     "%s\"%s\": {\"mean_error_localized_m\": %.4f, \"max_error_localized_m\": %.4f, "
-                    "\"rmse_localized_m\": %.4f, "
+                    "\"rmse_localized_m\": %.4f, \"rmse_right_place_m\": %.4f, \"wrong_place_fraction\": %.4f, "
                     "\"localized_fraction\": %.4f, \"no_echo_rate\": %.4f, \"goals\": %d, \"collisions\": %d}",
                     i ? ", " : "", r.id.c_str(), r.mean_error_localized_m, r.max_error_localized_m, r.rmse_localized_m,
+                    r.rmse_right_place_m, r.wrong_place_fraction,
                     r.localized_fraction, r.no_echo_rate, r.goals, r.collisions);
       j += b;
     }

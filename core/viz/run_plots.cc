@@ -77,18 +77,24 @@ RunTimeline RunTimelineBuilder::Build() const {
   for (const auto& [id, r] : robots_) {
     RobotSeries s;
     s.id = id;
-    double sum = 0, sum_sq = 0;
-    int n = 0;
+    double sum = 0, sum_sq = 0, right_sq = 0;
+    int n = 0, right = 0;
     for (const auto& [utime, e] : r.errors) {
       s.errors.push_back({Seconds(utime, first_), e.first, e.second});
       if (!e.second) continue;
       sum += e.first;
       sum_sq += e.first * e.first;
       ++n;
+      if (e.first < options_.right_place_m) {
+        right_sq += e.first * e.first;
+        ++right;
+      }
       s.max_error_localized_m = std::max(s.max_error_localized_m, e.first);
     }
     s.mean_error_localized_m = n > 0 ? sum / n : 0.0;
     s.rmse_localized_m = n > 0 ? std::sqrt(sum_sq / n) : 0.0;
+    s.rmse_right_place_m = right > 0 ? std::sqrt(right_sq / right) : 0.0;
+    s.wrong_place_fraction = n > 0 ? 1.0 - static_cast<double>(right) / n : 0.0;
     s.localized_fraction = r.statuses > 0 ? static_cast<double>(r.localized) / r.statuses : 0.0;
     s.sonar_readings.assign(bins, 0);
     s.sonar_no_echo.assign(bins, 0);

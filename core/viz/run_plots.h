@@ -18,6 +18,7 @@ namespace sonarfleet::viz {
 struct RunTimelineOptions {
   double sonar_bin_s = 1.0;         // no-echo rate is counted in bins this long
   double max_truth_age_s = 0.1;     // a status is compared with a truth at most this much older
+  double right_place_m = 1.0;       // a localized estimate this close to the truth tracks the robot; further: the wrong place
 };
 
 // A lane of the timeline: a state that changes over time, plus instants worth marking.
@@ -43,6 +44,9 @@ struct RobotSeries {
   double mean_error_localized_m = 0.0;  // over samples with localized, 0 if none
   double max_error_localized_m = 0.0;
   double rmse_localized_m = 0.0;  // root mean square over the same samples
+  // Localized samples within right_place_m (tracking accuracy) and the share of them beyond it.
+  double rmse_right_place_m = 0.0;
+  double wrong_place_fraction = 0.0;
   double localized_fraction = 0.0;      // of status messages
   double no_echo_rate = 0.0;            // over all readings
   int collisions = 0;

@@ -30,6 +30,8 @@ TEST(RunTimeline, ErrorIsEstimateMinusTheLatestFreshTruth) {
   EXPECT_NEAR(r.mean_error_localized_m, 5.0, 1e-12);  // only localized samples
   EXPECT_NEAR(r.max_error_localized_m, 5.0, 1e-12);
   EXPECT_NEAR(r.rmse_localized_m, 5.0, 1e-12);
+  EXPECT_NEAR(r.wrong_place_fraction, 1.0, 1e-12) << "5 m off is the wrong place";
+  EXPECT_NEAR(r.rmse_right_place_m, 0.0, 1e-12);
   EXPECT_NEAR(r.localized_fraction, 2.0 / 3.0, 1e-12);
   EXPECT_NEAR(t.duration_s, 0.3, 1e-12);
   // Navigation lane: following, then arrived (a goal).

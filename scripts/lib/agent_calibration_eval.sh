@@ -6,7 +6,8 @@
 # server serves them (CALIBRATION_<id>) and once ignoring it (fleet-agent --no-calibration).
 # Into BIN/../agent-calibration-eval/{on,off}; ONE JSON object on the last line: per setting
 # tasks done, collisions, mean task time, and each robot's localization error while localized
-# (RMSE and mean, against the simulator's ground truth, fleet-render --json).
+# (RMSE; RMSE of the samples within 1 m of the truth, i.e. tracking, and the share of localized
+# samples further off, i.e. at the wrong place: fleet-render --json against the simulator's truth).
 set -euo pipefail
 root="$1" bin="$2"; shift 2
 out="$(cd "$bin/.." && pwd)/agent-calibration-eval"
@@ -26,11 +27,14 @@ for setting in ("on", "off"):
                   if re.search(r"calibration \d+ from CALIBRATION_\S+ applied", open(f).read()))
     robots = render.get("robots", {})
     rmse = [r["rmse_localized_m"] for r in robots.values() if r.get("localized_fraction", 0) > 0]
+    tracking = [r["rmse_right_place_m"] for r in robots.values() if r.get("wrong_place_fraction", 1) < 1]
     result[setting] = {
         "agents_applied_calibration": applied,
         **{k: fleet.get(k) for k in ("tasks", "tasks_done", "tasks_failed", "collisions", "mean_task_s", "sim_s")},
         "rmse_localized_m_mean": round(sum(rmse) / len(rmse), 4) if rmse else None,
-        "robots": {rid: {k: r.get(k) for k in ("rmse_localized_m", "mean_error_localized_m", "localized_fraction", "goals")}
+        "rmse_right_place_m_mean": round(sum(tracking) / len(tracking), 4) if tracking else None,
+        "wrong_place_fraction_mean": round(sum(r.get("wrong_place_fraction", 0) for r in robots.values()) / max(1, len(robots)), 4),
+        "robots": {rid: {k: r.get(k) for k in ("rmse_localized_m", "rmse_right_place_m", "wrong_place_fraction", "localized_fraction", "goals")}
                    for rid, r in sorted(robots.items())},
     }
 print(json.dumps(result))
