@@ -4,6 +4,8 @@
 //               [--png-dir DIR]   (a picture of every run: trajectories and particle clouds)
 //               [--compare-laser [--laser-sigma M] [--laser-exponent E] [--laser-beams N]]
 //                 (a laser likelihood-field localizer on the same runs: extra laser_* keys)
+//               [--true-like WORLD:ROBOT] [--filter-truth]   (robots with ROBOT's true wheels and
+//                 mounts; the filter on the nominal model, or with --filter-truth on the true one)
 // Global sonar localization in the simulator: for each world, N seeded runs from a
 // uniform prior (random start), then a kidnapping. Prints a table to stderr and, as the
 // last stdout line, one JSON object keyed by world (scripts/eval localize-sim).
@@ -75,7 +77,7 @@ struct Tally {
 }  // namespace
 
 int main(int argc, char** argv) {
-  Flags flags(argc, argv, {"no-kidnap", "wander", "compare-laser"});
+  Flags flags(argc, argv, {"no-kidnap", "wander", "compare-laser", "filter-truth"});
   const auto worlds = Split(flags.String("worlds", "classroom,office,willow"));
   const int runs = static_cast<int>(flags.Int("runs", 20));
   const uint64_t seed = static_cast<uint64_t>(flags.Int("seed", 1));
@@ -105,6 +107,10 @@ int main(int argc, char** argv) {
   mcl.lost_injection_fraction = flags.Double("lost-injection-fraction", mcl.lost_injection_fraction);
   mcl.localized_min_consistency = flags.Double("min-consistency", mcl.localized_min_consistency);
   const std::string map_path = flags.String("map", "");
+  // --true-like WORLD:ROBOT: every robot has ROBOT's true wheels and mounts (fleet-sim's flag);
+  // --filter-truth: the filter uses them (a calibrated robot), else the nominal model.
+  const std::string true_like = flags.String("true-like", "");
+  const bool filter_truth = flags.Bool("filter-truth");
   if (!map_path.empty() && worlds.size() != 1) {
     std::fprintf(stderr, "localize-eval: --map needs exactly one world in --worlds\n");
     return 2;
@@ -129,6 +135,24 @@ int main(int argc, char** argv) {
     if (!world) {
       std::fprintf(stderr, "localize-eval: %s\n", world.error().c_str());
       return 1;
+    }
+    if (!true_like.empty()) {
+      const size_t colon = true_like.find(':');
+      auto other = sim::LoadWorld(sim::ResolveWorldPath(true_like.substr(0, colon)), {sim::DefaultRobotsDir()});
+      const std::string like_id = colon == std::string::npos ? "" : true_like.substr(colon + 1);
+      const sim::WorldRobot* like = nullptr;
+      if (other)
+        for (const auto& r : other->robots)
+          if (r.id == like_id) like = &r;
+      if (like == nullptr) {
+        std::fprintf(stderr, "localize-eval: --true-like %s: %s\n", true_like.c_str(),
+                     other ? "no such robot (WORLD:ROBOT)" : other.error().c_str());
+        return 2;
+      }
+      if (auto st = sim::GiveTrueParametersOf(*like, &*world); !st) {
+        std::fprintf(stderr, "localize-eval: %s\n", st.error().c_str());
+        return 1;
+      }
     }
     const auto t0 = std::chrono::steady_clock::now();
     const robot::RobotModel& model = world->robots[0].nominal;
@@ -157,6 +181,7 @@ int main(int argc, char** argv) {
       o.kidnap = kidnap;
       o.kidnap_after_m = kidnap_after_m;
       o.localizer = localizer;
+      o.filter_uses_truth = filter_truth;
       o.goal_directed = !wander;
       o.laser_field = field;
       if (laser) o.laser = *laser;

@@ -138,7 +138,13 @@ LocalizationRunResult RunLocalization(const World& world, std::shared_ptr<const 
       if (driver->SetGoal(goal) == navigation::NavFailure::kNone) return;
     }
   };
-  localization::SonarLocalizer localizer(table, robot.nominal, o.localizer, o.seed + 202);
+  robot::RobotModel filter_model = robot.nominal;
+  if (o.filter_uses_truth) {
+    filter_model.kinematics = robot.truth.kinematics;
+    filter_model.sonar.mounts = robot.truth.sonar.mounts;
+  }
+  kinematics::TickOdometry calibrated_odometry(filter_model.kinematics);
+  localization::SonarLocalizer localizer(table, filter_model, o.localizer, o.seed + 202);
   const localization::SonarMcl& mcl = localizer.mcl();
 
   LocalizationRunResult r;
@@ -199,7 +205,13 @@ LocalizationRunResult RunLocalization(const World& world, std::shared_ptr<const 
     for (const auto& [i, odom] : out.odometry) {
       if (driver) driver->OnOdometry(odom);
       wander.OnOdometry(odom);
-      localizer.OnOdometry(odom);
+      if (o.filter_uses_truth) {
+        sensors::OdometryMeasurement calibrated = odom;
+        calibrated.pose = calibrated_odometry.Update(odom.left_ticks, odom.right_ticks);
+        localizer.OnOdometry(calibrated);
+      } else {
+        localizer.OnOdometry(odom);
+      }
       if (laser) laser->OnOdometry(odom);
     }
     const geometry::Pose2 truth = sim.state(0).pose;

@@ -33,6 +33,10 @@ struct LocalizationRunOptions {
   double kidnap_after_m = 5.0;        // travel after convergence before the kidnapping
   double kidnap_recover_within_m = 20.0;
   localization::SonarLocalizerOptions localizer;
+  // The filter uses the robot's TRUE wheels and sonar mounts (a perfect calibration; the rig's
+  // is within 0.1 % / 4 mm / 0.4 deg of it) and dead-reckons from the encoder ticks with them,
+  // as fleet-agent does once calibrated. false: the nominal model and the driver's odometry.
+  bool filter_uses_truth = false;
   // Laser comparison (off when laser_field is null): a LaserLocalizer with the same
   // filter options runs on the same run (trajectory, odometry, kidnapping), on scans of
   // `laser` simulated from the true pose with their own seeded noise, so the sonar
