@@ -250,10 +250,9 @@ int main(int argc, char** argv) {
           refused_versions.insert(version);
         } else {
           node.SetMap(pending_map->map.grid, new_table, version);
-          std::fprintf(stderr, "fleet-agent %s: map version %lld taken (%s; localization %s kept)\n",
-                       options.robot_id.c_str(), version,
-                       node.directed_map_version() > 0 ? "named by the directive" : "the newest, no directive names one",
-                       localization::MclStateName(node.estimate().state));
+          std::fprintf(stderr, "fleet-agent %s: map version %lld taken (localization %s kept), %s\n",
+                       options.robot_id.c_str(), version, localization::MclStateName(node.estimate().state),
+                       node.directed_map_version() > 0 ? "the version the directive names" : "the newest (no directive names one)");
         }
         pending_map.reset();
       }
