@@ -73,6 +73,11 @@ kinematics::Twist TwistForNominalDriver(const kinematics::DiffDriveParams& nomin
   return kinematics::ToTwist(nominal, kinematics::ToWheelSpeeds(calibrated, twist));
 }
 
+kinematics::Twist TwistFromNominalDriver(const kinematics::DiffDriveParams& nominal,
+                                         const kinematics::DiffDriveParams& calibrated, const kinematics::Twist& reported) {
+  return kinematics::ToTwist(calibrated, kinematics::ToWheelSpeeds(nominal, reported));
+}
+
 bool SameCalibratedParameters(const robot::RobotModel& a, const robot::RobotModel& b) {
   const auto& ka = a.kinematics;
   const auto& kb = b.kinematics;

@@ -38,6 +38,11 @@ CalibrationCheck CheckCalibration(const robot::RobotModel& nominal, const std::s
 kinematics::Twist TwistForNominalDriver(const kinematics::DiffDriveParams& nominal,
                                         const kinematics::DiffDriveParams& calibrated, const kinematics::Twist& twist);
 
+// The inverse: the twist the robot really makes when the nominal driver executes `reported`
+// (a driver's reported v / omega are in nominal terms).
+kinematics::Twist TwistFromNominalDriver(const kinematics::DiffDriveParams& nominal,
+                                         const kinematics::DiffDriveParams& calibrated, const kinematics::Twist& reported);
+
 // True when the two models have the same kinematics and sonar mounts (what a calibration changes).
 bool SameCalibratedParameters(const robot::RobotModel& a, const robot::RobotModel& b);
 

@@ -117,6 +117,10 @@ TEST(TwistForNominalDriver, TheNominalDriversWheelsTurnAsTheCalibratedModelNeeds
     const auto real = kinematics::ToTwist(check.model.kinematics, driver);
     EXPECT_NEAR(real.v_mps, t.v_mps, 1e-9);
     EXPECT_NEAR(real.omega_radps, t.omega_radps, 1e-9);
+    // And the driver's report of `sent` says what the robot really does.
+    const auto back = TwistFromNominalDriver(nominal.kinematics, check.model.kinematics, sent);
+    EXPECT_NEAR(back.v_mps, t.v_mps, 1e-9);
+    EXPECT_NEAR(back.omega_radps, t.omega_radps, 1e-9);
   }
   // Uncorrected, the 5 % wheels would turn a straight line into an arc.
   const auto wrong = kinematics::ToTwist(check.model.kinematics, kinematics::ToWheelSpeeds(nominal.kinematics, {0.4, 0}));

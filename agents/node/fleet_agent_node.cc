@@ -114,6 +114,14 @@ void FleetAgentNode::OnOdometry(const lcm::ReceiveBuffer* rbuf, const std::strin
       if (have_odometry_) tick_odometry_->Reset(odom_pose_);
     }
     odom->pose = tick_odometry_->Update(odom->left_ticks, odom->right_ticks);
+    if (calibrated_) {
+      // The driver reports the twist it executes in nominal terms (the corrected command of
+      // ForDriver): what the calibrated wheels make of it.
+      const kinematics::Twist t = TwistFromNominalDriver(nominal_.kinematics, model_.kinematics,
+                                                         {odom->v_mps, odom->omega_radps});
+      odom->v_mps = t.v_mps;
+      odom->omega_radps = t.omega_radps;
+    }
     last_ticks_left_ = odom->left_ticks;
     last_ticks_right_ = odom->right_ticks;
     if (have_odometry_) distance_m_ += (odom->pose.translation() - odom_pose_.translation()).norm();
