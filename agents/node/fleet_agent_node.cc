@@ -290,11 +290,17 @@ void FleetAgentNode::ApplyRoute(int64_t utime) {
   while (allowed < route_.size() && route_utime_[allowed] <= utime) ++allowed;
   std::vector<Eigen::Vector2d> via(route_.begin(), route_.begin() + allowed);
   const bool hold = allowed < route_.size();
-  // Waypoints entered drop off the front: the same route, nothing to re-plan.
-  if (route_applied_ && navigator_.has_route() && hold == applied_hold_ && IsSuffix(via, applied_via_)) return;
+  // Waypoints entered drop off the front: the same route allowed to the same waypoint,
+  // nothing to re-plan. Anything else is applied at once, a shorter allowed part too: a
+  // re-plan that withdraws a permission (a new route whose first waypoint is blocked) must
+  // stop the robot; comparing only the allowed parts took the empty one for "all entered"
+  // and the robot drove on into the node another now had (docs/traffic.md).
+  if (route_applied_ && navigator_.has_route() && IsSuffix(route_, applied_route_) &&
+      applied_route_.size() - route_.size() + allowed == applied_allowed_)
+    return;
   navigator_.SetRoute(via, hold);
-  applied_via_ = std::move(via);
-  applied_hold_ = hold;
+  applied_route_ = route_;
+  applied_allowed_ = allowed;
   route_applied_ = true;
 }
 

@@ -114,8 +114,9 @@ class FleetAgentNode {
   // The reserved route of the newest directive and what the navigator was last given.
   std::vector<Eigen::Vector2d> route_;
   std::vector<int64_t> route_utime_;
-  std::vector<Eigen::Vector2d> applied_via_;
-  bool applied_hold_ = false, route_applied_ = false;
+  std::vector<Eigen::Vector2d> applied_route_;  // the whole route when last applied
+  size_t applied_allowed_ = 0;                  // how many of it were allowed then
+  bool route_applied_ = false;
   size_t patrol_index_ = 0;
   int goals_reached_ = 0;
   int64_t next_status_utime_ = 0, next_particles_utime_ = 0;

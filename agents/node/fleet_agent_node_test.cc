@@ -252,6 +252,35 @@ TEST_F(FleetAgentNodeTest, FollowsTheReservedRouteEnteringNoWaypointBeforeItsTim
   EXPECT_EQ(node.rejected().Get("bad_waypoints"), 0);
 }
 
+// A re-plan can withdraw a permission: the robot was allowed through three waypoints, the
+// new plan makes it wait at its node first. The agent must stop and hold there, not take
+// the new (shorter) allowed part for "waypoints entered" and drive on: that put two
+// robots into one node in the corridor test (docs/traffic.md).
+TEST_F(FleetAgentNodeTest, AWithdrawnPermissionStopsTheRobotAtOnce) {
+  FleetAgentNode node(memq_, model_, map_, table_, options_);
+  node.Tick(1 * kS);
+  const navigation::Navigator& nav = node.navigator();
+  // Task t1 with a route along y = 5: (x, reservation time) per waypoint; sent at `at`.
+  auto send = [&](std::vector<std::pair<double, int64_t>> route, int64_t at) {
+    robot_directive_t d = Directive("r0", robot_directive_t::MODE_RUN, 4.5, 5.0, "t1");
+    for (const auto& [x, reservation] : route) AddWaypoint(&d, x, 5.0, reservation);
+    Send(d, at);
+    node.Tick(at + 50'000);
+  };
+  send({{2.5, 0}, {3.0, 0}, {3.5, 0}, {4.0, INT64_MAX}}, 1 * kS);
+  ASSERT_EQ(nav.route().size(), 3u);
+  // The new plan: wait at (2.0, 5.0), its node, before anything else.
+  send({{2.0, 0}, {2.5, INT64_MAX}, {3.0, INT64_MAX}}, 1 * kS + 100'000);
+  ASSERT_EQ(nav.route().size(), 1u);
+  EXPECT_DOUBLE_EQ(nav.route().front().x(), 2.0);
+  EXPECT_TRUE(nav.hold_at_end());
+  // Waypoints entered drop off the front of the same route: nothing changes.
+  send({{2.5, 0}, {3.0, 0}, {3.5, INT64_MAX}}, 1 * kS + 300'000);
+  ASSERT_EQ(nav.route().size(), 2u);
+  send({{3.0, 0}, {3.5, INT64_MAX}}, 1 * kS + 400'000);
+  EXPECT_EQ(nav.route().size(), 2u) << "the navigator keeps its route through (2.5, 5)";
+}
+
 TEST_F(FleetAgentNodeTest, AnIdleRobotWithARouteMovesAsideAndMalformedRoutesAreRejected) {
   FleetAgentNode node(memq_, model_, map_, table_, options_);
   node.Tick(1 * kS);

@@ -422,8 +422,10 @@ int TrafficExecution::Allowed(size_t robot) const {
         // It must have entered the waypoint after j (left j), and be clear of it.
         if (progress_[o] < static_cast<int>(j) + 2 && j + 1 < theirs.size()) return static_cast<int>(i);
         // (Not for one that has arrived: it may park off its last node's centre, at its target.)
+        // (Nor for one that stands at its next node: there it is out of the way by the plan.)
         if (progress_[o] == static_cast<int>(j) + 2 && progress_[o] < static_cast<int>(theirs.size()) &&
-            (position_[o] - theirs[j].position).norm() < options_.min_separation_m)
+            (position_[o] - theirs[j].position).norm() < options_.min_separation_m &&
+            (position_[o] - theirs[j + 1].position).norm() > options_.settled_m)
           return static_cast<int>(i);
         if (j + 1 == theirs.size()) return static_cast<int>(i);  // it ends there: never (a planning bug)
       }

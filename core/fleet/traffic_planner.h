@@ -39,6 +39,13 @@ struct TrafficOptions {
   // Nodes closer than this (a robot's diameter and a margin) are one resource: a robot on
   // one of them reserves them all (two squares across a narrow corridor both get a node).
   double min_separation_m = 0.45;
+  // A robot within this of the waypoint it entered last stands at that node: it has left the
+  // one before, whatever the distance between the two nodes. Without it a robot that stopped
+  // at its hold point short of min_separation_m from the node it came from blocked whoever
+  // waited for that node for good, and with a wait the other way round the fleet jammed
+  // (the corridor test, docs/traffic.md). Agents stop closer than this at a hold point
+  // (navigation::NavigatorOptions::route_hold_tolerance_m).
+  double settled_m = 0.15;
 };
 
 class TrafficGraph {
@@ -123,7 +130,10 @@ class TrafficExecution {
   int progress(size_t robot) const { return progress_[robot]; }
   // Number of waypoints robot `robot` may enter now: every other robot planned at one of
   // them earlier has left it (entered its next waypoint and is min_separation_m away from
-  // it, so the two cannot touch there). Waypoint i is allowed when i < Allowed(robot).
+  // it, so the two cannot touch there, or stands at that next node, within settled_m).
+  // Waypoint i is allowed when i < Allowed(robot). Once every robot stands at a node the
+  // answer depends on the nodes alone, and on them the plan's order has no cycle: no
+  // deadlock (Hoenig et al. 2019).
   int Allowed(size_t robot) const;
   const std::vector<Waypoint>& route(size_t robot) const { return routes_[robot]; }
   size_t num_robots() const { return routes_.size(); }

@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <sstream>
 
 #include "core/common/testing/test_grids.h"
+#include "core/io/map_io.h"
 
 namespace sonarfleet::fleet {
 namespace {
@@ -97,6 +99,64 @@ void ExpectRobustExecution(const Scene& scene, const TrafficPlan& plan, uint64_t
   FAIL() << "deadlock: someone never reached the end of its route";
 }
 
+// Executes the plan with robots that drive as the agents do, in the plane: 0.1 m per tick
+// straight at the next waypoint they have not entered (cutting the corner once within the
+// entry radius, as the navigator's smoothed path does), each tick moving on with
+// probability 0.4 when allowed; at the end of what is allowed (a hold point) a robot stops
+// `hold_short_m` before the waypoint (the navigator stops as soon as it is within its
+// tolerance). Returns "" when everyone got to the end of its route and no two robots ever
+// came closer than contact_m (two robot radii), else what went wrong.
+std::string DriveRoutes(const TrafficGraph& graph, const TrafficPlan& plan, const TrafficOptions& options,
+                        double hold_short_m, uint64_t seed, double contact_m = 2 * 0.17) {
+  TrafficExecution ex(graph, plan, options);
+  std::mt19937_64 rng(seed);
+  std::bernoulli_distribution move_on(0.4);
+  const size_t n = ex.num_robots();
+  std::vector<Eigen::Vector2d> p(n);
+  for (size_t i = 0; i < n; ++i) p[i] = graph.Position(plan.robots[i].nodes.front());
+  for (int tick = 0; tick < 20000; ++tick) {
+    bool all_done = true;
+    for (size_t i = 0; i < n; ++i) {
+      const auto& route = ex.route(i);
+      const int k = ex.progress(i);
+      if (k >= static_cast<int>(route.size())) {
+        // Arrived: on to the target (the last node), not gated.
+        if (!route.empty()) {
+          const Eigen::Vector2d d = route.back().position - p[i];
+          if (d.norm() > 1e-9) p[i] += std::min(0.1, d.norm()) * d.normalized();
+        }
+        continue;
+      }
+      all_done = false;
+      const int allowed = ex.Allowed(i);
+      if (allowed == 0 || !move_on(rng)) continue;
+      const bool holds = k >= allowed;  // entered all it may: creep to its hold point
+      const Eigen::Vector2d target = route[holds ? allowed - 1 : k].position;
+      const double stop = holds || k + 1 == allowed ? hold_short_m : 0.0;
+      const Eigen::Vector2d d = target - p[i];
+      const double step = std::min(0.1, d.norm() - stop);
+      if (step > 1e-9) p[i] += step * d.normalized();
+      ex.Observe(i, p[i]);
+    }
+    for (size_t a = 0; a < n; ++a)
+      for (size_t b = a + 1; b < n; ++b)
+        if ((p[a] - p[b]).norm() < contact_m) {
+          std::ostringstream why;
+          why << plan.robots[a].robot_id << " and " << plan.robots[b].robot_id << " touch at tick " << tick << " ("
+              << p[a].transpose() << " / " << p[b].transpose() << ")";
+          return why.str();
+        }
+    if (all_done) return "";
+  }
+  std::ostringstream why;
+  why << "deadlock:";
+  for (size_t i = 0; i < n; ++i)
+    if (ex.progress(i) < static_cast<int>(ex.route(i).size()))
+      why << " " << plan.robots[i].robot_id << " at (" << p[i].transpose() << ") waits to enter waypoint "
+          << ex.Allowed(i) << " of " << ex.route(i).size() << ";";
+  return why.str();
+}
+
 // Plans, checks that the plan is conflict-free and that every robot planned gets to its goal.
 TrafficPlan PlanAndCheck(const Scene& scene, const std::vector<TrafficRequest>& req) {
   const TrafficPlan plan = PlanTraffic(scene.graph, req, 0, scene.options);
@@ -156,21 +216,85 @@ TEST(TrafficPlanner, HeadOnInACorridorOneRobotWide) {
   for (int seed = 1; seed <= 5; ++seed) ExpectRobustExecution(sc, plan, seed);
 }
 
-TEST(TrafficPlanner, SixRobotsSwapEndsThroughTheCorridor) {
-  const Scene sc(testing_support::TwoRoomsAndACorridor());
-  const TrafficGraph& g = sc.graph;
+// Three robots in each room of TwoRoomsAndACorridor() swap ends, the west ones first.
+std::vector<TrafficRequest> SixSwapEnds() {
   std::vector<TrafficRequest> req;
   for (int i = 0; i < 3; ++i) {
     const double y = 0.75 + i * 0.75;
     req.push_back(Go("w" + std::to_string(i), {0.75, y}, Eigen::Vector2d(9.25, y), 0, i));
     req.push_back(Go("e" + std::to_string(i), {9.25, y}, Eigen::Vector2d(0.75, y), 0, 10 + i));
   }
+  return req;
+}
+
+TEST(TrafficPlanner, SixRobotsSwapEndsThroughTheCorridor) {
+  const Scene sc(testing_support::TwoRoomsAndACorridor());
+  const TrafficGraph& g = sc.graph;
+  const std::vector<TrafficRequest> req = SixSwapEnds();
   const TrafficPlan plan = PlanAndCheck(sc, req);
   for (size_t i = 0; i < req.size(); ++i) {
     EXPECT_EQ(plan.robots[i].outcome, PlanOutcome::kPlanned) << req[i].robot_id;
     ExpectArrives(g, plan, i, *req[i].goal);
   }
   for (int seed = 1; seed <= 5; ++seed) ExpectRobustExecution(sc, plan, seed);
+}
+
+// The jam of the corridor test (docs/traffic.md): robots stop at their hold points a little
+// short of the waypoint, still within min_separation_m of the node they came from, and the
+// clearance gate kept whoever waited for that node out for good; with waits the other way
+// round (r1 waits for r4 to clear, r4 for r0 to pass, r0 for r1 to clear) nobody moved.
+// A robot that stands within settled_m of its waypoint is at that node.
+TEST(TrafficExecution, RobotsStoppingShortAtTheirHoldPointsDoNotJam) {
+  const Scene sc(testing_support::TwoRoomsAndACorridor());
+  const std::vector<TrafficRequest> req = SixSwapEnds();
+  const TrafficPlan plan = PlanAndCheck(sc, req);
+  // 0.5 m between nodes, stopping 0.1 m short: 0.4 m from the node before, inside its
+  // 0.45 m clearance. (Contacts are not checked on 0.5 m cells: robots cutting corners
+  // pass closer than two radii to a neighbouring node; the server uses 0.6 m, below.)
+  const double hold_short_m = 0.1;
+  ASSERT_LT(sc.options.cell_m - hold_short_m, sc.options.min_separation_m);
+  ASSERT_LT(hold_short_m, sc.options.settled_m);
+  TrafficOptions without = sc.options;
+  without.settled_m = 0;
+  int jams_without = 0;
+  for (int seed = 1; seed <= 5; ++seed) {
+    EXPECT_EQ(DriveRoutes(sc.graph, plan, sc.options, hold_short_m, seed, 0.0), "") << "seed " << seed;
+    jams_without += DriveRoutes(sc.graph, plan, without, hold_short_m, seed, 0.0).rfind("deadlock", 0) == 0;
+  }
+  EXPECT_GT(jams_without, 0) << "the scenario must jam without the settled rule";
+}
+
+// The corridor test's world and robots (maps/corridor, tests/fleet_corridor_test.sh): six
+// robots swap ends, the older task first. Agents stopping within their hold tolerance
+// (0.1 m) get everyone through with no contact; within the task's 0.25 m, as before, the
+// fleet jams at the corridor's east end.
+TEST(TrafficExecution, TheCorridorTestsSwapGetsEveryoneThroughWithoutContact) {
+  auto map = io::LoadRosMap(std::string(SONARFLEET_SOURCE_DIR) + "/maps/corridor.yaml");
+  ASSERT_TRUE(map.ok()) << map.error();
+  const planning::Costmap costmap(map->grid);
+  const TrafficOptions options;
+  const TrafficGraph graph(costmap, options);
+  // The robots' starts are the targets (r0 goes to r5's, ...); the plan starts where they
+  // were (localized, exploring done) when the last task was assigned in a run that jammed.
+  const std::vector<Eigen::Vector2d> starts = {{1.2, 0.9}, {1.2, 1.75}, {1.2, 2.6},
+                                               {9.4, 3.0}, {9.4, 2.0},  {8.4, 0.6}};
+  const std::vector<Eigen::Vector2d> at = {{1.46, 0.76}, {1.33, 1.72}, {1.40, 2.27},
+                                           {9.32, 2.90}, {9.23, 1.98}, {8.35, 0.77}};
+  std::vector<TrafficRequest> req;
+  for (size_t i = 0; i < starts.size(); ++i)
+    req.push_back(Go("r" + std::to_string(i), at[i], starts[5 - i], 0, static_cast<int64_t>(i)));
+  const TrafficPlan plan = PlanTraffic(graph, req, 0, options);
+  ExpectConflictFree(plan);
+  for (size_t i = 0; i < req.size(); ++i) {
+    ASSERT_EQ(plan.robots[i].outcome, PlanOutcome::kPlanned) << req[i].robot_id;
+    ExpectArrives(graph, plan, i, *req[i].goal);
+  }
+  int jams_at_task_tolerance = 0;
+  for (int seed = 1; seed <= 5; ++seed) {
+    EXPECT_EQ(DriveRoutes(graph, plan, options, 0.1, seed), "") << "seed " << seed;
+    jams_at_task_tolerance += DriveRoutes(graph, plan, options, 0.22, seed).rfind("deadlock", 0) == 0;
+  }
+  EXPECT_GT(jams_at_task_tolerance, 0) << "stopping 0.22 m short (the task's tolerance) must jam as in the run";
 }
 
 TEST(TrafficPlanner, TwoNeighboursSwapPlacesWithoutPassingThroughEachOther) {

@@ -1,5 +1,6 @@
 #include "core/navigation/navigator.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace sonarfleet::navigation {
@@ -69,15 +70,21 @@ NavFailure Navigator::SetGoal(const Goal& goal, std::string* detail) {
     return reject(NavFailure::kGoalInObstacle, "goal is in or too close to an obstacle");
   goal_ = goal;
   path_.clear();
-  follower_.Clear();
-  control::PathFollowerOptions fo = options_.follower;
-  fo.xy_goal_tolerance_m = goal.xy_tolerance_m;
-  fo.yaw_goal_tolerance_rad = goal.yaw_tolerance_rad;
-  follower_ = control::PathFollower(fo, model_.limits);
   blocked_replans_ = stuck_recoveries_ = 0;
   recovery_start_utime_ = -1;
   ClearRoute();
+  ResetFollower();
   return NavFailure::kNone;
+}
+
+void Navigator::ResetFollower() {
+  control::PathFollowerOptions fo = options_.follower;
+  if (goal_) {
+    fo.xy_goal_tolerance_m = goal_->xy_tolerance_m;
+    fo.yaw_goal_tolerance_rad = goal_->yaw_tolerance_rad;
+  }
+  if (route_set_ && hold_at_end_) fo.xy_goal_tolerance_m = std::min(fo.xy_goal_tolerance_m, options_.route_hold_tolerance_m);
+  follower_ = control::PathFollower(fo, model_.limits);
 }
 
 void Navigator::SetRoute(const std::vector<Eigen::Vector2d>& via, bool hold_at_end) {
@@ -86,13 +93,15 @@ void Navigator::SetRoute(const std::vector<Eigen::Vector2d>& via, bool hold_at_e
   hold_at_end_ = hold_at_end;
   holding_ = false;
   path_.clear();  // planned through the route on the next step
-  follower_.Clear();
+  ResetFollower();
 }
 
 void Navigator::ClearRoute() {
+  const bool had = route_set_;
   if (route_set_) path_.clear();
   via_.clear();
   route_set_ = hold_at_end_ = holding_ = false;
+  if (had) ResetFollower();
 }
 
 void Navigator::CancelGoal() {

@@ -47,6 +47,12 @@ struct NavigatorOptions {
   int max_stuck_recoveries = 4;        // then the goal fails (kStuck)
   double obstacle_inflation_m = 0.05;  // echoes marked in the map for a replan, this thick
   bool avoid_map_obstacles = false;    // go-arounds also keep clear of mapped obstacles nearby
+  // At the end of an allowed route (a hold point) it stops this close to the waypoint (or
+  // within the goal's tolerance when that is tighter): the fleet server lets the robot
+  // behind it into the node it came from only once it stands at the new one
+  // (fleet::TrafficOptions::settled_m); with the goal's 0.25 m it stopped 0.2 m short, still
+  // in the way, and the fleet jammed (docs/traffic.md).
+  double route_hold_tolerance_m = 0.1;
 };
 
 struct NavOutput {
@@ -93,6 +99,8 @@ class Navigator {
 
  private:
   bool Replan(const geometry::Pose2& from, int64_t utime, bool with_obstacles, NavOutput* out);
+  // The follower for the goal, with the hold tolerance at a hold point.
+  void ResetFollower();
   // A* through the route's points (or straight to the goal) on `costmap`.
   planning::PlanResult PlanLegs(planning::AStarPlanner& planner, const Eigen::Vector2d& from) const;
   void Fail(NavFailure failure, const std::string& detail, NavOutput* out);

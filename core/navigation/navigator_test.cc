@@ -77,6 +77,27 @@ TEST_F(NavigatorRoute, WaitsAtTheEndOfTheAllowedRouteThenGoesOn) {
   EXPECT_FALSE(nav_->holding());
 }
 
+// With the task's 0.25 m tolerance the robot stopped 0.2 m short of its hold point, still
+// in the way of the node it came from, and the corridor fleet jammed (docs/traffic.md): a
+// hold point is reached to route_hold_tolerance_m; the goal keeps its own tolerance.
+TEST_F(NavigatorRoute, StopsAtAHoldPointWithinTheHoldToleranceNotTheGoals) {
+  Goal goal;
+  goal.id = "loose";
+  goal.pose = {8.75, 1.5, 0.0};
+  goal.xy_tolerance_m = 0.25;
+  ASSERT_EQ(nav_->SetGoal(goal), NavFailure::kNone);
+  const Eigen::Vector2d hold(3.25, 0.6);
+  nav_->SetRoute({hold}, true);
+  EXPECT_EQ(Run(30), NavState::kFollowing);
+  EXPECT_TRUE(nav_->holding());
+  const double tolerance = NavigatorOptions{}.route_hold_tolerance_m;
+  EXPECT_LT((pose_.translation() - hold).norm(), tolerance + 0.01);
+  // Released: on to the goal, arrived within the goal's tolerance (not the hold's).
+  nav_->SetRoute({{3.75, 1.5}, {4.25, 1.5}, {5.25, 1.5}, {6.25, 1.5}}, false);
+  EXPECT_EQ(Run(60), NavState::kArrived);
+  EXPECT_LT((pose_.translation() - goal.pose.translation()).norm(), 0.25 + 0.01);
+}
+
 TEST_F(NavigatorRoute, NoAllowedWaypointWaitsWhereItIsAndANewGoalClearsTheRoute) {
   nav_->SetRoute({}, true);
   EXPECT_EQ(Run(5), NavState::kFollowing);

@@ -113,19 +113,31 @@ void TrafficService::Fill(const std::string& id, robot_directive_t* d) const {
   const Eigen::Vector2d start = graph_.Position(p.nodes.front());
   const auto& route = execution_.route(i);
   if (p.outcome == fleet::PlanOutcome::kHolding) {
-    add(start, start, kBlockedUtime);  // stay before it: where it is
+    // It waits at its node (a static obstacle for the plan), not wherever it stopped.
+    add(start, start, 0);
+    add(start, start, kBlockedUtime);
   } else if (route.empty()) {
     add(start, start, 0);
   } else {
     const int allowed = execution_.Allowed(i);
+    const int progress = execution_.progress(i);
     // The waypoints not entered yet; the last one when it is there (it goes on to its target).
-    const int from = std::min<int>(execution_.progress(i), static_cast<int>(route.size()) - 1);
+    const int from = std::min<int>(progress, static_cast<int>(route.size()) - 1);
+    auto planned = [&](int k) {
+      return std::max<int64_t>(0, route[k].utime - static_cast<int64_t>(options_.plan_time_slack_s * 1e6));
+    };
+    // Not allowed on (yet): it waits at the node it is in (the plan's start, or the
+    // waypoint it entered last), which is where the others' plans expect it. A robot whose
+    // permission a re-plan withdrew while it drove therefore goes back to its node instead
+    // of stopping between two (docs/traffic.md).
+    if (progress < static_cast<int>(route.size()) && (allowed <= progress || planned(progress) > d->utime))
+      add(progress == 0 ? start : route[progress - 1].position,
+          progress <= 1 ? start : route[progress - 2].position, 0);
     for (int k = from; k < static_cast<int>(route.size()) &&
                        static_cast<int>(d->waypoints.size()) < robot_directive_t::MAX_NUM_WAYPOINTS;
          ++k) {
       const Eigen::Vector2d prev = k == 0 ? start : route[k - 1].position;
-      const int64_t planned = route[k].utime - static_cast<int64_t>(options_.plan_time_slack_s * 1e6);
-      add(route[k].position, prev, k < allowed ? std::max<int64_t>(0, planned) : kBlockedUtime);
+      add(route[k].position, prev, k < allowed ? planned(k) : kBlockedUtime);
     }
     // Moved aside while it has a task: it must wait at the end, not drive on to its target.
     if (p.outcome == fleet::PlanOutcome::kYielding && !planned_for_.at(id).empty())

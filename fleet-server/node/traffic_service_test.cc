@@ -107,17 +107,57 @@ TEST_F(TrafficServiceTest, AnIdleRobotOnTheGoalGetsARouteOutOfTheWay) {
   EXPECT_EQ(service_.counters().Get("yields"), 1);
 }
 
-TEST_F(TrafficServiceTest, ARobotWithoutAPlanHoldsWhereItIs) {
+TEST_F(TrafficServiceTest, ARobotWithoutAPlanHoldsAtItsNode) {
   planning::Costmap split(testing_support::RectRooms(10, 3, {{0.1, 0.1, 4, 2.9}, {6, 0.1, 9.9, 2.9}}));
   TrafficService service(split, HalfMetreCells());
-  service.Update(0, {Robot("a", {1.25, 1.25}, Eigen::Vector2d(8.75, 1.5))});
+  const Eigen::Vector2d at(1.4, 1.1);  // off its node's centre
+  service.Update(0, {Robot("a", at, Eigen::Vector2d(8.75, 1.5))});
   EXPECT_EQ(service.OutcomeOf("a"), fleet::PlanOutcome::kHolding);
   EXPECT_TRUE(service.Waiting("a"));
   robot_directive_t d{};
   service.Fill("a", &d);
-  ASSERT_EQ(d.num_waypoints, 1);
-  EXPECT_EQ(d.reservation_utime[0], kBlockedUtime);
-  EXPECT_NEAR(d.waypoints[0].x_m, 1.25, 0.3);
+  // Its node (allowed), then nothing more: it waits there, where the plan has it.
+  ASSERT_EQ(d.num_waypoints, 2);
+  const Eigen::Vector2d node = service.graph().Position(service.graph().NodeAt(at));
+  EXPECT_NEAR(d.waypoints[0].x_m, node.x(), 1e-9);
+  EXPECT_NEAR(d.waypoints[0].y_m, node.y(), 1e-9);
+  EXPECT_GT((node - at).norm(), 0.1);
+  EXPECT_EQ(d.reservation_utime[0], 0);
+  EXPECT_EQ(d.reservation_utime[1], kBlockedUtime);
+}
+
+// A robot that may not go on waits at the node it is in, not wherever it stopped: after a
+// re-plan that is the plan's start (a robot that was driving when the new plan withdrew its
+// permission goes back there), later the waypoint it entered last. The corridor test's
+// contacts came from a robot that drove on (docs/traffic.md).
+TEST_F(TrafficServiceTest, ARobotThatMustWaitIsSentToItsNode) {
+  // b is planned second and stands at the corridor's east mouth: it has to go back into
+  // its room and wait there while a comes through.
+  const Eigen::Vector2d b_at(6.4, 1.4);
+  std::vector<TrafficRobot> robots = {Robot("a", {3.25, 1.5}, Eigen::Vector2d(8.75, 2.25), 1),
+                                      Robot("b", b_at, Eigen::Vector2d(1.25, 2.25), 2)};
+  service_.Update(10 * kS, robots);
+  robot_directive_t b = Directive("b");
+  ASSERT_GT(b.num_waypoints, 2);
+  const int blocked = FirstBlocked(b);
+  ASSERT_LT(blocked, b.num_waypoints);
+  // b drives its allowed waypoints (if any) and must then wait at the last one.
+  int64_t t = 10 * kS;
+  for (int k = 0; k < blocked; ++k) {
+    robots[1].position = {b.waypoints[k].x_m, b.waypoints[k].y_m};
+    service_.Update(t += kS / 10, robots);
+  }
+  const Eigen::Vector2d wait_at = blocked > 0 ? Eigen::Vector2d(b.waypoints[blocked - 1].x_m, b.waypoints[blocked - 1].y_m)
+                                              : service_.graph().Position(service_.graph().NodeAt(b_at));
+  robots[1].position = wait_at + Eigen::Vector2d(0.1, 0.1);  // stopped near it
+  service_.Update(t += kS / 10, robots);
+  ASSERT_TRUE(service_.Waiting("b"));
+  b = Directive("b");
+  ASSERT_GE(b.num_waypoints, 2);
+  EXPECT_NEAR(b.waypoints[0].x_m, wait_at.x(), 1e-9);
+  EXPECT_NEAR(b.waypoints[0].y_m, wait_at.y(), 1e-9);
+  EXPECT_EQ(b.reservation_utime[0], 0) << "its node: allowed";
+  EXPECT_EQ(b.reservation_utime[1], kBlockedUtime) << "then the one it waits for";
 }
 
 TEST(TrafficServiceOff, FillsNothing) {
