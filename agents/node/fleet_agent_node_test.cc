@@ -269,6 +269,11 @@ TEST_F(FleetAgentNodeTest, AWithdrawnPermissionStopsTheRobotAtOnce) {
   };
   send({{2.5, 0}, {3.0, 0}, {3.5, 0}, {4.0, INT64_MAX}}, 1 * kS);
   ASSERT_EQ(nav.route().size(), 3u);
+  // A new plan with nothing allowed (what the server sent before it named the node to
+  // wait at): stop where it is. This one was taken for "all three entered".
+  send({{2.5, INT64_MAX}, {3.0, INT64_MAX}}, 1 * kS + 20'000);
+  EXPECT_TRUE(nav.route().empty());
+  EXPECT_TRUE(nav.hold_at_end());
   // The new plan: wait at (2.0, 5.0), its node, before anything else.
   send({{2.0, 0}, {2.5, INT64_MAX}, {3.0, INT64_MAX}}, 1 * kS + 100'000);
   ASSERT_EQ(nav.route().size(), 1u);

@@ -90,8 +90,9 @@ TEST_F(NavigatorRoute, StopsAtAHoldPointWithinTheHoldToleranceNotTheGoals) {
   nav_->SetRoute({hold}, true);
   EXPECT_EQ(Run(30), NavState::kFollowing);
   EXPECT_TRUE(nav_->holding());
-  const double tolerance = NavigatorOptions{}.route_hold_tolerance_m;
-  EXPECT_LT((pose_.translation() - hold).norm(), tolerance + 0.01);
+  // route_hold_tolerance_m = 0.1 (the traffic execution counts a robot within
+  // TrafficOptions::settled_m = 0.15 of its node as standing there).
+  EXPECT_LT((pose_.translation() - hold).norm(), 0.11);
   // Released: on to the goal, arrived within the goal's tolerance (not the hold's).
   nav_->SetRoute({{3.75, 1.5}, {4.25, 1.5}, {5.25, 1.5}, {6.25, 1.5}}, false);
   EXPECT_EQ(Run(60), NavState::kArrived);
