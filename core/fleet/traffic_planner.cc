@@ -391,9 +391,26 @@ bool TrafficExecution::Observe(size_t robot, const Eigen::Vector2d& p) {
   int& k = progress_[robot];
   position_[robot] = p;
   // Entered the next waypoint (or one further, after a missed report): within 0.6 of a
-  // cell of its centre (past the middle between two nodes).
+  // cell of its centre (past the middle between two nodes). Not one further that is where
+  // it is now (a step aside and back, a->b->a): near it says nothing about the step aside.
+  // (That skip let a robot that never stepped aside count as back, and the one the step
+  // made room for met it head-on in the corridor test, docs/traffic.md.)
+  const int here = k == 0 ? start_[robot].node : route[k - 1].node;
+  const Eigen::Vector2d here_p = k == 0 ? start_[robot].position : route[k - 1].position;
+  int allowed = -1;  // computed when needed
   for (int ahead = std::min<int>(k + 2, route.size()); ahead > k; --ahead) {
-    if ((p - route[ahead - 1].position).norm() < 0.6 * options_.cell_m) {
+    if (ahead == k + 2 && graph_->InConflict(route[ahead - 1].node, here)) continue;
+    const double d = (p - route[ahead - 1].position).norm();
+    if (d < 0.6 * options_.cell_m) {
+      if (allowed < 0) allowed = Allowed(robot);
+      // In a waypoint it may not enter yet (it drove on before a new plan stopped it): that
+      // is no progress but a robot where another's plan goes, whose order the gates no
+      // longer protect: re-plan. (Counted as entered, it was told to wait there while the
+      // one planned there first was let in: the two met and stood for good.)
+      if (ahead > allowed) {
+        if (d < (p - here_p).norm()) return false;
+        continue;
+      }
       k = ahead;
       break;
     }

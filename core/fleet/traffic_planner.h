@@ -124,7 +124,8 @@ class TrafficExecution {
   TrafficExecution(const TrafficGraph& graph, const TrafficPlan& plan, const TrafficOptions& options);
 
   // A new pose of robot `robot` (index in the plan): advances its progress. Returns false
-  // when it is farther than deviation_m from the rest of its route (re-plan).
+  // when it is farther than deviation_m from the rest of its route, or in a waypoint it may
+  // not enter yet (nearer to it than to where it is): re-plan.
   bool Observe(size_t robot, const Eigen::Vector2d& position);
   // Waypoints already entered (0 = still at the start node).
   int progress(size_t robot) const { return progress_[robot]; }

@@ -356,6 +356,53 @@ TEST(TrafficPlanner, ARobotHoldingInTheCorridorIsMovedAsideForAnother) {
   ExpectRobustExecution(sc, plan, 6);
 }
 
+// A route that steps aside and back (a -> b -> a, to let someone through a): back near a
+// without having been at b is no progress. The "one further after a missed report" rule
+// took it for a at the second visit, and the robot the step made room for met it head-on
+// (the corridor test, docs/traffic.md).
+TEST(TrafficExecution, AStepAsideAndBackIsNotSkipped) {
+  const Scene sc(testing_support::TwoRoomsAndACorridor());
+  const TrafficGraph& g = sc.graph;
+  const int s = g.NodeAt({1.25, 1.25}), a = g.NodeAt({1.75, 1.25}), b = g.NodeAt({1.75, 0.75}),
+            d = g.NodeAt({2.25, 1.25});
+  ASSERT_GE(std::min({s, a, b, d}), 0);
+  TrafficPlan plan;
+  plan.step_s = sc.options.step_s;
+  RobotPlan r;
+  r.robot_id = "r";
+  r.outcome = PlanOutcome::kPlanned;
+  r.nodes = {s, a, b, a, d};
+  plan.robots = {r};
+  TrafficExecution ex(g, plan, sc.options);
+  ASSERT_EQ(ex.route(0).size(), 4u);
+  ex.Observe(0, g.Position(a));
+  EXPECT_EQ(ex.progress(0), 1);
+  ex.Observe(0, g.Position(a) + Eigen::Vector2d(0.05, 0.05));
+  EXPECT_EQ(ex.progress(0), 1) << "still at a: the step aside to b is not done";
+  ex.Observe(0, g.Position(b));
+  EXPECT_EQ(ex.progress(0), 2);
+  ex.Observe(0, g.Position(a));
+  EXPECT_EQ(ex.progress(0), 3);
+  // Then on to d.
+  ex.Observe(0, g.Position(d));
+  EXPECT_EQ(ex.progress(0), 4);
+}
+
+// A robot that drove on into a waypoint it may not enter yet (its permission withdrawn by a
+// new plan while it drove) is not counted in it: the order there is broken, re-plan. The
+// corridor test had r5 counted in a node r4 was let into next: they met and stood there.
+TEST(TrafficExecution, EnteringAWaypointBeforeItsTurnAsksForAReplan) {
+  const Scene sc(testing_support::TwoRoomsAndACorridor());
+  const auto req = Pair({1.25, 1.5}, {8.75, 2.25}, {9.25, 0.6}, {1.25, 2.25});
+  TrafficExecution ex(sc.graph, PlanTraffic(sc.graph, req, 0, sc.options), sc.options);
+  const int b_allowed = ex.Allowed(1);
+  ASSERT_LT(b_allowed, static_cast<int>(ex.route(1).size()));
+  for (int k = 0; k < b_allowed; ++k) EXPECT_TRUE(ex.Observe(1, ex.route(1)[k].position));
+  EXPECT_EQ(ex.progress(1), b_allowed);
+  EXPECT_FALSE(ex.Observe(1, ex.route(1)[b_allowed].position)) << "in the corridor's mouth before a has passed";
+  EXPECT_EQ(ex.progress(1), b_allowed) << "not counted as entered";
+}
+
 TEST(TrafficExecution, ProgressDeviationAndGates) {
   const Scene sc(testing_support::TwoRoomsAndACorridor());
   const TrafficGraph& g = sc.graph;
