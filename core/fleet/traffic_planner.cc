@@ -60,9 +60,11 @@ TrafficGraph::TrafficGraph(const planning::Costmap& costmap, const TrafficOption
   for (int sy = 0; sy < height_; ++sy) {
     for (int sx = 0; sx < width_; ++sx) {
       const Eigen::Vector2d centre = origin_ + options.cell_m * Eigen::Vector2d(sx + 0.5, sy + 0.5);
-      // The free fine cell nearest the centre, inside the square.
-      double best = INFINITY;
-      Eigen::Vector2d best_p;
+      // The free fine cell nearest the centre, inside the square; among those with
+      // node_clearance_m to the walls when there are any (a robot waiting at a node hard
+      // against a wall could not turn out of it: its sonar avoidance stopped it for good).
+      double best = INFINITY, best_clear = INFINITY;
+      Eigen::Vector2d best_p, best_clear_p;
       const Eigen::Vector2i c0 = g.WorldToCell(centre);
       const int r = static_cast<int>(std::ceil(0.5 * options.cell_m / g.resolution_m));
       for (int dy = -r; dy <= r; ++dy) {
@@ -76,9 +78,14 @@ TrafficGraph::TrafficGraph(const planning::Costmap& costmap, const TrafficOption
             best = d.squaredNorm();
             best_p = p;
           }
+          if (costmap.ClearanceAtCell(cx, cy) >= options.node_clearance_m && d.squaredNorm() < best_clear) {
+            best_clear = d.squaredNorm();
+            best_clear_p = p;
+          }
         }
       }
       if (!std::isfinite(best)) continue;
+      if (std::isfinite(best_clear)) best_p = best_clear_p;
       node_of_square_[static_cast<size_t>(sy) * width_ + sx] = num_nodes();
       position_.push_back(best_p);
     }

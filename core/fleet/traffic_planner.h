@@ -46,6 +46,9 @@ struct TrafficOptions {
   // (the corridor test, docs/traffic.md). Agents stop closer than this at a hold point
   // (navigation::NavigatorOptions::route_hold_tolerance_m).
   double settled_m = 0.15;
+  // A node is the free cell nearest its square's centre with at least this clearance to
+  // the map's obstacles (robot radius and room to turn), else the nearest free cell.
+  double node_clearance_m = 0.3;
 };
 
 class TrafficGraph {

@@ -189,6 +189,35 @@ TEST(TrafficGraph, NodesOnFreeCellsAndEdgesOnlyWhereTheRobotFits) {
   EXPECT_EQ(g.NodeAt({5, 0.2}), -1) << "inside the wall, no node within a square";
 }
 
+// maps/corridor (the corridor test's world) as the fleet server sees it.
+struct CorridorWorld {
+  CorridorWorld() : costmap(Load()), graph(costmap, options) {}
+  static grid::OccupancyGrid Load() {
+    auto map = io::LoadRosMap(std::string(SONARFLEET_SOURCE_DIR) + "/maps/corridor.yaml");
+    EXPECT_TRUE(map.ok()) << map.error();
+    return map.ok() ? map->grid : testing_support::FreeGrid(10, 10);
+  }
+  planning::Costmap costmap;
+  TrafficOptions options;
+  TrafficGraph graph;
+};
+
+// Nodes keep node_clearance_m from the walls where their square has room for it: a robot
+// waiting at the corridor test's node next to the west mouth, 0.22 m from the wall, could
+// not turn out of it (its sonar avoidance stopped it) and its task failed.
+TEST(TrafficGraph, NodesKeepClearOfTheWallsWhereTheSquareHasRoom) {
+  const CorridorWorld world;
+  const planning::Costmap& costmap = world.costmap;
+  const TrafficOptions& options = world.options;
+  const TrafficGraph& graph = world.graph;
+  const int mouth = graph.NodeAt({3.8, 2.35});
+  ASSERT_GE(mouth, 0);
+  EXPECT_GE(costmap.Clearance(graph.Position(mouth)), options.node_clearance_m - 1e-9);
+  int clear = 0;
+  for (int n = 0; n < graph.num_nodes(); ++n) clear += costmap.Clearance(graph.Position(n)) >= options.node_clearance_m - 1e-9;
+  EXPECT_GT(clear, graph.num_nodes() * 3 / 4) << "most nodes (squares cut by a wall have no room)";
+}
+
 TEST(TrafficPlanner, CrossingRobotsNeverMeet) {
   const Scene sc(RectRooms(8, 8, {{0.1, 0.1, 7.9, 7.9}}));
   const TrafficGraph& g = sc.graph;
@@ -269,11 +298,9 @@ TEST(TrafficExecution, RobotsStoppingShortAtTheirHoldPointsDoNotJam) {
 // (0.1 m) get everyone through with no contact; within the task's 0.25 m, as before, the
 // fleet jams at the corridor's east end.
 TEST(TrafficExecution, TheCorridorTestsSwapGetsEveryoneThroughWithoutContact) {
-  auto map = io::LoadRosMap(std::string(SONARFLEET_SOURCE_DIR) + "/maps/corridor.yaml");
-  ASSERT_TRUE(map.ok()) << map.error();
-  const planning::Costmap costmap(map->grid);
-  const TrafficOptions options;
-  const TrafficGraph graph(costmap, options);
+  const CorridorWorld world;
+  const TrafficOptions& options = world.options;
+  const TrafficGraph& graph = world.graph;
   // The robots' starts are the targets (r0 goes to r5's, ...); the plan starts where they
   // were (localized, exploring done) when the last task was assigned in a run that jammed.
   const std::vector<Eigen::Vector2d> starts = {{1.2, 0.9}, {1.2, 1.75}, {1.2, 2.6},
