@@ -84,7 +84,4 @@ set_tests_properties(multiprocess.fleet_log_rotation PROPERTIES LABELS multiproc
 add_test(NAME multiprocess.fleet_corridor
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fleet_corridor_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
 set_tests_properties(multiprocess.fleet_corridor PROPERTIES LABELS multiprocess TIMEOUT 600 RUN_SERIAL TRUE)
-# DISABLED until reliable: 2 of the last 3 runs passed (3 of 8 before; robots blocked while others re-localize,
-# robot contacts in the east room; docs/traffic.md). Run tests/fleet_corridor_test.sh
-# build/bin . by hand.
-set_tests_properties(multiprocess.fleet_corridor PROPERTIES DISABLED TRUE)
+# Enabled: 20 of 20 runs passed after the jam and contact fixes (docs/traffic.md, "The corridor jam").
