@@ -60,9 +60,11 @@ TrafficGraph::TrafficGraph(const planning::Costmap& costmap, const TrafficOption
   for (int sy = 0; sy < height_; ++sy) {
     for (int sx = 0; sx < width_; ++sx) {
       const Eigen::Vector2d centre = origin_ + options.cell_m * Eigen::Vector2d(sx + 0.5, sy + 0.5);
-      // The free fine cell nearest the centre, inside the square.
-      double best = INFINITY;
-      Eigen::Vector2d best_p;
+      // The free fine cell nearest the centre, inside the square; among those with
+      // node_clearance_m to the walls when there are any (a robot waiting at a node hard
+      // against a wall could not turn out of it: its sonar avoidance stopped it for good).
+      double best = INFINITY, best_clear = INFINITY;
+      Eigen::Vector2d best_p, best_clear_p;
       const Eigen::Vector2i c0 = g.WorldToCell(centre);
       const int r = static_cast<int>(std::ceil(0.5 * options.cell_m / g.resolution_m));
       for (int dy = -r; dy <= r; ++dy) {
@@ -76,9 +78,14 @@ TrafficGraph::TrafficGraph(const planning::Costmap& costmap, const TrafficOption
             best = d.squaredNorm();
             best_p = p;
           }
+          if (costmap.ClearanceAtCell(cx, cy) >= options.node_clearance_m && d.squaredNorm() < best_clear) {
+            best_clear = d.squaredNorm();
+            best_clear_p = p;
+          }
         }
       }
       if (!std::isfinite(best)) continue;
+      if (std::isfinite(best_clear)) best_p = best_clear_p;
       node_of_square_[static_cast<size_t>(sy) * width_ + sx] = num_nodes();
       position_.push_back(best_p);
     }
@@ -391,9 +398,26 @@ bool TrafficExecution::Observe(size_t robot, const Eigen::Vector2d& p) {
   int& k = progress_[robot];
   position_[robot] = p;
   // Entered the next waypoint (or one further, after a missed report): within 0.6 of a
-  // cell of its centre (past the middle between two nodes).
+  // cell of its centre (past the middle between two nodes). Not one further that is where
+  // it is now (a step aside and back, a->b->a): near it says nothing about the step aside.
+  // (That skip let a robot that never stepped aside count as back, and the one the step
+  // made room for met it head-on in the corridor test, docs/traffic.md.)
+  const int here = k == 0 ? start_[robot].node : route[k - 1].node;
+  const Eigen::Vector2d here_p = k == 0 ? start_[robot].position : route[k - 1].position;
+  int allowed = -1;  // computed when needed
   for (int ahead = std::min<int>(k + 2, route.size()); ahead > k; --ahead) {
-    if ((p - route[ahead - 1].position).norm() < 0.6 * options_.cell_m) {
+    if (ahead == k + 2 && graph_->InConflict(route[ahead - 1].node, here)) continue;
+    const double d = (p - route[ahead - 1].position).norm();
+    if (d < 0.6 * options_.cell_m) {
+      if (allowed < 0) allowed = Allowed(robot);
+      // In a waypoint it may not enter yet (it drove on before a new plan stopped it): that
+      // is no progress but a robot where another's plan goes, whose order the gates no
+      // longer protect: re-plan. (Counted as entered, it was told to wait there while the
+      // one planned there first was let in: the two met and stood for good.)
+      if (ahead > allowed) {
+        if (d < (p - here_p).norm()) return false;
+        continue;
+      }
       k = ahead;
       break;
     }
@@ -422,8 +446,10 @@ int TrafficExecution::Allowed(size_t robot) const {
         // It must have entered the waypoint after j (left j), and be clear of it.
         if (progress_[o] < static_cast<int>(j) + 2 && j + 1 < theirs.size()) return static_cast<int>(i);
         // (Not for one that has arrived: it may park off its last node's centre, at its target.)
+        // (Nor for one that stands at its next node: there it is out of the way by the plan.)
         if (progress_[o] == static_cast<int>(j) + 2 && progress_[o] < static_cast<int>(theirs.size()) &&
-            (position_[o] - theirs[j].position).norm() < options_.min_separation_m)
+            (position_[o] - theirs[j].position).norm() < options_.min_separation_m &&
+            (position_[o] - theirs[j + 1].position).norm() > options_.settled_m)
           return static_cast<int>(i);
         if (j + 1 == theirs.size()) return static_cast<int>(i);  // it ends there: never (a planning bug)
       }

@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <sstream>
 
 #include "core/common/testing/test_grids.h"
+#include "core/io/map_io.h"
 
 namespace sonarfleet::fleet {
 namespace {
@@ -97,6 +99,64 @@ void ExpectRobustExecution(const Scene& scene, const TrafficPlan& plan, uint64_t
   FAIL() << "deadlock: someone never reached the end of its route";
 }
 
+// Executes the plan with robots that drive as the agents do, in the plane: 0.1 m per tick
+// straight at the next waypoint they have not entered (cutting the corner once within the
+// entry radius, as the navigator's smoothed path does), each tick moving on with
+// probability 0.4 when allowed; at the end of what is allowed (a hold point) a robot stops
+// `hold_short_m` before the waypoint (the navigator stops as soon as it is within its
+// tolerance). Returns "" when everyone got to the end of its route and no two robots ever
+// came closer than contact_m (two robot radii), else what went wrong.
+std::string DriveRoutes(const TrafficGraph& graph, const TrafficPlan& plan, const TrafficOptions& options,
+                        double hold_short_m, uint64_t seed, double contact_m = 2 * 0.17) {
+  TrafficExecution ex(graph, plan, options);
+  std::mt19937_64 rng(seed);
+  std::bernoulli_distribution move_on(0.4);
+  const size_t n = ex.num_robots();
+  std::vector<Eigen::Vector2d> p(n);
+  for (size_t i = 0; i < n; ++i) p[i] = graph.Position(plan.robots[i].nodes.front());
+  for (int tick = 0; tick < 20000; ++tick) {
+    bool all_done = true;
+    for (size_t i = 0; i < n; ++i) {
+      const auto& route = ex.route(i);
+      const int k = ex.progress(i);
+      if (k >= static_cast<int>(route.size())) {
+        // Arrived: on to the target (the last node), not gated.
+        if (!route.empty()) {
+          const Eigen::Vector2d d = route.back().position - p[i];
+          if (d.norm() > 1e-9) p[i] += std::min(0.1, d.norm()) * d.normalized();
+        }
+        continue;
+      }
+      all_done = false;
+      const int allowed = ex.Allowed(i);
+      if (allowed == 0 || !move_on(rng)) continue;
+      const bool holds = k >= allowed;  // entered all it may: creep to its hold point
+      const Eigen::Vector2d target = route[holds ? allowed - 1 : k].position;
+      const double stop = holds || k + 1 == allowed ? hold_short_m : 0.0;
+      const Eigen::Vector2d d = target - p[i];
+      const double step = std::min(0.1, d.norm() - stop);
+      if (step > 1e-9) p[i] += step * d.normalized();
+      ex.Observe(i, p[i]);
+    }
+    for (size_t a = 0; a < n; ++a)
+      for (size_t b = a + 1; b < n; ++b)
+        if ((p[a] - p[b]).norm() < contact_m) {
+          std::ostringstream why;
+          why << plan.robots[a].robot_id << " and " << plan.robots[b].robot_id << " touch at tick " << tick << " ("
+              << p[a].transpose() << " / " << p[b].transpose() << ")";
+          return why.str();
+        }
+    if (all_done) return "";
+  }
+  std::ostringstream why;
+  why << "deadlock:";
+  for (size_t i = 0; i < n; ++i)
+    if (ex.progress(i) < static_cast<int>(ex.route(i).size()))
+      why << " " << plan.robots[i].robot_id << " at (" << p[i].transpose() << ") waits to enter waypoint "
+          << ex.Allowed(i) << " of " << ex.route(i).size() << ";";
+  return why.str();
+}
+
 // Plans, checks that the plan is conflict-free and that every robot planned gets to its goal.
 TrafficPlan PlanAndCheck(const Scene& scene, const std::vector<TrafficRequest>& req) {
   const TrafficPlan plan = PlanTraffic(scene.graph, req, 0, scene.options);
@@ -129,6 +189,35 @@ TEST(TrafficGraph, NodesOnFreeCellsAndEdgesOnlyWhereTheRobotFits) {
   EXPECT_EQ(g.NodeAt({5, 0.2}), -1) << "inside the wall, no node within a square";
 }
 
+// maps/corridor (the corridor test's world) as the fleet server sees it.
+struct CorridorWorld {
+  CorridorWorld() : costmap(Load()), graph(costmap, options) {}
+  static grid::OccupancyGrid Load() {
+    auto map = io::LoadRosMap(std::string(SONARFLEET_SOURCE_DIR) + "/maps/corridor.yaml");
+    EXPECT_TRUE(map.ok()) << map.error();
+    return map.ok() ? map->grid : testing_support::FreeGrid(10, 10);
+  }
+  planning::Costmap costmap;
+  TrafficOptions options;
+  TrafficGraph graph;
+};
+
+// Nodes keep node_clearance_m from the walls where their square has room for it: a robot
+// waiting at the corridor test's node next to the west mouth, 0.22 m from the wall, could
+// not turn out of it (its sonar avoidance stopped it) and its task failed.
+TEST(TrafficGraph, NodesKeepClearOfTheWallsWhereTheSquareHasRoom) {
+  const CorridorWorld world;
+  const planning::Costmap& costmap = world.costmap;
+  const TrafficOptions& options = world.options;
+  const TrafficGraph& graph = world.graph;
+  const int mouth = graph.NodeAt({3.8, 2.35});
+  ASSERT_GE(mouth, 0);
+  EXPECT_GE(costmap.Clearance(graph.Position(mouth)), options.node_clearance_m - 1e-9);
+  int clear = 0;
+  for (int n = 0; n < graph.num_nodes(); ++n) clear += costmap.Clearance(graph.Position(n)) >= options.node_clearance_m - 1e-9;
+  EXPECT_GT(clear, graph.num_nodes() * 3 / 4) << "most nodes (squares cut by a wall have no room)";
+}
+
 TEST(TrafficPlanner, CrossingRobotsNeverMeet) {
   const Scene sc(RectRooms(8, 8, {{0.1, 0.1, 7.9, 7.9}}));
   const TrafficGraph& g = sc.graph;
@@ -156,21 +245,83 @@ TEST(TrafficPlanner, HeadOnInACorridorOneRobotWide) {
   for (int seed = 1; seed <= 5; ++seed) ExpectRobustExecution(sc, plan, seed);
 }
 
-TEST(TrafficPlanner, SixRobotsSwapEndsThroughTheCorridor) {
-  const Scene sc(testing_support::TwoRoomsAndACorridor());
-  const TrafficGraph& g = sc.graph;
+// Three robots in each room of TwoRoomsAndACorridor() swap ends, the west ones first.
+std::vector<TrafficRequest> SixSwapEnds() {
   std::vector<TrafficRequest> req;
   for (int i = 0; i < 3; ++i) {
     const double y = 0.75 + i * 0.75;
     req.push_back(Go("w" + std::to_string(i), {0.75, y}, Eigen::Vector2d(9.25, y), 0, i));
     req.push_back(Go("e" + std::to_string(i), {9.25, y}, Eigen::Vector2d(0.75, y), 0, 10 + i));
   }
+  return req;
+}
+
+TEST(TrafficPlanner, SixRobotsSwapEndsThroughTheCorridor) {
+  const Scene sc(testing_support::TwoRoomsAndACorridor());
+  const TrafficGraph& g = sc.graph;
+  const std::vector<TrafficRequest> req = SixSwapEnds();
   const TrafficPlan plan = PlanAndCheck(sc, req);
   for (size_t i = 0; i < req.size(); ++i) {
     EXPECT_EQ(plan.robots[i].outcome, PlanOutcome::kPlanned) << req[i].robot_id;
     ExpectArrives(g, plan, i, *req[i].goal);
   }
   for (int seed = 1; seed <= 5; ++seed) ExpectRobustExecution(sc, plan, seed);
+}
+
+// The jam of the corridor test (docs/traffic.md): robots stop at their hold points a little
+// short of the waypoint, still within min_separation_m of the node they came from, and the
+// clearance gate kept whoever waited for that node out for good; with waits the other way
+// round (r1 waits for r4 to clear, r4 for r0 to pass, r0 for r1 to clear) nobody moved.
+// A robot that stands within settled_m of its waypoint is at that node.
+TEST(TrafficExecution, RobotsStoppingShortAtTheirHoldPointsDoNotJam) {
+  const Scene sc(testing_support::TwoRoomsAndACorridor());
+  const std::vector<TrafficRequest> req = SixSwapEnds();
+  const TrafficPlan plan = PlanAndCheck(sc, req);
+  // 0.5 m between nodes, stopping 0.1 m short: 0.4 m from the node before, inside its
+  // 0.45 m clearance. (Contacts are not checked on 0.5 m cells: robots cutting corners
+  // pass closer than two radii to a neighbouring node; the server uses 0.6 m, below.)
+  const double hold_short_m = 0.1;
+  ASSERT_LT(sc.options.cell_m - hold_short_m, sc.options.min_separation_m);
+  ASSERT_LT(hold_short_m, sc.options.settled_m);
+  TrafficOptions without = sc.options;
+  without.settled_m = 0;
+  int jams_without = 0;
+  for (int seed = 1; seed <= 5; ++seed) {
+    EXPECT_EQ(DriveRoutes(sc.graph, plan, sc.options, hold_short_m, seed, 0.0), "") << "seed " << seed;
+    jams_without += DriveRoutes(sc.graph, plan, without, hold_short_m, seed, 0.0).rfind("deadlock", 0) == 0;
+  }
+  EXPECT_GT(jams_without, 0) << "the scenario must jam without the settled rule";
+}
+
+// The corridor test's world and robots (maps/corridor, tests/fleet_corridor_test.sh): six
+// robots swap ends, the older task first. Agents stopping within their hold tolerance
+// (0.1 m) get everyone through with no contact; within the task's 0.25 m, as before, the
+// fleet jams at the corridor's east end.
+TEST(TrafficExecution, TheCorridorTestsSwapGetsEveryoneThroughWithoutContact) {
+  const CorridorWorld world;
+  const TrafficOptions& options = world.options;
+  const TrafficGraph& graph = world.graph;
+  // The robots' starts are the targets (r0 goes to r5's, ...); the plan starts where they
+  // were (localized, exploring done) when the last task was assigned in a run that jammed.
+  const std::vector<Eigen::Vector2d> starts = {{1.2, 0.9}, {1.2, 1.75}, {1.2, 2.6},
+                                               {9.4, 3.0}, {9.4, 2.0},  {8.4, 0.6}};
+  const std::vector<Eigen::Vector2d> at = {{1.46, 0.76}, {1.33, 1.72}, {1.40, 2.27},
+                                           {9.32, 2.90}, {9.23, 1.98}, {8.35, 0.77}};
+  std::vector<TrafficRequest> req;
+  for (size_t i = 0; i < starts.size(); ++i)
+    req.push_back(Go("r" + std::to_string(i), at[i], starts[5 - i], 0, static_cast<int64_t>(i)));
+  const TrafficPlan plan = PlanTraffic(graph, req, 0, options);
+  ExpectConflictFree(plan);
+  for (size_t i = 0; i < req.size(); ++i) {
+    ASSERT_EQ(plan.robots[i].outcome, PlanOutcome::kPlanned) << req[i].robot_id;
+    ExpectArrives(graph, plan, i, *req[i].goal);
+  }
+  int jams_at_task_tolerance = 0;
+  for (int seed = 1; seed <= 5; ++seed) {
+    EXPECT_EQ(DriveRoutes(graph, plan, options, 0.1, seed), "") << "seed " << seed;
+    jams_at_task_tolerance += DriveRoutes(graph, plan, options, 0.22, seed).rfind("deadlock", 0) == 0;
+  }
+  EXPECT_GT(jams_at_task_tolerance, 0) << "stopping 0.22 m short (the task's tolerance) must jam as in the run";
 }
 
 TEST(TrafficPlanner, TwoNeighboursSwapPlacesWithoutPassingThroughEachOther) {
@@ -230,6 +381,53 @@ TEST(TrafficPlanner, ARobotHoldingInTheCorridorIsMovedAsideForAnother) {
   EXPECT_EQ(plan.robots[1].outcome, PlanOutcome::kYielding);
   EXPECT_GT(sc.graph.Position(plan.robots[1].nodes.back()).x(), 6.0) << "out of the corridor";
   ExpectRobustExecution(sc, plan, 6);
+}
+
+// A route that steps aside and back (a -> b -> a, to let someone through a): back near a
+// without having been at b is no progress. The "one further after a missed report" rule
+// took it for a at the second visit, and the robot the step made room for met it head-on
+// (the corridor test, docs/traffic.md).
+TEST(TrafficExecution, AStepAsideAndBackIsNotSkipped) {
+  const Scene sc(testing_support::TwoRoomsAndACorridor());
+  const TrafficGraph& g = sc.graph;
+  const int s = g.NodeAt({1.25, 1.25}), a = g.NodeAt({1.75, 1.25}), b = g.NodeAt({1.75, 0.75}),
+            d = g.NodeAt({2.25, 1.25});
+  ASSERT_GE(std::min({s, a, b, d}), 0);
+  TrafficPlan plan;
+  plan.step_s = sc.options.step_s;
+  RobotPlan r;
+  r.robot_id = "r";
+  r.outcome = PlanOutcome::kPlanned;
+  r.nodes = {s, a, b, a, d};
+  plan.robots = {r};
+  TrafficExecution ex(g, plan, sc.options);
+  ASSERT_EQ(ex.route(0).size(), 4u);
+  ex.Observe(0, g.Position(a));
+  EXPECT_EQ(ex.progress(0), 1);
+  ex.Observe(0, g.Position(a) + Eigen::Vector2d(0.05, 0.05));
+  EXPECT_EQ(ex.progress(0), 1) << "still at a: the step aside to b is not done";
+  ex.Observe(0, g.Position(b));
+  EXPECT_EQ(ex.progress(0), 2);
+  ex.Observe(0, g.Position(a));
+  EXPECT_EQ(ex.progress(0), 3);
+  // Then on to d.
+  ex.Observe(0, g.Position(d));
+  EXPECT_EQ(ex.progress(0), 4);
+}
+
+// A robot that drove on into a waypoint it may not enter yet (its permission withdrawn by a
+// new plan while it drove) is not counted in it: the order there is broken, re-plan. The
+// corridor test had r5 counted in a node r4 was let into next: they met and stood there.
+TEST(TrafficExecution, EnteringAWaypointBeforeItsTurnAsksForAReplan) {
+  const Scene sc(testing_support::TwoRoomsAndACorridor());
+  const auto req = Pair({1.25, 1.5}, {8.75, 2.25}, {9.25, 0.6}, {1.25, 2.25});
+  TrafficExecution ex(sc.graph, PlanTraffic(sc.graph, req, 0, sc.options), sc.options);
+  const int b_allowed = ex.Allowed(1);
+  ASSERT_LT(b_allowed, static_cast<int>(ex.route(1).size()));
+  for (int k = 0; k < b_allowed; ++k) EXPECT_TRUE(ex.Observe(1, ex.route(1)[k].position));
+  EXPECT_EQ(ex.progress(1), b_allowed);
+  EXPECT_FALSE(ex.Observe(1, ex.route(1)[b_allowed].position)) << "in the corridor's mouth before a has passed";
+  EXPECT_EQ(ex.progress(1), b_allowed) << "not counted as entered";
 }
 
 TEST(TrafficExecution, ProgressDeviationAndGates) {
