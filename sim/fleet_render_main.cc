@@ -57,6 +57,10 @@ int main(int argc, char** argv) {
   std::vector<geometry::Pose2> last_pose;
   std::vector<bool> have_pose;
   std::vector<int> last_nav;  // per robot, the previous STATUS navigation state
+  // Goals the agent reported reached while it was truly more than this from where it
+  // believed it was (a wrongly localized robot "arrives" elsewhere), by robot id.
+  constexpr double kGoalElsewhereM = 0.5;
+  std::map<std::string, int> goals_elsewhere;
   for (const auto& r : world->robots) {
     index[r.id] = robots.size();
     viz::RenderRobot rr;
@@ -120,8 +124,10 @@ int main(int argc, char** argv) {
       const Eigen::Vector2d p(msg.pose.x_m, msg.pose.y_m);
       timeline.OnStatus(*rid, msg.utime, p, localized, msg.navigation_state);
       const size_t ri = it->second;
-      if (msg.navigation_state == robot_status_t::NAV_ARRIVED && last_nav[ri] != robot_status_t::NAV_ARRIVED)
+      if (msg.navigation_state == robot_status_t::NAV_ARRIVED && last_nav[ri] != robot_status_t::NAV_ARRIVED) {
         robots[ri].goals.push_back(have_pose[ri] ? last_pose[ri].translation() : p);  // where it truly was
+        if (have_pose[ri] && (last_pose[ri].translation() - p).norm() > kGoalElsewhereM) ++goals_elsewhere[*rid];
+      }
       last_nav[ri] = msg.navigation_state;
       if (!localized) {
         if (!parts.empty() && !parts.back().empty()) parts.emplace_back();
@@ -187,14 +193,15 @@ int main(int argc, char** argv) {
                     std::to_string(bad.Total()) + ", \"robots\": {";
     for (size_t i = 0; i < tl.robots.size(); ++i) {
       const auto& r = tl.robots[i];
-      char b[420];
+      char b[480];
       std::snprintf(b, sizeof b,
                     "%s\"%s\": {\"mean_error_localized_m\": %.4f, \"max_error_localized_m\": %.4f, "
                     "\"rmse_localized_m\": %.4f, \"rmse_right_place_m\": %.4f, \"wrong_place_fraction\": %.4f, "
-                    "\"localized_fraction\": %.4f, \"no_echo_rate\": %.4f, \"goals\": %d, \"collisions\": %d}",
+                    "\"localized_fraction\": %.4f, \"no_echo_rate\": %.4f, \"goals\": %d, "
+                    "\"goals_elsewhere\": %d, \"collisions\": %d}",
                     i ? ", " : "", r.id.c_str(), r.mean_error_localized_m, r.max_error_localized_m, r.rmse_localized_m,
                     r.rmse_right_place_m, r.wrong_place_fraction,
-                    r.localized_fraction, r.no_echo_rate, r.goals, r.collisions);
+                    r.localized_fraction, r.no_echo_rate, r.goals, goals_elsewhere[r.id], r.collisions);
       j += b;
     }
     std::printf("%s}}\n", j.c_str());

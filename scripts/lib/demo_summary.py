@@ -24,6 +24,11 @@ def load(path):
         return None
 
 
+def elsewhere_text(robot):
+    n = robot.get("goals_elsewhere")
+    return "" if n is None else f" ({n} of them while more than 0.5 m from where it believed it was)"
+
+
 def figures(rig, out, which):
     """The summary's numbers: calibration errors, map, tasks, each robot's localization."""
     cal, m, f, r = (load(os.path.join(d, n)) for d, n in
@@ -42,8 +47,11 @@ def figures(rig, out, which):
         "map_occupied_cells": (m or {}).get("map", {}).get("occupied_cells"),
         **{key: (f or {}).get(key) for key in ("tasks", "tasks_done", "tasks_failed", "deadlocks", "wall_collisions",
                                                   "robot_collisions", "mean_task_s", "sim_s", "wall_s")},
+        # Goals an agent reported reached while truly > 0.5 m from where it believed it was.
+        "goals_elsewhere": sum(v.get("goals_elsewhere", 0) for v in (r or {}).get("robots", {}).values()),
         "robots": {rid: {"localized_fraction": v.get("localized_fraction"),
-                         "mean_error_localized_m": v.get("mean_error_localized_m"), "goals": v.get("goals")}
+                         "mean_error_localized_m": v.get("mean_error_localized_m"), "goals": v.get("goals"),
+                         "goals_elsewhere": v.get("goals_elsewhere")}
                    for rid, v in sorted((r or {}).get("robots", {}).items())},
     }
 
@@ -88,7 +96,8 @@ def main():
             err = s.get("mean_error_localized_m")
             err_text = f"{err:.2f} m" if isinstance(err, (int, float)) else "-"
             print(f"  {rid}: localized {100 * s.get('localized_fraction', 0):.0f} % of the time, mean error while "
-                  f"localized {err_text}, {s.get('goals', 0)} goals reached, {s.get('collisions', 0)} collisions")
+                  f"localized {err_text}, {s.get('goals', 0)} goals reached{elsewhere_text(s)}, "
+                  f"{s.get('collisions', 0)} collisions")
 
 
 if __name__ == "__main__":
