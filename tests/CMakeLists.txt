@@ -45,6 +45,9 @@ set_tests_properties(cli.localize_real PROPERTIES TIMEOUT 180)
 # classroom run (8 robots, 40 tasks) is `scripts/eval fleet-classroom`.
 add_test(NAME multiprocess.fleet_classroom
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fleet_classroom_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} 4 12)
+# Issue 5 item 8 at its size: 8 robots, 40 tasks, one network namespace per host.
+add_test(NAME multiprocess.fleet_classroom_hosts
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fleet_classroom_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} 8 40 --hosts)
 # The fault tests run one network namespace per robot host plus one for the server and the
 # simulator, joined by a bridge (tests/fleet_run.sh --hosts, scripts/lib/netns.sh).
 foreach(fault kill-agent kill-server link-cut drop20)
@@ -60,7 +63,7 @@ add_test(NAME multiprocess.fleet_bad_input
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fleet_bad_input_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
 # Enabled again: with traffic (docs/traffic.md) and the per-reading MCL fit (robots no longer
 # leave their tasks to re-localize), 8 of 8 runs did all 12 tasks with zero collisions.
-set_tests_properties(multiprocess.fleet_classroom multiprocess.fleet_kill_agent multiprocess.fleet_kill_server
+set_tests_properties(multiprocess.fleet_classroom multiprocess.fleet_classroom_hosts multiprocess.fleet_kill_agent multiprocess.fleet_kill_server
   multiprocess.fleet_bad_input PROPERTIES LABELS multiprocess TIMEOUT 300 RUN_SERIAL TRUE)
 # kill-agent runs at 2x real time and took 200 s once (the survivor lost its localization
 # again and again beside the killed robot's body): bound 360 s (tests/fleet_faults_test.sh).
@@ -82,6 +85,6 @@ add_test(NAME multiprocess.fleet_log_rotation
 set_tests_properties(multiprocess.fleet_log_rotation PROPERTIES LABELS multiprocess TIMEOUT 120 RUN_SERIAL TRUE)
 # Issue 5, item 3: traffic. 6 robots swap ends through a corridor one robot wide (maps/corridor).
 add_test(NAME multiprocess.fleet_corridor
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fleet_corridor_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fleet_corridor_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} --hosts)
 set_tests_properties(multiprocess.fleet_corridor PROPERTIES LABELS multiprocess TIMEOUT 600 RUN_SERIAL TRUE)
 # Enabled: 20 of 20 runs passed after the jam and contact fixes (docs/traffic.md, "The corridor jam").

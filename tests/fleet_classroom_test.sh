@@ -2,12 +2,14 @@
 # multiprocess.fleet_classroom: the whole fleet in lockstep on the classroom world (ROBOTS
 # agents, fleet-server with an SQLite --db, TASKS seeded random free targets from fleetctl).
 # Every task must be done, with zero collisions (robot-robot or wall, from fleet-sim's summary)
-# and no task left unfinished at the sim-time bound. The full-size run (8 robots, 40 tasks)
-# is `scripts/eval fleet-classroom`.
+# and no task left unfinished at the sim-time bound. Issue 5 item 8's size is 8 robots and 40
+# tasks, each process on its own host namespace (--hosts); `scripts/eval
+# fleet-classroom` is the same run on one namespace.
+#   tests/fleet_classroom_test.sh BIN ROOT [ROBOTS TASKS [--hosts]]
 set -euo pipefail
-bin="$1"; root="$2"; robots="${3:-4}"; tasks="${4:-12}"
+bin="$1"; root="$2"; robots="${3:-4}"; tasks="${4:-12}"; hosts=("${@:5}")
 json="$("$root/tests/fleet_run.sh" "$bin" "$root" --robots "$robots" --tasks "$tasks" --seed 2 \
-  --max-sim-s 900 --max-wall-s 200 | tail -n1)"
+  --max-sim-s 900 --max-wall-s 300 "${hosts[@]}" | tail -n1)"
 echo "$json"
 python3 - "$json" <<'PY'
 import json, sys

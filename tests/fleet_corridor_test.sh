@@ -9,8 +9,9 @@
 # tests/fleet_run.sh draws random targets and does not pin tasks to robots; until it can
 # (see docs/traffic.md), this script runs it with a ROOT whose tests/fleet_targets.py prints
 # the swap targets and a BIN whose fleetctl adds --robot to every submit.
-#   tests/fleet_corridor_test.sh BIN ROOT [--eval] [--out DIR]   (--eval: report only, exit 0;
-#   --out: keep every log, as fleet_run.sh --out)
+#   tests/fleet_corridor_test.sh BIN ROOT [--eval] [--out DIR] [--hosts]   (--eval: report only,
+#   exit 0; --out: keep every log, as fleet_run.sh --out; --hosts: each process on its own host
+#   namespace, as fleet_run.sh --hosts)
 # The last line is fleet_run.sh's JSON object (tasks, tasks_done, collisions, deadlocks,
 # mean_task_s, sim_s, ...).
 set -euo pipefail
@@ -20,6 +21,7 @@ while [ $# -gt 0 ]; do
   case "$1" in
     --eval) mode=--eval;;
     --out) extra+=(--out "$2"); shift;;
+    --hosts) extra+=(--hosts);;
     *) echo "fleet_corridor_test.sh: unknown flag '$1'" >&2; exit 2;;
   esac
   shift
