@@ -69,7 +69,10 @@ int main(int argc, char** argv) {
                 "  --map-timeout-s S: how long to wait for it (default 120).\n"
                 "  --calibration CAL.yaml: this robot's calibration (else the one served on CALIBRATION_<id>).\n"
                 "  --no-calibration: ignore CALIBRATION_<id> (nominal parameters; to measure the difference).\n"
-                "       fleet-agent --replay LOG --robot ID --map MAP.yaml --trajectory OUT [--model NAME] [--seed S]\n");
+                "  --lost-evidence E: go lost when the readings' evidence against the estimate sums to E\n"
+                "    (MclOptions::lost_evidence; default %.0f, negative: off).\n"
+                "       fleet-agent --replay LOG --robot ID --map MAP.yaml --trajectory OUT [--model NAME] [--seed S]\n",
+                agents::FleetAgentOptions().localizer.mcl.lost_evidence);
     return 0;
   }
   agents::FleetAgentOptions options;
@@ -89,6 +92,7 @@ int main(int argc, char** argv) {
   const std::string calibration_path = flags.String("calibration", "");
   options.allow_unsigned_directives = flags.Bool("allow-unsigned");
   options.apply_served_calibration = !flags.Bool("no-calibration");
+  options.localizer.mcl.lost_evidence = flags.Double("lost-evidence", options.localizer.mcl.lost_evidence);
   if (const std::string e = flags.Errors(); !e.empty()) {
     std::fprintf(stderr, "fleet-agent: %s\n", e.c_str());
     return 2;

@@ -99,6 +99,8 @@ int main(int argc, char** argv) {
   const std::string png_dir = flags.String("png-dir", "");
   const std::string samples_dir = flags.String("samples-dir", "");
   const bool wander = flags.Bool("wander");
+  // --bystanders N: N more robots wander in the world (unmapped obstacles in front of the sonars).
+  const int bystanders = static_cast<int>(flags.Int("bystanders", 0));
   // The laser comparison: the reference robot's laser (config/robots/reference.yaml) on
   // the same runs, through the same filter with a likelihood field (extra laser_* keys).
   const bool compare_laser = flags.Bool("compare-laser");
@@ -123,6 +125,12 @@ int main(int argc, char** argv) {
   mcl.lost_global_particles = static_cast<int>(flags.Int("lost-global-particles", mcl.lost_global_particles));
   mcl.lost_confirm_updates = static_cast<int>(flags.Int("lost-confirm-updates", mcl.lost_confirm_updates));
   mcl.consistency_near_m = flags.Double("consistency-near", mcl.consistency_near_m);
+  mcl.consistency_alpha = flags.Double("consistency-alpha", mcl.consistency_alpha);
+  mcl.lost_evidence = flags.Double("lost-evidence", mcl.lost_evidence);
+  mcl.lost_taboo_m = flags.Double("lost-taboo", mcl.lost_taboo_m);
+  mcl.evidence_agree = flags.Double("evidence-agree", mcl.evidence_agree);
+  mcl.evidence_silent = flags.Double("evidence-silent", mcl.evidence_silent);
+  mcl.evidence_longer = flags.Double("evidence-longer", mcl.evidence_longer);
   const std::string map_path = flags.String("map", "");
   // --true-like WORLD:ROBOT: every robot has ROBOT's true wheels and mounts (fleet-sim's flag);
   // --filter-truth: the filter uses them (a calibrated robot), else the nominal model.
@@ -132,8 +140,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "localize-eval: --map needs exactly one world in --worlds\n");
     return 2;
   }
-  if (const std::string e = flags.Errors(); !e.empty()) {
-    std::fprintf(stderr, "localize-eval: %s\n", e.c_str());
+  std::string errors = flags.Errors();
+  if (errors.empty() && !(bystanders >= 0 && bystanders <= 20)) errors = "--bystanders must be 0..20";
+  if (!errors.empty()) {
+    std::fprintf(stderr, "localize-eval: %s\n", errors.c_str());
     return 2;
   }
   std::optional<robot::LaserMount> laser;
@@ -200,6 +210,7 @@ int main(int argc, char** argv) {
       o.localizer = localizer;
       o.filter_uses_truth = filter_truth;
       o.goal_directed = !wander;
+      o.bystanders = bystanders;
       o.laser_field = field;
       if (laser) o.laser = *laser;
       const auto r = sim::RunLocalization(*world, table, o);

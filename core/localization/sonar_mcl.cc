@@ -121,13 +121,7 @@ void SonarMcl::InitializeUniform(int n) {
                      (rng_.Uniform() - 0.5f) * kTwoPi, 0.f};
   }
   weights_.assign(particles_.size(), 1.0 / particles_.size());
-  w_slow_ = w_fast_ = 0.0;
-  localized_streak_ = 0;
-  tight_ = false;
-  tight_travel_m_ = 0.0;
-  consistency_ewma_ = lenient_consistency_ewma_ = 0.0;
-  fresh_begin_ = SIZE_MAX;
-  scatter_armed_ = false;
+  ResetConfirmation();
   UpdateEstimate();
   estimate_.state = MclState::kGlobal;
 }
@@ -139,18 +133,27 @@ void SonarMcl::InitializeGaussian(const geometry::Pose2& mean, const Eigen::Vect
          WrapAngle(static_cast<float>(mean.theta + sd.z() * rng_.Normal())), 0.f};
   }
   weights_.assign(particles_.size(), 1.0 / particles_.size());
-  w_slow_ = w_fast_ = 0.0;
-  localized_streak_ = 0;
-  fresh_begin_ = SIZE_MAX;
-  scatter_armed_ = false;
+  ResetConfirmation();
   UpdateEstimate();
   estimate_.state = MclState::kConverging;
+}
+
+void SonarMcl::ResetConfirmation() {
+  w_slow_ = w_fast_ = 0.0;
+  localized_streak_ = misfit_streak_ = disagree_streak_ = 0;
+  tight_ = false;
+  tight_travel_m_ = 0.0;
+  consistency_ewma_ = lenient_consistency_ewma_ = evidence_cusum_ = evidence_motion_m_ = 0.0;
+  fresh_begin_ = SIZE_MAX;
+  scatter_armed_ = false;
 }
 
 void SonarMcl::Predict(const geometry::Pose2& d) {
   // Odometry model (Probabilistic Robotics table 5.6) on the delta: rot1, trans, rot2.
   const double trans = std::hypot(d.x, d.y);
-  if (tight_) tight_travel_m_ += trans + 0.2 * std::abs(geometry::NormalizeAngle(d.theta));
+  const double motion = trans + 0.2 * std::abs(geometry::NormalizeAngle(d.theta));
+  if (tight_) tight_travel_m_ += motion;
+  evidence_motion_m_ += motion;
   const double rot1 = trans < 1e-4 ? 0.0 : std::atan2(d.y, d.x);
   const double rot2 = geometry::NormalizeAngle(d.theta - rot1);
   // Driving backwards: the model measures rot1 from the backward direction.
@@ -266,14 +269,33 @@ void SonarMcl::FinishCorrection(float max_lw, double w_avg,
   const double lost_below = options_.lost_min_consistency >= 0.0
                                 ? options_.lost_min_consistency
                                 : options_.localized_min_consistency - options_.consistency_hysteresis;
-  if (estimate_.state == MclState::kLocalized && lenient_consistency_ewma_ < lost_below) {
-    // The cloud is tight, but the map does not agree with the readings there.
-    BecomeLost(MclLostReason::kDisagree);
+  if (options_.lost_evidence > 0) {
+    // Evidence that the estimate is the wrong place, summed while the cloud is tight (a
+    // spread cloud's mean is no place): CUSUM of per-reading log-likelihood ratios.
+    // Readings of a robot standing still repeat the same surfaces, so they count once.
+    if (!tight_) {
+      evidence_cusum_ = 0.0;
+    } else if (evidence_motion_m_ >= options_.evidence_min_motion_m) {
+      evidence_cusum_ = std::max(0.0, evidence_cusum_ + agreement.evidence);
+      evidence_motion_m_ = 0.0;
+    }
+    const bool disagree = evidence_cusum_ > options_.lost_evidence;
+    disagree_streak_ = disagree ? disagree_streak_ + 1 : 0;
+    if (disagree && estimate_.state != MclState::kLost) {
+      const int streak = disagree_streak_;
+      BecomeLost(MclLostReason::kDisagree);
+      disagree_streak_ = streak;
+    }
+  } else {
+    const bool disagree = lenient_consistency_ewma_ < lost_below;
+    if (estimate_.state == MclState::kLocalized && disagree) {
+      // The cloud is tight, but the map does not agree with the readings there.
+      BecomeLost(MclLostReason::kDisagree);
+    }
+    // Lost, and the readings still disagree with the map at the estimate: kidnapped (or
+    // wrong all along), not a passing dip.
+    disagree_streak_ = estimate_.state != MclState::kLocalized && disagree ? disagree_streak_ + 1 : 0;
   }
-  // Lost, and the readings still disagree with the map at the estimate: kidnapped (or
-  // wrong all along), not a passing dip.
-  disagree_streak_ = estimate_.state != MclState::kLocalized && lenient_consistency_ewma_ < lost_below
-                         ? disagree_streak_ + 1 : 0;
   const bool too_many = static_cast<int>(particles_.size()) > options_.max_particles;
   fresh_begin_ = SIZE_MAX;  // weighed once, the injected particles are part of the belief
   const bool resample = too_many || ess < options_.resample_ess_fraction * particles_.size() || injection > 0.0;
@@ -293,6 +315,20 @@ void SonarMcl::FinishCorrection(float max_lw, double w_avg,
     scatter_armed_ = false;
     if (!resample) Resample(0.0);  // equal weights, so the uniform ones weigh as much
     fresh_begin_ = std::min(fresh_begin_, particles_.size());
+    if (disagree_streak_ >= options_.lost_confirm_updates && options_.lost_taboo_m > 0) {
+      // The readings still say the estimate is the wrong place: drop the cloud there, or
+      // it wins again over the few uniform particles near the right place.
+      size_t kept = 0, kept_old = 0;
+      const double r2 = options_.lost_taboo_m * options_.lost_taboo_m;
+      for (size_t i = 0; i < particles_.size(); ++i) {
+        const double dx = particles_[i].x - estimate_.pose.x, dy = particles_[i].y - estimate_.pose.y;
+        if (dx * dx + dy * dy < r2) continue;
+        kept_old += i < fresh_begin_;
+        particles_[kept++] = particles_[i];
+      }
+      particles_.resize(kept);
+      fresh_begin_ = kept_old;
+    }
     for (int k = 0; k < options_.lost_global_particles; ++k) particles_.push_back(RandomParticle());
     weights_.assign(particles_.size(), 1.0 / particles_.size());
   }
@@ -314,6 +350,7 @@ ReadingAgreement SonarMcl::ConsistencyAt(const geometry::Pose2& pose, const std:
   const double c = std::cos(pose.theta), s = std::sin(pose.theta);
   const double step = table.options().range_step_m;
   int agree = 0, shorter = 0, counted = 0;
+  double evidence = 0.0;
   for (const auto& o : observations) {
     if (o.index < 0 || o.index >= static_cast<int>(mounts_.size()) || mounts_[o.index].heading_bin < 0) continue;
     const Mount& m = mounts_[o.index];
@@ -327,20 +364,24 @@ ReadingAgreement SonarMcl::ConsistencyAt(const geometry::Pose2& pose, const std:
     if (code > SonarRangeTable::kMaxRangeCode) {
       // Nothing facing the cone: silence, a late echo off a grazed surface, or something close.
       ok = silent || code == SonarRangeTable::kGrazingOnly || z * step < 1.0;
+      evidence += ok ? options_.evidence_agree : 0.0;
       shorter += !ok && z * step < options_.consistency_near_m;  // something unmapped close in front
-    } else if (!silent) {
+    } else if (silent) {
+      evidence += options_.evidence_silent;
+    } else {
       // A shorter reading is counted both ways (strict: disagrees, lenient: agrees).
       const double expected = code * step;
       ok = std::abs(z * step - expected) <=
            options_.consistency_tolerance_m + options_.consistency_tolerance_per_m * expected;
       // Leniently, only what is close in front: another robot or a person nearby.
       shorter += !ok && z * step < std::min(expected, options_.consistency_near_m);
+      evidence += ok ? options_.evidence_agree : z * step > expected ? options_.evidence_longer : 0.0;
     }
     agree += ok;
     ++counted;
   }
   if (counted == 0) return {};
-  return {static_cast<double>(agree) / counted, static_cast<double>(agree + shorter) / counted};
+  return {static_cast<double>(agree) / counted, static_cast<double>(agree + shorter) / counted, evidence};
 }
 
 int SonarMcl::KldCount() const {
@@ -479,7 +520,8 @@ void SonarMcl::UpdateEstimate() {
     if (std_xy > options_.lost_std_xy_m) BecomeLost(MclLostReason::kSpread);
   } else if (localized_streak_ >= options_.localized_updates &&
              consistency_ewma_ >= options_.localized_min_consistency &&
-             tight_travel_m_ >= options_.localized_min_travel_m) {
+             tight_travel_m_ >= options_.localized_min_travel_m &&
+             !(options_.lost_evidence > 0 && evidence_cusum_ > options_.lost_evidence)) {
     s = MclState::kLocalized;
   } else if (s != MclState::kUninitialized && std_xy < 1.0) {
     s = MclState::kConverging;

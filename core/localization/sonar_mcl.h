@@ -84,6 +84,22 @@ struct MclOptions {
   // not count) falls below this; < 0 uses localized_min_consistency - consistency_hysteresis.
   // This is what notices a kidnapping: the per-reading fit of augmented MCL hardly drops.
   double lost_min_consistency = -1.0;
+  // ...or, what replaces the share above when > 0 (the default), the evidence against the
+  // estimate adds up to lost_evidence: a CUSUM of per-reading log-likelihood ratios "the
+  // estimate is a wrong place" : "it is the right one", summed while the cloud is tight,
+  // at most once per evidence_min_motion_m of travel (a robot standing still repeats its
+  // readings). The ratios were measured in the simulator (localize-eval, classroom and
+  // Willow, with and without wandering robots): at the right place 91-93 % of the readings
+  // agree, 3-4 % are silent where a surface faces the sonar and 2-2.5 % longer than the
+  // surface; at a wrong place 63 %, 9 % and 10 %. A reading SHORTER than expected (or an
+  // echo where nothing is mapped) counts for neither: robots, people and chairs in front of
+  // the sonars must not make a robot lost. A tight cloud with too much evidence against it
+  // is not localized either. <= 0: the share above decides.
+  double lost_evidence = 20.0;
+  double evidence_agree = -0.2;   // ln(0.77 / 0.94): an agreeing reading
+  double evidence_silent = 1.0;   // ln(0.11 / 0.04): no echo from a surface facing the cone
+  double evidence_longer = 1.6;   // ln(0.12 / 0.025): an echo from behind the mapped surface
+  double evidence_min_motion_m = 0.04;  // travel (+ 0.2 m per rad of turning)
   // When a localized filter found the readings no longer fit or agree (kMisfit or
   // kDisagree: kidnapped, or it was wrong) and they still do not for lost_confirm_updates
   // more updates (not a passing dip), it adds this many particles uniform over the free
@@ -91,6 +107,9 @@ struct MclOptions {
   // injection alone re-converged onto the nearest look-alike place. 0: injection only.
   int lost_global_particles = 5000;
   int lost_confirm_updates = 10;
+  // When the evidence (lost_evidence) still says the estimate is a wrong place as the
+  // uniform particles are added, the particles within this of the estimate are dropped.
+  double lost_taboo_m = 1.0;
 
   // Readings of one update are not independent (same walls, same errors): their
   // log-likelihoods are scaled by this (< 1 flattens the posterior, keeping more hypotheses).
@@ -123,6 +142,7 @@ struct SonarObservation {
 struct ReadingAgreement {
   double strict = 1.0;   // a reading shorter than expected disagrees
   double lenient = 1.0;  // a shorter reading closer than consistency_near_m agrees (an unmapped obstacle)
+  double evidence = 0.0;  // log-likelihood ratio "wrong place" : "right place" (MclOptions::evidence_*)
 };
 
 struct Particle {
@@ -195,6 +215,7 @@ class SonarMcl {
   void Resample(double injection_fraction);
   // Localized -> lost: the confirmation (streak, travel) starts over.
   void BecomeLost(MclLostReason reason);
+  void ResetConfirmation();  // a new cloud: nothing about it is confirmed yet
   // Normalized weights into weights_ (from log weights relative to their max).
   void ComputeWeights();
   void UpdateEstimate();
@@ -224,6 +245,8 @@ class SonarMcl {
   size_t fresh_begin_ = SIZE_MAX;  // particles from here on were injected at random by the last resampling
   double consistency_ewma_ = 0.0;          // shorter readings disagree
   double lenient_consistency_ewma_ = 0.0;  // shorter readings agree
+  double evidence_cusum_ = 0.0;
+  double evidence_motion_m_ = 0.0;  // travel (+ 0.2 m/rad of turning) since the evidence last counted
   int updates_ = 0;
   MclEstimate estimate_;
 };

@@ -166,6 +166,7 @@ TEST_F(SonarMclTest, ReadingsAgreeWithTheMapAtTheTruePoseOnly) {
   SonarMcl mcl(table_, model_, MclOptions{}, 5);
   std::mt19937_64 rng(5);
   double at_truth = 0.0, off = 0.0, crowd_strict = 0.0, crowd_lenient = 0.0;
+  double evidence_truth = 0.0, evidence_off = 0.0, evidence_crowd_max = -1e9;
   const int n = 50;
   for (int k = 0; k < n; ++k) {
     const geometry::Pose2 truth(1.5 + 0.08 * k, 1.5 + 0.02 * k, 0.1 * k);
@@ -179,7 +180,15 @@ TEST_F(SonarMclTest, ReadingsAgreeWithTheMapAtTheTruePoseOnly) {
     const ReadingAgreement a = mcl.ConsistencyAt(truth, crowded);
     crowd_strict += a.strict / n;
     crowd_lenient += a.lenient / n;
+    evidence_truth += mcl.ConsistencyAt(truth, obs).evidence / n;
+    evidence_off += mcl.ConsistencyAt(truth * geometry::Pose2(1.0, 0.5, 0.0), obs).evidence / n;
+    evidence_crowd_max = std::max(evidence_crowd_max, a.evidence);
   }
+  // Per update of 8 readings: each agreeing one counts -0.2, so at the truth the sum
+  // drifts down; 1.1 m off, silent and longer readings (+1.0, +1.6) push it up.
+  EXPECT_LT(evidence_truth, -1.0);
+  EXPECT_GT(evidence_off, 0.5);
+  EXPECT_LE(evidence_crowd_max, 0.0) << "shorter readings are never evidence against the place";
   EXPECT_LT(crowd_strict, 0.5) << "only sonars facing a wall 25 cm away agree";
   EXPECT_DOUBLE_EQ(crowd_lenient, 1.0) << "something close in front explains every reading";
   // Noise of a few cm and rare dropouts against a 15 cm tolerance: nearly all agree at
@@ -215,7 +224,6 @@ TEST_F(SonarMclTest, ATightCloudThatTheReadingsContradictIsNotLocalized) {
 TEST_F(SonarMclTest, AKidnappedFilterGoesLostAndIsLocalizedAgainWhereTheRobotIs) {
   MclOptions o;
   o.localized_min_travel_m = 2.0;
-  o.lost_min_consistency = 0.75;
   o.lost_global_particles = 10000;
   for (uint64_t seed : {1, 2}) {
     SonarMcl mcl(table_, model_, o, seed);
@@ -230,7 +238,7 @@ TEST_F(SonarMclTest, AKidnappedFilterGoesLostAndIsLocalizedAgainWhereTheRobotIs)
       was = e.state;
     }, {1.2, 1.2, 0.0}, 1);
     EXPECT_GE(lost, 1) << "seed " << seed;
-    // The consistency average needs a few updates to fall (consistency_alpha 0.2).
+    // The evidence needs a few updates to add up to lost_evidence.
     EXPECT_LE(false_localized, 15) << "seed " << seed;
     EXPECT_EQ(after.state, MclState::kLocalized) << "seed " << seed;
     EXPECT_LT(after.err_xy, 0.15) << "seed " << seed;

@@ -120,10 +120,24 @@ LocalizationRunResult RunLocalization(const World& world, std::shared_ptr<const 
   std::mt19937_64 rng(o.seed * 7919 + 17);
   if (o.random_start) robot.start = RandomFreePose(*table, rng);
   w.robots = {robot};
+  for (int b = 0; b < o.bystanders; ++b) {
+    WorldRobot other = robot;
+    other.id = robot.id + "-bystander" + std::to_string(b);
+    for (int attempt = 0; attempt < 200; ++attempt) {
+      other.start = RandomFreePose(*table, rng);
+      bool clear = true;
+      for (const auto& placed : w.robots)
+        clear = clear && (placed.start.translation() - other.start.translation()).norm() > 1.0;
+      if (clear) break;
+    }
+    w.robots.push_back(other);
+  }
   FleetSimulatorOptions so;
   so.seed = o.seed;
   FleetSimulator sim(std::move(w), so);
   control::Wander wander(o.wander, robot.nominal.sonar.mounts, o.seed + 101);
+  std::vector<control::Wander> bystanders;
+  for (int b = 0; b < o.bystanders; ++b) bystanders.emplace_back(o.wander, robot.nominal.sonar.mounts, o.seed + 401 + b);
   // The goal-directed driver plans on the map the robot is localized on (the table's).
   std::unique_ptr<navigation::Navigator> driver;
   if (o.goal_directed) driver = std::make_unique<navigation::Navigator>(world.map, robot.nominal, o.navigator, o.seed + 303);
@@ -192,17 +206,27 @@ LocalizationRunResult RunLocalization(const World& world, std::shared_ptr<const 
       } else {
         sim.SetCommand(0, wander.Command(sim.utime()));
       }
+      for (int b = 0; b < o.bystanders; ++b) sim.SetCommand(b + 1, bystanders[b].Command(sim.utime()));
     }
     out.Clear();
     sim.Step(&out);
     for (const auto& e : out.events)
-      r.collisions += !sonar_done && (e.type == SimEvent::Type::kCollisionWall || e.type == SimEvent::Type::kCollisionRobot);
+      r.collisions += !sonar_done && e.robot == 0 &&
+                      (e.type == SimEvent::Type::kCollisionWall || e.type == SimEvent::Type::kCollisionRobot);
     for (const auto& [i, scan] : out.sonar) {
+      if (i > 0) {
+        bystanders[i - 1].OnSonar(scan);
+        continue;
+      }
       if (driver) driver->OnSonar(scan);
       wander.OnSonar(scan);
       localizer.OnSonar(scan);
     }
     for (const auto& [i, odom] : out.odometry) {
+      if (i > 0) {
+        bystanders[i - 1].OnOdometry(odom);
+        continue;
+      }
       if (driver) driver->OnOdometry(odom);
       wander.OnOdometry(odom);
       if (o.filter_uses_truth) {

@@ -18,6 +18,9 @@ namespace sonarfleet::sim {
 struct LocalizationRunOptions {
   uint64_t seed = 1;
   int robot = 0;                      // which world robot drives (the others are removed)
+  // Other robots of the same model wandering on their sonars (control::Wander) from random
+  // free starts: unmapped moving obstacles in front of the sonars, as in a classroom fleet.
+  int bystanders = 0;
   bool random_start = true;           // start anywhere the robot fits (seeded), not at the world's start
   // How the robot moves, independently of the filter under test: true = to random goals
   // through the building (a navigator fed with the TRUE pose), false = sonar wandering.
