@@ -1,6 +1,7 @@
 #include "calibration-rig/node/commands.h"
 
 #include "calibration-rig/node/calibrate_command.h"
+#include "calibration-rig/node/drive_command.h"
 #include "calibration-rig/node/map_command.h"
 #include "calibration-rig/node/slam_command.h"
 #include "calibration-rig/node/upload_command.h"
@@ -11,6 +12,7 @@ namespace sonarfleet::rig {
 const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
       {"calibrate", "wheel kinematics + sonar extrinsics from an LCM log and a reference trajectory", RunCalibrate},
+      {"drive", "online: drive the reference robot through its calibration on its own SLAM pose, then calibrate", RunDrive},
       {"map", "sonar map (and laser map) from an LCM log along a known trajectory", RunMap},
       {"slam", "laser SLAM front end over a CARMEN or LCM log: trajectory + report", RunSlamCommand},
       {"upload", "hand the map (and a calibration) to the fleet server, signed; wait until it serves them", RunUpload},

@@ -89,6 +89,14 @@ std::string SlamScoresJson(const SlamScores& s, const SlamRun& run) {
          ", \"ms_per_scan_median\": " + Num(s.ms_per_scan_median, 3) + ", " + RunJson(run) + "}";
 }
 
+std::optional<geometry::Pose2> ParseStart(const std::string& text) {
+  double x, y, deg;
+  char tail;
+  if (std::sscanf(text.c_str(), "%lf,%lf,%lf%c", &x, &y, &deg, &tail) != 3) return std::nullopt;
+  if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(deg)) return std::nullopt;
+  return geometry::Pose2(x, y, geometry::NormalizeAngle(deg * M_PI / 180.0));
+}
+
 namespace {
 
 // The JSON report, if one was asked for; false (said on stderr) when it cannot be written.
@@ -98,15 +106,6 @@ bool WriteReport(const std::string& path, const std::string& json) {
   r << json << "\n";
   if (!r) std::fprintf(stderr, "calibration-rig slam: cannot write %s\n", path.c_str());
   return static_cast<bool>(r);
-}
-
-// "X,Y,THETA_DEG" -> pose; nullopt when it is not three finite numbers.
-std::optional<geometry::Pose2> ParseStart(const std::string& text) {
-  double x, y, deg;
-  char tail;
-  if (std::sscanf(text.c_str(), "%lf,%lf,%lf%c", &x, &y, &deg, &tail) != 3) return std::nullopt;
-  if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(deg)) return std::nullopt;
-  return geometry::Pose2(x, y, geometry::NormalizeAngle(deg * M_PI / 180.0));
 }
 
 int RunRigSlam(Flags& flags, const std::string& log, const std::string& carmen, const std::string& robot,

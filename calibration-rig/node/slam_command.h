@@ -4,6 +4,7 @@
 // corrected poses of a CARMEN corrected log. The run and scoring functions are shared with
 // slam-eval (scripts/eval slam-real).
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,9 @@ double Median(std::vector<double> values);
 // {"rpe1_trans_m": ..., "rpe1_rot_deg": ..., "rpe5_trans_m": ..., "rpe20_trans_m": ...,
 //  "ate_rmse_m": ..., "ms_per_scan_median": ...} plus the run's counts.
 std::string SlamScoresJson(const SlamScores& scores, const SlamRun& run);
+
+// "X,Y,THETA_DEG" (the --start flag) -> pose; nullopt when it is not three finite numbers.
+std::optional<geometry::Pose2> ParseStart(const std::string& text);
 
 int RunSlamCommand(int argc, char** argv);
 
