@@ -88,3 +88,9 @@ add_test(NAME multiprocess.fleet_corridor
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fleet_corridor_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} --hosts)
 set_tests_properties(multiprocess.fleet_corridor PROPERTIES LABELS multiprocess TIMEOUT 600 RUN_SERIAL TRUE)
 # Enabled: 20 of 20 runs passed after the jam and contact fixes (docs/traffic.md, "The corridor jam").
+# Issue 3 items 4 and 7: the rig's online mode (calibration-rig drive) against fleet-sim in
+# lockstep, one private network namespace: the robot steered on its own SLAM pose, the
+# calibration floors checked against the simulator's truth (docs/rig-online.md).
+add_test(NAME multiprocess.rig_online
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/rig_online_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+set_tests_properties(multiprocess.rig_online PROPERTIES LABELS multiprocess TIMEOUT 180 RUN_SERIAL TRUE)
