@@ -94,3 +94,8 @@ set_tests_properties(multiprocess.fleet_corridor PROPERTIES LABELS multiprocess 
 add_test(NAME multiprocess.rig_online
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/rig_online_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
 set_tests_properties(multiprocess.rig_online PROPERTIES LABELS multiprocess TIMEOUT 180 RUN_SERIAL TRUE)
+# The same, then the survey: a covering route through the classroom on the SLAM pose with the
+# calibration just made, the navigation map's F1 against the ground truth.
+add_test(NAME multiprocess.rig_online_survey
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/rig_online_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} --survey)
+set_tests_properties(multiprocess.rig_online_survey PROPERTIES LABELS multiprocess TIMEOUT 300 RUN_SERIAL TRUE)

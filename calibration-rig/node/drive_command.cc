@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "calibration-rig/node/calibrate_command.h"
+#include "calibration-rig/node/map_command.h"
 #include "calibration-rig/node/online_rig_node.h"
 #include "calibration-rig/node/rig_model.h"
 #include "calibration-rig/node/slam_command.h"
@@ -21,6 +22,7 @@
 #include "core/common/flags.h"
 #include "core/common/robot_id.h"
 #include "core/io/calibration_io.h"
+#include "core/io/map_io.h"
 #include "core/io/trajectory_io.h"
 #include "sim/engine/world.h"
 
@@ -33,9 +35,10 @@ using Clock = std::chrono::steady_clock;
 
 void Usage(std::FILE* out) {
   std::fprintf(out,
-               "usage: calibration-rig drive --mode calibrate --out DIR [--robot ID] [--model NAME|PATH]\n"
+               "usage: calibration-rig drive --mode calibrate|survey --out DIR [--robot ID] [--model NAME|PATH]\n"
                "         [--start X,Y,THETA_DEG] [--url URL] [--world NAME|PATH] [--report FILE.json]\n"
                "         [--margin-m M] [--max-sim-s S] [--wait-s S] [--wall-clock] [--no-progress]\n"
+               "         survey: --map FLOOR_PLAN.yaml [--calibration CAL.yaml] [--spacing M]\n"
                "  The rig's online mode: drives the reference robot through its calibration on its own laser SLAM\n"
                "  pose (looks around, finds the room's walls, plans the manoeuvre, drives it; a progress bar on\n"
                "  stderr), recording LASER_, ODOM_, SONAR_ (and GROUND_TRUTH_, for scoring only) of --robot to\n"
@@ -44,7 +47,9 @@ void Usage(std::FILE* out) {
                "  --start: where the rig was put down (the map frame). --world: the simulated world, for the truth.\n"
                "  Ticks on SIM_CLOCK (fleet-sim, lockstep or real time); --wall-clock ticks at 20 Hz on a real robot.\n"
                "  The last stdout line is one JSON object (the errors against the truth with --world).\n"
-               "  --mode survey is not built yet.\n");
+               "  --mode survey: a covering route over the floor plan (lattice goals, the navigator on the SLAM\n"
+               "  pose), recorded to DIR/survey.lcmlog; then DIR/survey-trajectory.txt and `calibration-rig map`\n"
+               "  (DIR/sonar-map.yaml, raw-sonar-map.yaml, laser-map.yaml, map.json) with --calibration.\n");
 }
 
 std::string Num(double v) {
@@ -69,6 +74,46 @@ double RmsToTruth(const std::vector<geometry::StampedPose>& trajectory, const st
   return n > 0 ? std::sqrt(ss / n) : NAN;
 }
 
+// Runs a subcommand's Run function on these arguments (argv[0] = its name).
+int RunWith(int (*run)(int, char**), std::vector<std::string> args) {
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  return run(static_cast<int>(argv.size()), argv.data());
+}
+
+// The survey's offline chain after the drive: the trajectory, `calibration-rig map`, the summary line.
+int FinishSurvey(const OnlineRigNode& node, const std::string& log_path, const std::string& out_dir,
+                 const std::string& robot_id, const std::string& model_name, const std::string& calibration_path,
+                 const std::vector<geometry::StampedPose>& trajectory, double drive_wall_s, Clock::time_point chain_start) {
+  const std::string trajectory_path = out_dir + "/survey-trajectory.txt";
+  if (auto s = io::SaveTrajectory(trajectory_path, trajectory, "calibration-rig drive --mode survey: SLAM refined on the walls");
+      !s.ok()) {
+    std::fprintf(stderr, "calibration-rig drive: %s\n", s.error().c_str());
+    return 1;
+  }
+  std::vector<std::string> args = {"map", "--log", log_path, "--trajectory", trajectory_path, "--robot", robot_id,
+                                   "--model", model_name, "--out", out_dir + "/sonar-map.yaml", "--sonar-out",
+                                   out_dir + "/raw-sonar-map.yaml", "--laser-out", out_dir + "/laser-map.yaml",
+                                   "--report", out_dir + "/map.json"};
+  if (!calibration_path.empty()) args.insert(args.end(), {"--calibration", calibration_path});
+  const int rc = RunWith(RunMap, args);
+  const double chain_wall_s = std::chrono::duration<double>(Clock::now() - chain_start).count();
+  double online_rms = NAN, reference_rms = NAN;
+  if (auto recorded = ReadCalibrationLog(log_path, robot_id); recorded && !recorded->ground_truth.empty()) {
+    online_rms = RmsToTruth(node.online_trajectory(), recorded->ground_truth);
+    reference_rms = RmsToTruth(trajectory, recorded->ground_truth);
+  }
+  std::fprintf(stderr, "calibration-rig drive: survey %d/%d goals reached; online SLAM pose vs truth %.4f m RMS, offline reference %.4f m; chain %.1f s wall\n",
+               node.goals_reached(), node.goals(), online_rms, reference_rms, chain_wall_s);
+  std::printf("{\"mode\": \"survey\", \"ok\": %s, \"goals\": %d, \"goals_reached\": %d, \"goals_failed\": %d, "
+              "\"sim_s\": %s, \"drive_wall_s\": %s, \"chain_wall_s\": %s, \"scans\": %d, \"degenerate\": %d, \"poor\": %d, "
+              "\"online_pose_rms_m\": %s, \"reference_rms_m\": %s}\n",
+              rc == 0 ? "true" : "false", node.goals(), node.goals_reached(), node.goals_failed(), Num(node.sim_s()).c_str(),
+              Num(drive_wall_s).c_str(), Num(chain_wall_s).c_str(), node.num_scans(), node.num_degenerate(),
+              node.num_poor(), Num(online_rms).c_str(), Num(reference_rms).c_str());
+  return rc;
+}
+
 }  // namespace
 
 int RunDrive(int argc, char** argv) {
@@ -85,7 +130,10 @@ int RunDrive(int argc, char** argv) {
   const std::string url = flags.String("url", "");
   const std::string world_name = flags.String("world", "");
   const std::string report_path = flags.String("report", "");
+  const std::string floor_plan_path = flags.String("map", "");
+  const std::string calibration_path = flags.String("calibration", "");
   OnlineRigOptions options;
+  options.route.goal_spacing_m = flags.Double("spacing", options.route.goal_spacing_m);
   options.robot_id = robot_id;
   options.slam = CalibrationSlamOptions();
   options.wall_margin_m = flags.Double("margin-m", options.wall_margin_m);
@@ -95,10 +143,15 @@ int RunDrive(int argc, char** argv) {
   const bool progress = !flags.Bool("no-progress");
   std::string errors = flags.Errors();
   const auto start = ParseStart(start_text);
-  if (errors.empty() && mode.empty()) errors = "--mode calibrate is required";
-  if (errors.empty() && mode == "survey")
-    errors = "--mode survey is not built yet (docs/rig-online.md); the survey runs offline: rig-sim + calibration-rig slam/map";
-  if (errors.empty() && mode != "calibrate") errors = "--mode must be calibrate, not '" + mode + "'";
+  if (errors.empty() && mode.empty()) errors = "--mode calibrate|survey is required";
+  if (errors.empty() && mode != "calibrate" && mode != "survey")
+    errors = "--mode must be calibrate or survey, not '" + mode + "'";
+  const bool survey = mode == "survey";
+  if (errors.empty() && survey && floor_plan_path.empty()) errors = "--mode survey needs --map FLOOR_PLAN.yaml";
+  if (errors.empty() && !survey && (!floor_plan_path.empty() || !calibration_path.empty()))
+    errors = "--map and --calibration are for --mode survey";
+  if (errors.empty() && !(options.route.goal_spacing_m >= 0.5 && options.route.goal_spacing_m <= 10.0))
+    errors = "--spacing must be 0.5..10 m";
   if (errors.empty() && out_dir.empty()) errors = "--out DIR is required";
   if (errors.empty() && !IsValidRobotId(robot_id)) errors = "--robot '" + robot_id + "' is not a valid robot id";
   if (errors.empty() && !start) errors = "--start '" + start_text + "' is not X,Y,THETA_DEG";
@@ -112,12 +165,19 @@ int RunDrive(int argc, char** argv) {
     return 2;
   }
   options.start = *start;
+  options.mode = survey ? OnlineRigOptions::Mode::kSurvey : OnlineRigOptions::Mode::kCalibrate;
   auto fail = [](const std::string& e) {
     std::fprintf(stderr, "calibration-rig drive: %s\n", e.c_str());
     return 1;
   };
-  auto model = LoadRigModel(model_name);
+  auto model = LoadRigModel(model_name, calibration_path);
   if (!model) return fail(model.error());
+  std::optional<grid::OccupancyGrid> floor_plan;
+  if (survey) {
+    auto plan = io::LoadRosMap(floor_plan_path);
+    if (!plan) return fail(plan.error());
+    floor_plan = std::move(plan->grid);
+  }
   std::optional<robot::RobotModel> truth;
   if (!world_name.empty()) {
     auto world = sim::LoadWorld(sim::ResolveWorldPath(world_name), {sim::DefaultRobotsDir()});
@@ -129,16 +189,16 @@ int RunDrive(int argc, char** argv) {
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   if (ec) return fail("cannot create " + out_dir + ": " + ec.message());
-  const std::string log_path = out_dir + "/calibration.lcmlog";
+  const std::string log_path = out_dir + (survey ? "/survey.lcmlog" : "/calibration.lcmlog");
   auto log = std::make_unique<lcm::LogFile>(log_path, "w");
   if (!log->good()) return fail(log_path + ": cannot write LCM log");
 
   lcm::LCM lcm(url);
   if (!lcm.good()) return fail("cannot open LCM (url '" + url + "')");
   auto& stop = bridge::InstallStopSignalHandlers();
-  OnlineRigNode node(lcm, *model, options, log.get());
-  std::fprintf(stderr, "calibration-rig drive: calibrating %s (model %s) from (%.2f, %.2f, %.1f deg), recording %s\n",
-               robot_id.c_str(), model->name.c_str(), start->x, start->y, start->theta / kDeg, log_path.c_str());
+  OnlineRigNode node(lcm, *model, options, log.get(), floor_plan ? &*floor_plan : nullptr);
+  std::fprintf(stderr, "calibration-rig drive: %s %s (model %s) from (%.2f, %.2f, %.1f deg), recording %s\n",
+               survey ? "surveying with" : "calibrating", robot_id.c_str(), model->name.c_str(), start->x, start->y, start->theta / kDeg, log_path.c_str());
   const auto wall_start = Clock::now();
   auto last_print = wall_start, last_tick = wall_start;
   std::string last_line;
@@ -172,8 +232,8 @@ int RunDrive(int argc, char** argv) {
                node.rejected().Total() > 0 ? node.rejected().ToString().c_str() : "");
   if (node.phase() == OnlineRigNode::Phase::kFailed) {
     std::fprintf(stderr, "calibration-rig drive: REFUSED: %s\n", node.error().c_str());
-    std::printf("{\"mode\": \"calibrate\", \"ok\": false, \"error\": \"%s\", \"sim_s\": %s}\n", node.error().c_str(),
-                Num(node.sim_s()).c_str());
+    std::printf("{\"mode\": \"%s\", \"ok\": false, \"error\": \"%s\", \"sim_s\": %s}\n", mode.c_str(),
+                node.error().c_str(), Num(node.sim_s()).c_str());
     return 1;
   }
   const std::string online_path = out_dir + "/online-trajectory.txt";
@@ -186,6 +246,10 @@ int RunDrive(int argc, char** argv) {
   std::fprintf(stderr, "calibration-rig drive: laser SLAM over the recording, refined on the walls\n");
   auto reference = SlamReferenceFromLog(log_path, robot_id, model->kinematics, SlamReferenceOptions{}, *start);
   if (!reference) return fail(reference.error());
+  if (survey) {
+    return FinishSurvey(node, log_path, out_dir, robot_id, model_name, calibration_path, reference->trajectory,
+                        drive_wall_s, chain_start);
+  }
   const std::string trajectory_path = out_dir + "/calibration-trajectory.txt";
   if (auto s = io::SaveTrajectory(trajectory_path, reference->trajectory, "calibration-rig drive: SLAM refined on the walls");
       !s.ok())
@@ -196,9 +260,7 @@ int RunDrive(int argc, char** argv) {
                                    cal_path};
   if (!report_path.empty()) args.insert(args.end(), {"--report", report_path});
   if (!world_name.empty()) args.insert(args.end(), {"--world", world_name});
-  std::vector<char*> argv_calibrate;
-  for (auto& a : args) argv_calibrate.push_back(a.data());
-  const int rc = RunCalibrate(static_cast<int>(argv_calibrate.size()), argv_calibrate.data());
+  const int rc = RunWith(RunCalibrate, args);
   const double chain_wall_s = std::chrono::duration<double>(Clock::now() - chain_start).count();
 
   // The summary line: with the truth, the errors as `scripts/eval calib-sim` reports them.

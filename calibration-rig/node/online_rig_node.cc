@@ -4,6 +4,7 @@
 #include <sonarfleet/laser_scan_t.hpp>
 #include <sonarfleet/odometry_t.hpp>
 #include <sonarfleet/sim_clock_t.hpp>
+#include <sonarfleet/sonar_scan_t.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -37,6 +38,7 @@ const char* PhaseName(OnlineRigNode::Phase phase) {
     case OnlineRigNode::Phase::kLooking: return "looking for the walls";
     case OnlineRigNode::Phase::kExploring: return "driving towards an unseen wall";
     case OnlineRigNode::Phase::kManoeuvre: return "calibration manoeuvre";
+    case OnlineRigNode::Phase::kSurvey: return "survey";
     case OnlineRigNode::Phase::kDone: return "done";
     case OnlineRigNode::Phase::kFailed: return "failed";
   }
@@ -44,7 +46,7 @@ const char* PhaseName(OnlineRigNode::Phase phase) {
 }
 
 OnlineRigNode::OnlineRigNode(lcm::LCM& lcm, const robot::RobotModel& model, const OnlineRigOptions& options,
-                             lcm::LogFile* log)
+                             lcm::LogFile* log, const grid::OccupancyGrid* floor_plan)
     : lcm_(lcm),
       model_(model),
       options_(options),
@@ -53,9 +55,17 @@ OnlineRigNode::OnlineRigNode(lcm::LCM& lcm, const robot::RobotModel& model, cons
       odometry_(model.kinematics),
       front_end_(options.slam) {
   odometry_.Reset(options_.start);
+  if (options_.mode == OnlineRigOptions::Mode::kSurvey) {
+    if (floor_plan == nullptr) {
+      Fail("survey mode needs a floor plan to plan the covering route on");
+    } else {
+      navigator_.emplace(*floor_plan, model_, options_.navigator, options_.seed + 303);
+      route_.emplace(*floor_plan, options_.route);
+    }
+  }
   lcm_.subscribe(ch::Odometry(options_.robot_id), &OnlineRigNode::OnOdometry, this);
   lcm_.subscribe(ch::Laser(options_.robot_id), &OnlineRigNode::OnLaser, this);
-  lcm_.subscribe(ch::Sonar(options_.robot_id), &OnlineRigNode::OnRecordOnly, this);
+  lcm_.subscribe(ch::Sonar(options_.robot_id), &OnlineRigNode::OnSonar, this);
   lcm_.subscribe(ch::GroundTruth(options_.robot_id), &OnlineRigNode::OnRecordOnly, this);
   lcm_.subscribe(ch::kSimClock, &OnlineRigNode::OnClock, this);
 }
@@ -74,6 +84,22 @@ void OnlineRigNode::Record(const lcm::ReceiveBuffer* rbuf, const std::string& ch
 void OnlineRigNode::OnRecordOnly(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
   try {
     Record(rbuf, channel);
+  } catch (const std::exception&) {
+    rejected_.Increment("exception");
+  }
+}
+
+void OnlineRigNode::OnSonar(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  try {
+    Record(rbuf, channel);
+    if (!navigator_) return;
+    auto msg = bridge::Decode<sonar_scan_t>(rbuf, channel);
+    auto scan = msg ? bridge::FromLcm(*msg) : Result<sensors::SonarScan>::Failure(msg.error());
+    if (!scan || msg->robot_id != options_.robot_id) {
+      rejected_.Increment(scan ? "robot_id_mismatch" : "malformed");
+      return;
+    }
+    navigator_->OnSonar(*scan);  // the navigator's sonar avoidance
   } catch (const std::exception&) {
     rejected_.Increment("exception");
   }
@@ -104,6 +130,8 @@ void OnlineRigNode::OnOdometry(const lcm::ReceiveBuffer* rbuf, const std::string
     odom_previous_ = have_odometry_ ? odom_latest_ : OdomSample{odom->utime, pose};
     odom_latest_ = {odom->utime, pose};
     have_odometry_ = true;
+    measured_twist_ = {odom->v_mps, odom->omega_radps};
+    if (navigator_) navigator_->OnOdometry(*odom);
     ProcessPendingScan(false);
   } catch (const std::exception& e) {
     rejected_.Increment("exception");
@@ -264,8 +292,17 @@ void OnlineRigNode::Tick(int64_t utime) {
     std::snprintf(b, sizeof(b), "the drive did not finish in %.0f s (%s)", options_.max_sim_s, PhaseName(phase_));
     Fail(b);
   }
-  if (phase_ == Phase::kWaiting && have_slam_) StartLooking();
+  if (phase_ == Phase::kWaiting && have_slam_) {
+    if (options_.mode == OnlineRigOptions::Mode::kSurvey) {
+      phase_ = Phase::kSurvey;
+      goal_utime_ = utime;
+      if (!NextSurveyGoal()) Fail("no goal of the covering route can be planned from the start on the floor plan");
+    } else {
+      StartLooking();
+    }
+  }
   command_ = {};
+  if (phase_ == Phase::kSurvey) SurveyTick(utime, dt);
   if (phase_ == Phase::kLooking || phase_ == Phase::kExploring || phase_ == Phase::kManoeuvre) {
     command_ = manoeuvre_->Command(InRoomFrame(CurrentPose()), dt);
     if (manoeuvre_->done()) {
@@ -278,6 +315,36 @@ void OnlineRigNode::Tick(int64_t utime) {
     }
   }
   Publish(utime);
+}
+
+bool OnlineRigNode::NextSurveyGoal() {
+  for (;;) {
+    const auto next = route_->Next(CurrentPose().translation());
+    if (!next) return false;
+    navigation::Goal goal;
+    goal.id = "survey";
+    goal.pose = {next->x(), next->y(), 0.0};
+    goal.xy_tolerance_m = options_.goal_tolerance_m;
+    if (navigator_->SetGoal(goal) == navigation::NavFailure::kNone) return true;
+    ++goals_failed_;
+  }
+}
+
+void OnlineRigNode::SurveyTick(int64_t utime, double dt) {
+  localization::MclEstimate estimate;  // the SLAM pose stands in for the localizer
+  estimate.pose = CurrentPose();
+  estimate.state = localization::MclState::kLocalized;
+  const navigation::NavOutput nav = navigator_->Step(utime, estimate, measured_twist_, dt > 0 ? dt : 0.05);
+  const bool timed_out = (utime - goal_utime_) * 1e-6 > options_.goal_timeout_s;
+  if (nav.state == navigation::NavState::kArrived || nav.state == navigation::NavState::kFailed || timed_out) {
+    nav.state == navigation::NavState::kArrived ? ++goals_reached_ : ++goals_failed_;
+    navigator_->CancelGoal();
+    goal_utime_ = utime;
+    command_ = {};
+    if (!NextSurveyGoal()) phase_ = Phase::kDone;
+    return;
+  }
+  command_ = nav.twist;
 }
 
 void OnlineRigNode::Publish(int64_t utime) {
@@ -294,6 +361,8 @@ double OnlineRigNode::progress() const {
       return std::min(kLookShare, each * (explorations_ + manoeuvre_->progress()));
     }
     case Phase::kManoeuvre: return kLookShare + (1.0 - kLookShare) * manoeuvre_->progress();
+    case Phase::kSurvey:
+      return route_->num_goals() > 0 ? std::max(0, route_->num_taken() - 1) / double(route_->num_goals()) : 0.0;
     case Phase::kDone: return 1.0;
     case Phase::kFailed: return 0.0;
   }
@@ -309,6 +378,9 @@ std::string OnlineRigNode::ProgressLine() const {
                 std::string(filled, '#').c_str(), std::string(20 - filled, '.').c_str(), 100.0 * p, PhaseName(phase_),
                 phase_ == Phase::kManoeuvre
                     ? (" step " + std::to_string(manoeuvre_->step() + 1) + "/" + std::to_string(manoeuvre_->num_steps())).c_str()
+                : phase_ == Phase::kSurvey
+                    ? (" goal " + std::to_string(route_->num_taken()) + "/" + std::to_string(route_->num_goals()) + ", " +
+                       std::to_string(goals_reached_) + " reached").c_str()
                     : "",
                 sim_s(), front_end_.num_scans(), front_end_.num_degenerate(), pose.x, pose.y, pose.theta / kDeg);
   return b;

@@ -5,8 +5,9 @@
 // records everything the offline calibration needs. It plans its own manoeuvre: it looks
 // around (a full turn), finds the room's walls in its SLAM map (calibration::ProbeRoom),
 // drives towards a side whose wall the laser has not seen yet and looks again, then drives
-// calibration::RoomManoeuvre in the room it found. GROUND_TRUTH_<id> is only recorded (for
-// scoring), never read.
+// calibration::RoomManoeuvre in the room it found. In survey mode it drives a covering route
+// (navigation::CoverageRoute) over a given floor plan with the navigator instead, for the map.
+// GROUND_TRUTH_<id> is only recorded (for scoring), never read.
 #include <lcm/lcm-cpp.hpp>
 
 #include <memory>
@@ -21,12 +22,16 @@
 #include "core/geometry/pose2.h"
 #include "core/geometry/stamped_pose.h"
 #include "core/kinematics/diff_drive.h"
+#include "core/navigation/coverage_route.h"
+#include "core/navigation/navigator.h"
 #include "core/robot/robot_model.h"
 #include "core/slam/slam_front_end.h"
 
 namespace sonarfleet::rig {
 
 struct OnlineRigOptions {
+  enum class Mode { kCalibrate, kSurvey };
+  Mode mode = Mode::kCalibrate;
   std::string robot_id = "ref";
   geometry::Pose2 start;                // where the rig was put down (fixes the map frame)
   double wall_margin_m = 0.8;           // the manoeuvre keeps this far from the walls found
@@ -37,16 +42,24 @@ struct OnlineRigOptions {
   calibration::ManoeuvreOptions manoeuvre;
   calibration::RoomFinderOptions room;
   slam::SlamFrontEndOptions slam;       // CalibrationSlamOptions() by default (set by the command)
+  // Survey: the covering route over the floor plan, each goal given up after goal_timeout_s.
+  navigation::CoverageRouteOptions route;
+  navigation::NavigatorOptions navigator;
+  double goal_timeout_s = 90.0;
+  double goal_tolerance_m = 0.4;
+  uint64_t seed = 1;
 };
 
 class OnlineRigNode {
  public:
-  enum class Phase { kWaiting, kLooking, kExploring, kManoeuvre, kDone, kFailed };
+  enum class Phase { kWaiting, kLooking, kExploring, kManoeuvre, kSurvey, kDone, kFailed };
 
   // Subscribes to ODOM_, LASER_, SONAR_, GROUND_TRUTH_<id> and SIM_CLOCK; every message on
   // the robot's channels is written to `log` as received (nullptr: none). Without SIM_CLOCK
   // (a real robot) call Tick(utime) from the process loop.
-  OnlineRigNode(lcm::LCM& lcm, const robot::RobotModel& model, const OnlineRigOptions& options, lcm::LogFile* log);
+  // Survey mode needs `floor_plan` (what the robot can bump into, in the map frame of --start).
+  OnlineRigNode(lcm::LCM& lcm, const robot::RobotModel& model, const OnlineRigOptions& options, lcm::LogFile* log,
+                const grid::OccupancyGrid* floor_plan = nullptr);
 
   // One control tick at `utime`: next command from the SLAM pose, published on DRIVE_<id>.
   void Tick(int64_t utime);
@@ -67,11 +80,15 @@ class OnlineRigNode {
   int num_poor() const { return front_end_.num_poor(); }
   double sim_s() const { return last_tick_utime_ > first_tick_utime_ ? (last_tick_utime_ - first_tick_utime_) * 1e-6 : 0; }
   const Counters& rejected() const { return rejected_; }
+  int goals() const { return route_ ? route_->num_goals() : 0; }
+  int goals_reached() const { return goals_reached_; }
+  int goals_failed() const { return goals_failed_; }
 
  private:
   void OnOdometry(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void OnLaser(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void OnRecordOnly(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void OnSonar(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void OnClock(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void Record(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void ProcessPendingScan(bool force);
@@ -83,6 +100,9 @@ class OnlineRigNode {
   void StartLooking();
   void AfterLooking();
   void Publish(int64_t utime);
+  // Survey: the next goal of the route the planner accepts; false when there is none left.
+  bool NextSurveyGoal();
+  void SurveyTick(int64_t utime, double dt);
 
   lcm::LCM& lcm_;
   robot::RobotModel model_;
@@ -110,6 +130,11 @@ class OnlineRigNode {
   bool have_axis_ = false;
   calibration::RoomBox room_;
   kinematics::Twist command_;
+  kinematics::Twist measured_twist_;  // as the odometry reports it
+  std::optional<navigation::Navigator> navigator_;
+  std::optional<navigation::CoverageRoute> route_;
+  int goals_reached_ = 0, goals_failed_ = 0;
+  int64_t goal_utime_ = 0;
   int64_t first_tick_utime_ = -1, last_tick_utime_ = -1;
   std::string error_;
   Counters rejected_;

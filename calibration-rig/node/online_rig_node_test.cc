@@ -42,7 +42,8 @@ struct Harness {
   void OnTruth(const lcm::ReceiveBuffer*, const std::string&, const ground_truth_t* t) {
     if (auto m = bridge::FromLcm(*t)) truth.push_back({m->utime, m->pose});
   }
-  void Run(sim::World world, lcm::LogFile* log, double max_sim_s) {
+  void Run(sim::World world, lcm::LogFile* log, double max_sim_s, OnlineRigOptions ro = {},
+           const grid::OccupancyGrid* floor_plan = nullptr) {
     ASSERT_TRUE(lcm.good());
     const sim::WorldRobot robot = world.robots.at(0);
     sim::FleetSimulatorOptions so;
@@ -55,11 +56,10 @@ struct Harness {
     no.duration_s = max_sim_s;
     no.quiet = true;
     sim_node = std::make_unique<sim::FleetSimNode>(lcm, *sim, no);
-    OnlineRigOptions ro;
     ro.robot_id = robot.id;
     ro.start = robot.start;
     ro.slam = CalibrationSlamOptions();
-    rig = std::make_unique<OnlineRigNode>(lcm, robot.nominal, ro, log);
+    rig = std::make_unique<OnlineRigNode>(lcm, robot.nominal, ro, log, floor_plan);
     lcm.subscribe(ch::Drive(robot.id), &Harness::OnDrive, this);
     lcm.subscribe(ch::GroundTruth(robot.id), &Harness::OnTruth, this);
     sim_node->Run(stop);
@@ -141,19 +141,24 @@ TEST(OnlineRigNodeTest, DrivesTheCalibrationOnItsOwnSlamPoseAndRecordsIt) {
   EXPECT_EQ(recorded->rejected.Total(), 0);
 }
 
-// A walled area of w x h metres with the reference robot at `start`.
-sim::World OpenWorld(double w_m, double h_m, const geometry::Pose2& start) {
-  sim::World world;
-  world.name = "open";
-  world.map = testing_support::WalledRoom(static_cast<int>(w_m / 0.05), static_cast<int>(h_m / 0.05));
+// The reference robot (nominal = true model) at `start`.
+sim::WorldRobot ReferenceRobot(const geometry::Pose2& start) {
   auto model = LoadRigModel("reference");
   EXPECT_TRUE(model.ok()) << model.error();
   sim::WorldRobot r;
   r.id = "ref";
   r.model_name = "reference";
-  r.nominal = r.truth = *model;
+  if (model.ok()) r.nominal = r.truth = *model;
   r.start = start;
-  world.robots = {r};
+  return r;
+}
+
+// A walled area of w x h metres with the reference robot at `start`.
+sim::World OpenWorld(double w_m, double h_m, const geometry::Pose2& start) {
+  sim::World world;
+  world.name = "open";
+  world.map = testing_support::WalledRoom(static_cast<int>(w_m / 0.05), static_cast<int>(h_m / 0.05));
+  world.robots = {ReferenceRobot(start)};
   return world;
 }
 
@@ -173,6 +178,37 @@ TEST(OnlineRigNodeTest, RefusesARoomThatDoesNotCloseAfterItsMoves) {
   ASSERT_EQ(h.rig->phase(), OnlineRigNode::Phase::kFailed);
   EXPECT_NE(h.rig->error().find("not closed"), std::string::npos) << h.rig->error();
   EXPECT_NE(h.rig->error().find("+x"), std::string::npos) << h.rig->error();
+}
+
+TEST(OnlineRigNodeTest, SurveysTheClassroomOnItsOwnSlamPose) {
+  auto world = sim::LoadWorld(sim::ResolveWorldPath("classroom"), {sim::DefaultRobotsDir()});
+  ASSERT_TRUE(world.ok()) << world.error();
+  const grid::OccupancyGrid floor_plan = sim::SonarGroundTruthMap(*world);
+  world->robots = {ReferenceRobot(world->robots[0].start)};
+  OnlineRigOptions ro;
+  ro.mode = OnlineRigOptions::Mode::kSurvey;
+  ro.route.goal_spacing_m = 3.0;  // a few goals: the test stays short
+  Harness h;
+  h.Run(std::move(*world), nullptr, 600.0, ro, &floor_plan);
+  ASSERT_EQ(h.rig->phase(), OnlineRigNode::Phase::kDone) << h.rig->error();
+  ASSERT_GT(h.rig->goals(), 3);
+  EXPECT_GE(h.rig->goals_reached(), h.rig->goals() - 1);
+  // Steered on its SLAM pose through the desks: that pose stayed within the navigator's
+  // 0.4 m goal tolerance and much closer on average (measured ~3.5 cm on the full survey).
+  double max_m = 0.0;
+  EXPECT_LT(RmsTo(h.truth, h.rig->online_trajectory(), &max_m), 0.08);
+  EXPECT_LT(max_m, 0.2);
+}
+
+TEST(OnlineRigNodeTest, ASurveyWithoutAFloorPlanIsRefused) {
+  lcm::LCM lcm("memq://");
+  auto model = LoadRigModel("reference");
+  ASSERT_TRUE(model.ok()) << model.error();
+  OnlineRigOptions ro;
+  ro.mode = OnlineRigOptions::Mode::kSurvey;
+  OnlineRigNode rig(lcm, *model, ro, nullptr, nullptr);
+  EXPECT_EQ(rig.phase(), OnlineRigNode::Phase::kFailed);
+  EXPECT_NE(rig.error().find("floor plan"), std::string::npos) << rig.error();
 }
 
 }  // namespace

@@ -1,8 +1,6 @@
 #include "sim/engine/coverage_run.h"
 
-#include <limits>
-
-#include "core/grid/distance_field.h"
+#include "core/navigation/coverage_route.h"
 #include "sim/engine/fleet_simulator.h"
 
 namespace sonarfleet::sim {
@@ -11,18 +9,11 @@ CoverageRunResult RunCoverage(const World& world, const WorldRobot& robot, const
   CoverageRunResult r;
   // Plan on what the robot would bump into: walls, glass and table tops.
   const grid::OccupancyGrid solid = SonarGroundTruthMap(world);
-  const grid::DistanceField clearance(solid, [] {
-    grid::DistanceFieldOptions d;
-    d.unknown_is_occupied = true;
-    return d;
-  }());
-  const grid::GridGeometry& g = solid.geometry();
-  std::vector<Eigen::Vector2d> goals;
-  for (double y = g.origin.y + o.goal_spacing_m / 2; y < g.origin.y + g.height_m(); y += o.goal_spacing_m)
-    for (double x = g.origin.x + o.goal_spacing_m / 2; x < g.origin.x + g.width_m(); x += o.goal_spacing_m)
-      if (clearance.At({x, y}) >= o.goal_clearance_m) goals.emplace_back(x, y);
-  r.goals = static_cast<int>(goals.size());
-  std::vector<bool> visited(goals.size(), false);
+  navigation::CoverageRouteOptions ro;
+  ro.goal_spacing_m = o.goal_spacing_m;
+  ro.goal_clearance_m = o.goal_clearance_m;
+  navigation::CoverageRoute route(solid, ro);
+  r.goals = route.num_goals();
 
   World w = world;
   w.robots = {robot};
@@ -34,15 +25,11 @@ CoverageRunResult RunCoverage(const World& world, const WorldRobot& robot, const
   // Nearest unvisited goal (straight-line) that the planner accepts.
   auto next_goal = [&](const Eigen::Vector2d& from) {
     for (;;) {
-      int best = -1;
-      double best_d = std::numeric_limits<double>::infinity();
-      for (size_t i = 0; i < goals.size(); ++i)
-        if (!visited[i] && (goals[i] - from).norm() < best_d) best_d = (goals[i] - from).norm(), best = static_cast<int>(i);
-      if (best < 0) return false;
-      visited[best] = true;
+      const auto next = route.Next(from);
+      if (!next) return false;
       navigation::Goal goal;
       goal.id = "cover";
-      goal.pose = {goals[best].x(), goals[best].y(), 0.0};
+      goal.pose = {next->x(), next->y(), 0.0};
       goal.xy_tolerance_m = 0.4;
       if (driver.SetGoal(goal) == navigation::NavFailure::kNone) return true;
       ++r.goals_failed;
