@@ -74,6 +74,23 @@ double RmsToTruth(const std::vector<geometry::StampedPose>& trajectory, const st
   return n > 0 ? std::sqrt(ss / n) : NAN;
 }
 
+// Path length of `trajectory` over windows of 100 poses (10 s of scans) against the truth's at
+// the same stamps, in percent (calib-eval's reference_scale_err_pct): a uniform scale error of
+// the reference is a uniform error of both wheel radii and the baseline. NaN without truth.
+double ScaleErrorPct(const std::vector<geometry::StampedPose>& trajectory, const std::vector<sensors::GroundTruth>& truth) {
+  std::vector<geometry::StampedPose> gt;
+  for (const auto& g : truth) gt.push_back({g.utime, g.pose});
+  double ds = 0.0, dt = 0.0;
+  for (size_t i = 0; i + 100 < trajectory.size(); ++i) {
+    const auto a = calibration::InterpolatePose(gt, trajectory[i].utime, 100000);
+    const auto b = calibration::InterpolatePose(gt, trajectory[i + 100].utime, 100000);
+    if (!a || !b) continue;
+    ds += geometry::Between(trajectory[i].pose, trajectory[i + 100].pose).translation().norm();
+    dt += geometry::Between(*a, *b).translation().norm();
+  }
+  return dt > 0 ? 100.0 * (ds / dt - 1.0) : NAN;
+}
+
 // Runs a subcommand's Run function on these arguments (argv[0] = its name).
 int RunWith(int (*run)(int, char**), std::vector<std::string> args) {
   std::vector<char*> argv;
@@ -264,12 +281,14 @@ int RunDrive(int argc, char** argv) {
   const double chain_wall_s = std::chrono::duration<double>(Clock::now() - chain_start).count();
 
   // The summary line: with the truth, the errors as `scripts/eval calib-sim` reports them.
-  double online_rms = NAN, reference_rms = NAN;
+  double online_rms = NAN, reference_rms = NAN, online_scale = NAN, reference_scale = NAN;
   double wheel_err = NAN, baseline_err = NAN, pos_err = NAN, ang_err = NAN;
   int sonars_calibrated = 0;
   if (auto recorded = ReadCalibrationLog(log_path, robot_id); recorded && !recorded->ground_truth.empty()) {
     online_rms = RmsToTruth(node.online_trajectory(), recorded->ground_truth);
     reference_rms = RmsToTruth(reference->trajectory, recorded->ground_truth);
+    online_scale = ScaleErrorPct(node.online_trajectory(), recorded->ground_truth);
+    reference_scale = ScaleErrorPct(reference->trajectory, recorded->ground_truth);
   }
   auto cal = io::LoadCalibration(cal_path);
   if (cal) {
@@ -293,16 +312,18 @@ int RunDrive(int argc, char** argv) {
     }
   }
   const Eigen::Vector2d room = node.room().max - node.room().min;
-  std::fprintf(stderr, "calibration-rig drive: online SLAM pose vs truth %.4f m RMS, offline reference %.4f m; chain %.1f s wall\n",
-               online_rms, reference_rms, chain_wall_s);
+  std::fprintf(stderr, "calibration-rig drive: online SLAM pose vs truth %.4f m RMS (scale %+.3f %%), offline reference %.4f m "
+               "(scale %+.3f %%); chain %.1f s wall\n", online_rms, online_scale, reference_rms, reference_scale, chain_wall_s);
   std::printf("{\"mode\": \"calibrate\", \"ok\": %s, \"wheel_radius_err_pct_max\": %s, \"baseline_err_pct\": %s, "
               "\"sonar_pos_err_m_max\": %s, \"sonar_ang_err_deg_max\": %s, \"sonars_calibrated\": %d, "
               "\"sim_s\": %s, \"drive_wall_s\": %s, \"chain_wall_s\": %s, \"scans\": %d, \"degenerate\": %d, \"poor\": %d, "
-              "\"room_m\": [%s, %s], \"online_pose_rms_m\": %s, \"reference_rms_m\": %s}\n",
+              "\"room_m\": [%s, %s], \"online_pose_rms_m\": %s, \"reference_rms_m\": %s, \"online_scale_err_pct\": %s, "
+              "\"reference_scale_err_pct\": %s}\n",
               rc == 0 ? "true" : "false", Num(wheel_err).c_str(), Num(baseline_err).c_str(), Num(pos_err).c_str(),
               Num(ang_err).c_str(), sonars_calibrated, Num(node.sim_s()).c_str(), Num(drive_wall_s).c_str(),
               Num(chain_wall_s).c_str(), node.num_scans(), node.num_degenerate(), node.num_poor(), Num(room.x()).c_str(),
-              Num(room.y()).c_str(), Num(online_rms).c_str(), Num(reference_rms).c_str());
+              Num(room.y()).c_str(), Num(online_rms).c_str(), Num(reference_rms).c_str(), Num(online_scale).c_str(),
+              Num(reference_scale).c_str());
   return rc;
 }
 
