@@ -141,6 +141,7 @@ void SonarMcl::InitializeGaussian(const geometry::Pose2& mean, const Eigen::Vect
 void SonarMcl::ResetConfirmation() {
   w_slow_ = w_fast_ = 0.0;
   localized_streak_ = misfit_streak_ = disagree_streak_ = 0;
+  rejected_once_ = false;
   tight_ = false;
   tight_travel_m_ = 0.0;
   consistency_ewma_ = lenient_consistency_ewma_ = evidence_cusum_ = evidence_motion_m_ = 0.0;
@@ -269,6 +270,7 @@ void SonarMcl::FinishCorrection(float max_lw, double w_avg,
   const double lost_below = options_.lost_min_consistency >= 0.0
                                 ? options_.lost_min_consistency
                                 : options_.localized_min_consistency - options_.consistency_hysteresis;
+  bool evidence_confirms = false;
   if (options_.lost_evidence > 0) {
     // Evidence that the estimate is the wrong place, summed while the cloud is tight (a
     // spread cloud's mean is no place): CUSUM of per-reading log-likelihood ratios.
@@ -279,12 +281,13 @@ void SonarMcl::FinishCorrection(float max_lw, double w_avg,
       evidence_cusum_ = std::max(0.0, evidence_cusum_ + agreement.evidence);
       evidence_motion_m_ = 0.0;
     }
-    const bool disagree = evidence_cusum_ > options_.lost_evidence;
-    disagree_streak_ = disagree ? disagree_streak_ + 1 : 0;
-    if (disagree && estimate_.state != MclState::kLost) {
-      const int streak = disagree_streak_;
-      BecomeLost(MclLostReason::kDisagree);
-      disagree_streak_ = streak;
+    if (evidence_cusum_ > options_.lost_evidence) {
+      // Each crossing is new evidence (the sum starts over): the first makes the filter
+      // lost, a second one before it is localized again confirms it was no passing dip.
+      evidence_cusum_ = 0.0;
+      evidence_confirms = rejected_once_;
+      rejected_once_ = true;
+      if (estimate_.state != MclState::kLost) BecomeLost(MclLostReason::kDisagree);
     }
   } else {
     const bool disagree = lenient_consistency_ewma_ < lost_below;
@@ -307,7 +310,7 @@ void SonarMcl::FinishCorrection(float max_lw, double w_avg,
     localized_streak_ = 0;
     if (estimate_.state == MclState::kLocalized) BecomeLost(MclLostReason::kMisfit);
   }
-  const bool scatter = scatter_armed_ && (disagree_streak_ >= options_.lost_confirm_updates ||
+  const bool scatter = scatter_armed_ && (evidence_confirms || disagree_streak_ >= options_.lost_confirm_updates ||
                                        (estimate_.lost_reason == MclLostReason::kMisfit &&
                                         estimate_.state != MclState::kLocalized &&
                                         misfit_streak_ >= options_.lost_injection_updates + options_.lost_confirm_updates));
@@ -315,7 +318,7 @@ void SonarMcl::FinishCorrection(float max_lw, double w_avg,
     scatter_armed_ = false;
     if (!resample) Resample(0.0);  // equal weights, so the uniform ones weigh as much
     fresh_begin_ = std::min(fresh_begin_, particles_.size());
-    if (disagree_streak_ >= options_.lost_confirm_updates && options_.lost_taboo_m > 0) {
+    if (evidence_confirms && options_.lost_taboo_m > 0) {
       // The readings still say the estimate is the wrong place: drop the cloud there, or
       // it wins again over the few uniform particles near the right place.
       size_t kept = 0, kept_old = 0;
@@ -520,9 +523,9 @@ void SonarMcl::UpdateEstimate() {
     if (std_xy > options_.lost_std_xy_m) BecomeLost(MclLostReason::kSpread);
   } else if (localized_streak_ >= options_.localized_updates &&
              consistency_ewma_ >= options_.localized_min_consistency &&
-             tight_travel_m_ >= options_.localized_min_travel_m &&
-             !(options_.lost_evidence > 0 && evidence_cusum_ > options_.lost_evidence)) {
+             tight_travel_m_ >= options_.localized_min_travel_m) {
     s = MclState::kLocalized;
+    rejected_once_ = false;
   } else if (s != MclState::kUninitialized && std_xy < 1.0) {
     s = MclState::kConverging;
   } else if (s == MclState::kConverging && std_xy >= 1.0) {

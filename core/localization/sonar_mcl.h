@@ -84,7 +84,7 @@ struct MclOptions {
   // not count) falls below this; < 0 uses localized_min_consistency - consistency_hysteresis.
   // This is what notices a kidnapping: the per-reading fit of augmented MCL hardly drops.
   double lost_min_consistency = -1.0;
-  // ...or, what replaces the share above when > 0 (the default), the evidence against the
+  // ...or, what replaces the share above when > 0, the evidence against the
   // estimate adds up to lost_evidence: a CUSUM of per-reading log-likelihood ratios "the
   // estimate is a wrong place" : "it is the right one", summed while the cloud is tight,
   // at most once per evidence_min_motion_m of travel (a robot standing still repeats its
@@ -93,9 +93,14 @@ struct MclOptions {
   // agree, 3-4 % are silent where a surface faces the sonar and 2-2.5 % longer than the
   // surface; at a wrong place 63 %, 9 % and 10 %. A reading SHORTER than expected (or an
   // echo where nothing is mapped) counts for neither: robots, people and chairs in front of
-  // the sonars must not make a robot lost. A tight cloud with too much evidence against it
-  // is not localized either. <= 0: the share above decides.
-  double lost_evidence = 20.0;
+  // the sonars must not make a robot lost. The sum starts over after each crossing; a
+  // second crossing before the filter is localized again confirms the loss (the uniform
+  // particles below). Any tight cloud is checked, so a wrong one is not localized either.
+  // <= 0: the share above decides. Off by default: at 20 it meets the 2 % floor before the
+  // kidnapping in the classroom and on Willow (README, *Localization results*), but next to
+  // the classroom's desks, which the sonar sees only face-on, it makes correct robots lost
+  // and 2 of 3 crowded agents reached no goal (multiprocess.agents_localize_and_reach_goals).
+  double lost_evidence = -1.0;
   double evidence_agree = -0.2;   // ln(0.77 / 0.94): an agreeing reading
   double evidence_silent = 1.0;   // ln(0.11 / 0.04): no echo from a surface facing the cone
   double evidence_longer = 1.6;   // ln(0.12 / 0.025): an echo from behind the mapped surface
@@ -107,8 +112,8 @@ struct MclOptions {
   // injection alone re-converged onto the nearest look-alike place. 0: injection only.
   int lost_global_particles = 5000;
   int lost_confirm_updates = 10;
-  // When the evidence (lost_evidence) still says the estimate is a wrong place as the
-  // uniform particles are added, the particles within this of the estimate are dropped.
+  // When the evidence (lost_evidence) confirms that the estimate is a wrong place, the
+  // uniform particles replace the ones within this of the estimate.
   double lost_taboo_m = 1.0;
 
   // Readings of one update are not independent (same walls, same errors): their
@@ -246,6 +251,7 @@ class SonarMcl {
   double consistency_ewma_ = 0.0;          // shorter readings disagree
   double lenient_consistency_ewma_ = 0.0;  // shorter readings agree
   double evidence_cusum_ = 0.0;
+  bool rejected_once_ = false;  // the evidence made the filter lost since it was last localized
   double evidence_motion_m_ = 0.0;  // travel (+ 0.2 m/rad of turning) since the evidence last counted
   int updates_ = 0;
   MclEstimate estimate_;

@@ -224,6 +224,7 @@ TEST_F(SonarMclTest, ATightCloudThatTheReadingsContradictIsNotLocalized) {
 TEST_F(SonarMclTest, AKidnappedFilterGoesLostAndIsLocalizedAgainWhereTheRobotIs) {
   MclOptions o;
   o.localized_min_travel_m = 2.0;
+  o.lost_evidence = 20.0;
   o.lost_global_particles = 10000;
   for (uint64_t seed : {1, 2}) {
     SonarMcl mcl(table_, model_, o, seed);
