@@ -71,7 +71,7 @@ NavFailure Navigator::SetGoal(const Goal& goal, std::string* detail) {
   goal_ = goal;
   path_.clear();
   blocked_replans_ = stuck_recoveries_ = 0;
-  recovery_start_utime_ = -1;
+  recovery_start_utime_ = held_back_since_utime_ = -1;
   ClearRoute();
   ResetFollower();
   return NavFailure::kNone;
@@ -195,6 +195,9 @@ planning::PlanResult Navigator::PlanLegs(planning::AStarPlanner& planner, const 
 NavOutput Navigator::Step(int64_t utime, const localization::MclEstimate& est, const kinematics::Twist& current,
                           double dt_s) {
   NavOutput out;
+  // Only the path-following branch below times being held back; every other one restarts it.
+  const int64_t held_back_since = held_back_since_utime_;
+  held_back_since_utime_ = -1;
   if (paused_) {
     out.twist = kinematics::LimitTwist(model_.limits, current, {}, dt_s);
     out.state = state_ = NavState::kPaused;
@@ -299,9 +302,25 @@ NavOutput Navigator::Step(int64_t utime, const localization::MclEstimate& est, c
     }
     Replan(est.pose, utime, true, &out);
   }
-  if (stuck_.Update(utime, out.twist, odom_pose_)) {
+  // Held back: the avoidance has changed the path's command (stopped it, or turns it on the
+  // spot) and the robot has not got held_back_progress_m away from where that began.
+  if (ar.state != control::AvoidanceState::kClear) {
+    const bool moved_on = held_back_since >= 0 &&
+                          (odom_pose_.translation() - held_back_from_).norm() >= options_.held_back_progress_m;
+    held_back_since_utime_ = held_back_since >= 0 && !moved_on ? held_back_since : utime;
+    if (held_back_since_utime_ == utime) held_back_from_ = odom_pose_.translation();
+  }
+  const bool held_back_too_long =
+      held_back_since_utime_ >= 0 && (utime - held_back_since_utime_) * 1e-6 >= options_.max_held_back_s;
+  const bool stuck = stuck_.Update(utime, out.twist, odom_pose_);
+  if (stuck || held_back_too_long) {
+    last_recovery_held_back_ = !stuck;
+    held_back_since_utime_ = -1;
     if (++stuck_recoveries_ > options_.max_stuck_recoveries) {
-      Fail(NavFailure::kStuck, "no progress despite recoveries", &out);
+      Fail(NavFailure::kStuck,
+           last_recovery_held_back_ ? "no progress despite recoveries: held back by the sonar avoidance"
+                                    : "no progress despite recoveries",
+           &out);
       out.twist = kinematics::LimitTwist(model_.limits, current, {}, dt_s);
       return out;
     }

@@ -45,6 +45,16 @@ struct NavigatorOptions {
   double min_replan_interval_s = 1.0;  // off-path or blocked: replan at most this often
   int max_blocked_replans = 6;         // then the goal fails (kBlocked)
   int max_stuck_recoveries = 4;        // then the goal fails (kStuck)
+  // The sonar avoidance has overridden the path's command (stopped the robot, or turns it
+  // on the spot: another robot in the way, a gap it will not enter) for this long while the
+  // robot got less than held_back_progress_m from where that began: a stuck recovery (back
+  // up, turn), counted with the stuck detector's, so a robot blocked for good fails kStuck
+  // after about (max_stuck_recoveries + 1) x max_held_back_s and the fleet server re-plans
+  // or re-dispatches. The stuck detector alone never fires on a zero command (it means
+  // "standing on purpose"), nor on turning: a robot stood "avoiding" for 180 s in the
+  // corridor test (docs/traffic.md).
+  double max_held_back_s = 10.0;
+  double held_back_progress_m = 0.25;
   double obstacle_inflation_m = 0.05;  // echoes marked in the map for a replan, this thick
   bool avoid_map_obstacles = false;    // go-arounds also keep clear of mapped obstacles nearby
   // At the end of an allowed route (a hold point) it stops this close to the waypoint (or
@@ -126,6 +136,9 @@ class Navigator {
   int blocked_replans_ = 0;
   int stuck_recoveries_ = 0;
   int64_t recovery_start_utime_ = -1;
+  int64_t held_back_since_utime_ = -1;  // -1: not held back by the avoidance
+  Eigen::Vector2d held_back_from_ = Eigen::Vector2d::Zero();  // odometry frame
+  bool last_recovery_held_back_ = false;
   control::RecoveryHint recovery_;
 };
 
