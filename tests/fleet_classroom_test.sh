@@ -15,7 +15,7 @@ python3 - "$json" <<'PY'
 import json, sys
 r = json.loads(sys.argv[1])
 fails = [f"{k} = {r[k]}, want {v}" for k, v in
-         [("tasks_known", r["tasks"]), ("tasks_done", r["tasks"]), ("collisions", 0), ("deadlocks", 0)] if r[k] != v]
+         [("tasks_known", r["tasks"]), ("tasks_done", r["tasks"]), ("collisions", 0), ("deadlocks", 0), ("unfinished", 0)] if r[k] != v]
 for f in fails: print("FAIL:", f)
 sys.exit(1 if fails else 0)
 PY

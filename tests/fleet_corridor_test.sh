@@ -55,7 +55,7 @@ python3 - "$json" >&2 <<'PY' || status=1
 import json, sys
 r = json.loads(sys.argv[1])
 fails = [f"{k} = {r[k]}, want {v}" for k, v in
-         [("tasks_known", 6), ("tasks_done", 6), ("robot_collisions", 0), ("deadlocks", 0)] if r[k] != v]
+         [("tasks_known", 6), ("tasks_done", 6), ("robot_collisions", 0), ("deadlocks", 0), ("unfinished", 0)] if r[k] != v]
 if r["wall_collisions"]: print(f"note: {r['wall_collisions']} wall collision(s) (not asserted)")
 for f in fails: print("FAIL:", f)
 sys.exit(1 if fails else 0)

@@ -36,8 +36,10 @@
 #     must rejoin (the server marks it healthy again) and every task be done;
 #   drop20: every process discards 20 % of the messages it receives (SONARFLEET_DROP_PERCENT,
 #     core/bridge/process_support.h; the simulated bodies' channels are exempt).
-# Prints ONE JSON object on its last line: tasks, tasks_done, collisions, deadlocks (tasks
-# unfinished when the run hit its bound), mean_task_s (first assignment to done, sim time), sim_s, ...
+# Prints ONE JSON object on its last line: tasks, tasks_done, collisions, deadlocks (wait
+# cycles the server's traffic detected and broke: its "traffic deadlock" lines), unfinished
+# (tasks neither done nor failed when the run hit its bound), mean_task_s (first assignment
+# to done, sim time), sim_s, ...
 # Exit 0 whether or not the fleet succeeded; the callers assert (tests/fleet_*_test.sh).
 set -euo pipefail
 bin="$(cd "$1" && pwd)"; root="$(cd "$2" && pwd)"; shift 2
@@ -236,6 +238,7 @@ sim_s="$(sed -n 's/.*sim time \([0-9.]*\) s.*/\1/p' "$tmp/summary.txt" 2>/dev/nu
 kinds="$(python3 "$root/tests/fleet_events.py" "$tmp/events.lcmlog" 2>"$tmp/collisions.txt" | tail -n1 || true)"
 wall_c="$(sed -n 's/.*"wall_collisions": \([0-9]*\).*/\1/p' <<<"$kinds")"
 robot_c="$(sed -n 's/.*"robot_collisions": \([0-9]*\).*/\1/p' <<<"$kinds")"
+deadlocks="$(grep -c "^fleet-server: traffic deadlock" "$tmp/fleet-server.log" || true)"
 victim_out=""; victim_task=""; done_by=""; silent=0; rejoined=0; after=0
 if [ -f "$tmp/fault.json" ] && grep -q victim "$tmp/fault.json"; then
   victim_out="$victim"
@@ -259,9 +262,10 @@ if [ "$fault" = drop20 ]; then
 fi
 { echo "== summary"; cat "$tmp/summary.txt" 2>/dev/null; echo "== tasks"; q "select id, state, robot_id, attempts, reason from tasks"
   echo "== collisions"; cat "$tmp/collisions.txt"; echo "== fleet-server"; grep -h "robot .* is \|killed" "$tmp/fleet-server.log" | tail -8
+  grep -h "traffic deadlock" "$tmp/fleet-server.log" | tail -4
   tail -3 "$tmp/fleet-server.log"; echo "== agents"; for f in "$tmp"/agent-*.log; do grep -v "^sonarfleet-drop" "$f" | tail -n1; done
   grep -h "^sonarfleet-drop" "$tmp"/*.log 2>/dev/null | head -12 || true; } >&2
-printf '{"world": "%s", "robots": %s, "tasks": %s, "tasks_known": %s, "tasks_done": %s, "tasks_failed": %s, "collisions": %s, "wall_collisions": %s, "robot_collisions": %s, "deadlocks": %s, "mean_task_s": %s, "sim_s": %s, "wall_s": %s, "redispatches": %s, "fault": "%s", "victim": "%s", "victim_task": "%s", "victim_task_done_by": "%s", "seed": %s, "hosts": %s, "victim_silent_requeues": %s, "victim_rejoined": %s, "victim_done_after_restore": %s, "drop_processes": %s, "drop_received": %s, "drop_dropped": %s}\n' \
-  "$world" "$robots" "$tasks" "${known:-0}" "${done_n:-0}" "${failed:-0}" "$collisions" "${wall_c:--1}" "${robot_c:--1}" "$((tasks - ${done_n:-0} - ${failed:-0}))" \
+printf '{"world": "%s", "robots": %s, "tasks": %s, "tasks_known": %s, "tasks_done": %s, "tasks_failed": %s, "collisions": %s, "wall_collisions": %s, "robot_collisions": %s, "deadlocks": %s, "unfinished": %s, "mean_task_s": %s, "sim_s": %s, "wall_s": %s, "redispatches": %s, "fault": "%s", "victim": "%s", "victim_task": "%s", "victim_task_done_by": "%s", "seed": %s, "hosts": %s, "victim_silent_requeues": %s, "victim_rejoined": %s, "victim_done_after_restore": %s, "drop_processes": %s, "drop_received": %s, "drop_dropped": %s}\n' \
+  "$world" "$robots" "$tasks" "${known:-0}" "${done_n:-0}" "${failed:-0}" "$collisions" "${wall_c:--1}" "${robot_c:--1}" "${deadlocks:-0}" "$((tasks - ${done_n:-0} - ${failed:-0}))" \
   "${mean:--1}" "${sim_s:--1}" "$(cat "$tmp/wall_s" 2>/dev/null || echo -1)" "${redispatch:-0}" "$fault" "$victim_out" "$victim_task" "$done_by" "$seed" \
   "$([ "$hosts" = 1 ] && echo true || echo false)" "${silent:-0}" "${rejoined:-0}" "${after:-0}" "$drop_procs" "$drop_r" "$drop_d"

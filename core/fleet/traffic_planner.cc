@@ -431,7 +431,12 @@ bool TrafficExecution::Observe(size_t robot, const Eigen::Vector2d& p) {
   return (a + u * ab - p).norm() <= options_.deviation_m;
 }
 
-int TrafficExecution::Allowed(size_t robot) const {
+int TrafficExecution::Gate(size_t robot, int* blocker) const {
+  if (blocker) *blocker = -1;
+  auto closed = [&](size_t i, size_t by) {
+    if (blocker) *blocker = static_cast<int>(by);
+    return static_cast<int>(i);
+  };
   const auto& mine = routes_[robot];
   for (size_t i = 0; i < mine.size(); ++i) {
     if (static_cast<int>(i) < progress_[robot]) continue;  // already there
@@ -439,23 +444,55 @@ int TrafficExecution::Allowed(size_t robot) const {
       if (o == robot) continue;
       // Its start node counts as visit -1 at step 0.
       if (graph_->InConflict(start_[o].node, mine[i].node) && progress_[o] < 1 && !routes_[o].empty())
-        return static_cast<int>(i);
+        return closed(i, o);
       const auto& theirs = routes_[o];
       for (size_t j = 0; j < theirs.size(); ++j) {
         if (!graph_->InConflict(theirs[j].node, mine[i].node) || theirs[j].step >= mine[i].step) continue;
         // It must have entered the waypoint after j (left j), and be clear of it.
-        if (progress_[o] < static_cast<int>(j) + 2 && j + 1 < theirs.size()) return static_cast<int>(i);
+        if (progress_[o] < static_cast<int>(j) + 2 && j + 1 < theirs.size()) return closed(i, o);
         // (Not for one that has arrived: it may park off its last node's centre, at its target.)
         // (Nor for one that stands at its next node: there it is out of the way by the plan.)
         if (progress_[o] == static_cast<int>(j) + 2 && progress_[o] < static_cast<int>(theirs.size()) &&
             (position_[o] - theirs[j].position).norm() < options_.min_separation_m &&
             (position_[o] - theirs[j + 1].position).norm() > options_.settled_m)
-          return static_cast<int>(i);
-        if (j + 1 == theirs.size()) return static_cast<int>(i);  // it ends there: never (a planning bug)
+          return closed(i, o);
+        if (j + 1 == theirs.size()) return closed(i, o);  // it ends there: never (a planning bug)
       }
     }
   }
   return static_cast<int>(mine.size());
+}
+
+int TrafficExecution::BlockedBy(size_t robot) const {
+  int blocker = -1;
+  const int allowed = Gate(robot, &blocker);
+  return allowed <= progress_[robot] && progress_[robot] < static_cast<int>(routes_[robot].size()) ? blocker : -1;
+}
+
+std::vector<size_t> FindWaitCycle(const std::vector<int>& waits_for) {
+  const size_t n = waits_for.size();
+  // Follow the edges from every robot (each has at most one): a walk that comes back to a
+  // robot of its own walk has found a cycle. 0 = unvisited, 1 = on this walk, 2 = done.
+  std::vector<int> mark(n, 0);
+  for (size_t s = 0; s < n; ++s) {
+    std::vector<size_t> walk;
+    size_t i = s;
+    while (mark[i] == 0) {
+      mark[i] = 1;
+      walk.push_back(i);
+      const int next = waits_for[i];
+      if (next < 0 || static_cast<size_t>(next) >= n) break;
+      i = static_cast<size_t>(next);
+    }
+    if (mark[i] == 1 && waits_for[i] >= 0 && static_cast<size_t>(waits_for[i]) < n &&
+        std::find(walk.begin(), walk.end(), i) != walk.end()) {
+      std::vector<size_t> cycle(std::find(walk.begin(), walk.end(), i), walk.end());
+      std::rotate(cycle.begin(), std::min_element(cycle.begin(), cycle.end()), cycle.end());
+      return cycle;
+    }
+    for (size_t w : walk) mark[w] = 2;
+  }
+  return {};
 }
 
 }  // namespace sonarfleet::fleet

@@ -138,11 +138,19 @@ class TrafficExecution {
   // Waypoint i is allowed when i < Allowed(robot). Once every robot stands at a node the
   // answer depends on the nodes alone, and on them the plan's order has no cycle: no
   // deadlock (Hoenig et al. 2019).
-  int Allowed(size_t robot) const;
+  int Allowed(size_t robot) const { return Gate(robot, nullptr); }
+  // The robot (index) whose earlier visit keeps `robot` out of its next waypoint, or -1
+  // when that waypoint is allowed, the robot has arrived or has no route. Edges of the
+  // wait-for graph (FindWaitCycle).
+  int BlockedBy(size_t robot) const;
   const std::vector<Waypoint>& route(size_t robot) const { return routes_[robot]; }
+  const Eigen::Vector2d& position(size_t robot) const { return position_[robot]; }
   size_t num_robots() const { return routes_.size(); }
 
  private:
+  // Allowed(robot); *blocker (when given) = the robot that closes the first gate, or -1.
+  int Gate(size_t robot, int* blocker) const;
+
   const TrafficGraph* graph_ = nullptr;
   TrafficOptions options_;
   std::vector<Waypoint> start_;               // step 0 of each robot
@@ -150,5 +158,14 @@ class TrafficExecution {
   std::vector<int> progress_;
   std::vector<Eigen::Vector2d> position_;  // last observed, per robot
 };
+
+// A cycle of robots waiting for each other: waits_for[i] is the robot i waits for (-1:
+// none; TrafficExecution::BlockedBy, or the robot in the way of one its avoidance holds
+// back). Returns one cycle in wait order (i, waits_for[i], ...) starting at its smallest
+// index, empty when there is none. Such a cycle never resolves by itself (each waits for
+// the next to move first): the plan's order has none on the nodes, so one means robots
+// are not where the plan's progress has them (stopped short, pushed, mislocalized), or
+// hold each other back physically.
+std::vector<size_t> FindWaitCycle(const std::vector<int>& waits_for);
 
 }  // namespace sonarfleet::fleet

@@ -150,10 +150,16 @@ std::string DriveRoutes(const TrafficGraph& graph, const TrafficPlan& plan, cons
   }
   std::ostringstream why;
   why << "deadlock:";
-  for (size_t i = 0; i < n; ++i)
+  std::vector<int> waits_for(n);
+  for (size_t i = 0; i < n; ++i) {
+    waits_for[i] = ex.BlockedBy(i);
     if (ex.progress(i) < static_cast<int>(ex.route(i).size()))
       why << " " << plan.robots[i].robot_id << " at (" << p[i].transpose() << ") waits to enter waypoint "
           << ex.Allowed(i) << " of " << ex.route(i).size() << ";";
+  }
+  // The server detects this as a wait cycle (FindWaitCycle) and breaks it by a re-plan.
+  why << " cycle:";
+  for (size_t i : FindWaitCycle(waits_for)) why << " " << plan.robots[i].robot_id;
   return why.str();
 }
 
@@ -293,6 +299,20 @@ TEST(TrafficExecution, RobotsStoppingShortAtTheirHoldPointsDoNotJam) {
   EXPECT_GT(jams_without, 0) << "the scenario must jam without the settled rule";
 }
 
+// The corridor test's six robots swapping ends (the robots' starts are the targets: r0 goes
+// to r5's, ...), from where they were (localized, exploring done) when the last task was
+// assigned in a run that jammed.
+std::vector<TrafficRequest> CorridorRunRequests() {
+  const std::vector<Eigen::Vector2d> starts = {{1.2, 0.9}, {1.2, 1.75}, {1.2, 2.6},
+                                               {9.4, 3.0}, {9.4, 2.0},  {8.4, 0.6}};
+  const std::vector<Eigen::Vector2d> at = {{1.46, 0.76}, {1.33, 1.72}, {1.40, 2.27},
+                                           {9.32, 2.90}, {9.23, 1.98}, {8.35, 0.77}};
+  std::vector<TrafficRequest> req;
+  for (size_t i = 0; i < starts.size(); ++i)
+    req.push_back(Go("r" + std::to_string(i), at[i], starts[5 - i], 0, static_cast<int64_t>(i)));
+  return req;
+}
+
 // The corridor test's world and robots (maps/corridor, tests/fleet_corridor_test.sh): six
 // robots swap ends, the older task first. Agents stopping within their hold tolerance
 // (0.1 m) get everyone through with no contact; within the task's 0.25 m, as before, the
@@ -301,15 +321,7 @@ TEST(TrafficExecution, TheCorridorTestsSwapGetsEveryoneThroughWithoutContact) {
   const CorridorWorld world;
   const TrafficOptions& options = world.options;
   const TrafficGraph& graph = world.graph;
-  // The robots' starts are the targets (r0 goes to r5's, ...); the plan starts where they
-  // were (localized, exploring done) when the last task was assigned in a run that jammed.
-  const std::vector<Eigen::Vector2d> starts = {{1.2, 0.9}, {1.2, 1.75}, {1.2, 2.6},
-                                               {9.4, 3.0}, {9.4, 2.0},  {8.4, 0.6}};
-  const std::vector<Eigen::Vector2d> at = {{1.46, 0.76}, {1.33, 1.72}, {1.40, 2.27},
-                                           {9.32, 2.90}, {9.23, 1.98}, {8.35, 0.77}};
-  std::vector<TrafficRequest> req;
-  for (size_t i = 0; i < starts.size(); ++i)
-    req.push_back(Go("r" + std::to_string(i), at[i], starts[5 - i], 0, static_cast<int64_t>(i)));
+  const std::vector<TrafficRequest> req = CorridorRunRequests();
   const TrafficPlan plan = PlanTraffic(graph, req, 0, options);
   ExpectConflictFree(plan);
   for (size_t i = 0; i < req.size(); ++i) {
@@ -322,6 +334,76 @@ TEST(TrafficExecution, TheCorridorTestsSwapGetsEveryoneThroughWithoutContact) {
     jams_at_task_tolerance += DriveRoutes(graph, plan, options, 0.22, seed).rfind("deadlock", 0) == 0;
   }
   EXPECT_GT(jams_at_task_tolerance, 0) << "stopping 0.22 m short (the task's tolerance) must jam as in the run";
+}
+
+// The jam of the run (docs/traffic.md, cause 1) is a cycle of three robots waiting for
+// each other at the corridor's east end; the server's deadlock detection finds it.
+TEST(TrafficExecution, TheCorridorJamIsAThreeRobotWaitCycle) {
+  const CorridorWorld world;
+  const std::vector<TrafficRequest> req = CorridorRunRequests();
+  const TrafficPlan plan = PlanTraffic(world.graph, req, 0, world.options);
+  int jams = 0;
+  for (int seed = 1; seed <= 5; ++seed) {
+    const std::string why = DriveRoutes(world.graph, plan, world.options, 0.22, seed);
+    if (why.rfind("deadlock", 0) != 0) continue;
+    ++jams;
+    // The run's: r1 waits for r4, r4 for r0, r0 for r1 (docs/traffic.md, cause 1).
+    EXPECT_EQ(why.substr(why.find("cycle:") + 6), " r0 r1 r4") << why;
+  }
+  EXPECT_GT(jams, 0);
+}
+
+TEST(FindWaitCycle, FindsTwoAndThreeRobotCyclesAndNothingElse) {
+  EXPECT_EQ(FindWaitCycle({}), std::vector<size_t>{});
+  EXPECT_EQ(FindWaitCycle({-1, -1, -1}), std::vector<size_t>{});
+  EXPECT_EQ(FindWaitCycle({1, 2, -1}), std::vector<size_t>{}) << "a chain ends";
+  EXPECT_EQ(FindWaitCycle({1, 0}), (std::vector<size_t>{0, 1}));
+  EXPECT_EQ(FindWaitCycle({-1, 3, -1, 1}), (std::vector<size_t>{1, 3}));
+  EXPECT_EQ(FindWaitCycle({2, 0, 1}), (std::vector<size_t>{0, 2, 1})) << "in wait order";
+  // A tail into a cycle: the tail is not part of it.
+  EXPECT_EQ(FindWaitCycle({1, 2, 3, 4, 2}), (std::vector<size_t>{2, 3, 4}));
+  EXPECT_EQ(FindWaitCycle({1, 2, 5, 2}), std::vector<size_t>{}) << "an index out of range ends a chain";
+}
+
+// Plans whose robots are not where the execution's progress has them give gate cycles:
+// made by hand here (the planner never makes them: swaps are forbidden).
+TEST(TrafficExecution, WaitCyclesOfTwoAndThreeRobotsOnHandMadePlans) {
+  const Scene sc(RectRooms(4, 4, {{0.1, 0.1, 3.9, 3.9}}));
+  const TrafficGraph& g = sc.graph;
+  const int a = g.NodeAt({0.75, 0.75}), b = g.NodeAt({2.25, 0.75}), c = g.NodeAt({1.25, 2.75});
+  ASSERT_GE(std::min({a, b, c}), 0);
+  auto robot = [](const std::string& id, std::vector<int> nodes) {
+    RobotPlan r;
+    r.robot_id = id;
+    r.outcome = PlanOutcome::kPlanned;
+    r.nodes = std::move(nodes);
+    return r;
+  };
+  auto waits = [](const TrafficExecution& ex) {
+    std::vector<int> w;
+    for (size_t i = 0; i < ex.num_robots(); ++i) w.push_back(ex.BlockedBy(i));
+    return w;
+  };
+  TrafficPlan two;
+  two.step_s = 2;
+  two.robots = {robot("x", {a, b}), robot("y", {b, a})};  // each into the other's start
+  const TrafficExecution ex2(g, two, sc.options);
+  EXPECT_EQ(ex2.BlockedBy(0), 1);
+  EXPECT_EQ(ex2.BlockedBy(1), 0);
+  EXPECT_EQ(FindWaitCycle(waits(ex2)), (std::vector<size_t>{0, 1}));
+  TrafficPlan three;
+  three.step_s = 2;
+  three.robots = {robot("x", {a, b}), robot("y", {b, c}), robot("z", {c, a})};  // a rotation
+  const TrafficExecution ex3(g, three, sc.options);
+  EXPECT_EQ(FindWaitCycle(waits(ex3)), (std::vector<size_t>{0, 1, 2}));
+  // z waits at its node instead (its route goes elsewhere): no cycle, x and y wait in a chain.
+  const int d = g.NodeAt({3.25, 3.25});
+  three.robots[2] = robot("z", {c, c, d});
+  const TrafficExecution chain(g, three, sc.options);
+  EXPECT_EQ(FindWaitCycle(waits(chain)), std::vector<size_t>{});
+  EXPECT_EQ(chain.BlockedBy(0), 1);
+  EXPECT_EQ(chain.BlockedBy(1), 2);
+  EXPECT_EQ(chain.BlockedBy(2), -1);
 }
 
 TEST(TrafficPlanner, TwoNeighboursSwapPlacesWithoutPassingThroughEachOther) {

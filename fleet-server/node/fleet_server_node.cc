@@ -339,6 +339,7 @@ void FleetServerNode::UpdateTraffic(int64_t utime) {
     TrafficRobot tr;
     tr.robot_id = id;
     tr.position = r.view.pose.translation();
+    tr.held_back = r.nav_state == robot_status_t::NAV_AVOIDING || r.nav_state == robot_status_t::NAV_STUCK;
     if (const fleet::TaskRecord* t = book_.TaskOf(id); t && t->state != TaskState::kPaused) {
       tr.goal = t->spec.target.translation();
       tr.task_id = t->spec.id;
@@ -352,6 +353,9 @@ void FleetServerNode::UpdateTraffic(int64_t utime) {
   // The traffic counters show in the server's events (traffic_replans, traffic_yields, ...).
   for (const auto& [name, value] : traffic_->counters().all())
     if (const int64_t by = value - before.Get(name); by != 0) events_.Increment("traffic_" + name, by);
+  // One line per deadlock broken (tests/fleet_run.sh counts them: `deadlocks`).
+  if (traffic_->counters().Get("deadlocks") != before.Get("deadlocks"))
+    std::fprintf(stderr, "fleet-server: traffic deadlock %s\n", traffic_->last_deadlock().c_str());
 }
 
 void FleetServerNode::PublishTaskStatus(const fleet::TaskRecord& t, int64_t utime) {

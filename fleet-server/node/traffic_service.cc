@@ -53,17 +53,94 @@ bool TrafficService::NeedsReplan(int64_t utime, const std::vector<TrafficRobot>&
 void TrafficService::Update(int64_t utime, const std::vector<TrafficRobot>& robots) {
   if (!options_.enabled) return;
   if (NeedsReplan(utime, robots)) Replan(utime, robots);
+  BreakDeadlock(utime, robots);
+}
+
+bool TrafficService::BreakDeadlock(int64_t utime, const std::vector<TrafficRobot>& robots) {
+  const size_t n = plan_.robots.size();
+  std::vector<Eigen::Vector2d> at(n, Eigen::Vector2d::Zero());
+  std::vector<const TrafficRobot*> by_index(n, nullptr);
+  for (const TrafficRobot& r : robots)
+    if (auto it = index_.find(r.robot_id); it != index_.end() && it->second < n) {
+      at[it->second] = r.position;
+      by_index[it->second] = &r;
+    }
+  std::vector<int> waits(n, -1);
+  for (size_t i = 0; i < n; ++i) {
+    const fleet::PlanOutcome o = plan_.robots[i].outcome;
+    if (!by_index[i] || (o != fleet::PlanOutcome::kPlanned && o != fleet::PlanOutcome::kYielding)) continue;
+    waits[i] = execution_.BlockedBy(i);
+    const auto& route = execution_.route(i);
+    const int k = execution_.progress(i);
+    if (waits[i] >= 0 || !by_index[i]->held_back || k >= static_cast<int>(route.size())) continue;
+    // Allowed on but held back: it waits for the nearest robot ahead of it (toward its
+    // next waypoint), within two cells.
+    const Eigen::Vector2d ahead = route[k].position - at[i];
+    double best = 2 * options_.traffic.cell_m;
+    for (size_t j = 0; j < n; ++j) {
+      const double d = (at[j] - at[i]).norm();
+      if (j != i && by_index[j] && d < best && (at[j] - at[i]).dot(ahead) > 0) {
+        best = d;
+        waits[i] = static_cast<int>(j);
+      }
+    }
+  }
+  const std::vector<size_t> cycle = fleet::FindWaitCycle(waits);
+  std::vector<std::string> ids;
+  for (size_t i : cycle) ids.push_back(plan_.robots[i].robot_id);
+  // Across re-plans (a holding robot elsewhere re-plans every holding_replan_s) the same
+  // robots in the same order are the same cycle, until one of them moves on.
+  bool moved_on = ids != cycle_;
+  for (size_t c = 0; c < cycle.size() && !moved_on; ++c)
+    moved_on = (at[cycle[c]] - cycle_from_[c]).norm() > 0.5 * options_.traffic.cell_m;
+  if (moved_on) {
+    // A new cycle (or none): watch it from now.
+    cycle_ = ids;
+    cycle_from_.clear();
+    for (size_t i : cycle) cycle_from_.push_back(at[i]);
+    cycle_since_utime_ = utime;
+    return false;
+  }
+  if (cycle.empty() || (utime - cycle_since_utime_) * 1e-6 < options_.deadlock_s) return false;
+  // A deadlock: the youngest task of the cycle (lowest priority, newest) is planned last.
+  size_t last = cycle.front();
+  for (size_t i : cycle) {
+    const TrafficRobot& a = *by_index[i];
+    const TrafficRobot& b = *by_index[last];
+    if (a.priority < b.priority || (a.priority == b.priority && a.since_utime > b.since_utime)) last = i;
+  }
+  const std::string& victim = plan_.robots[last].robot_id;
+  demoted_[victim] = {utime + static_cast<int64_t>(options_.demoted_s * 1e6), planned_for_[victim]};
+  char for_s[32];
+  std::snprintf(for_s, sizeof(for_s), " for %.1f s", (utime - cycle_since_utime_) * 1e-6);
+  last_deadlock_.clear();
+  for (const std::string& id : ids) last_deadlock_ += id + " -> ";
+  last_deadlock_ += ids.front() + for_s + "; " + victim + " planned last";
+  counters_.Increment("deadlocks");
+  cycle_.clear();
+  Replan(utime, robots);
+  return true;
 }
 
 void TrafficService::Replan(int64_t utime, const std::vector<TrafficRobot>& robots) {
   std::vector<fleet::TrafficRequest> requests;
   index_.clear();
   planned_for_.clear();
+  int lowest = 0;
+  for (const TrafficRobot& r : robots) lowest = std::min(lowest, r.priority);
   for (const TrafficRobot& r : robots) {
     index_[r.robot_id] = requests.size();
     planned_for_[r.robot_id] = GoalKey(r);
     requests.push_back(r);
+    // Planned last after a deadlock, while its goal is the same.
+    if (auto it = demoted_.find(r.robot_id); it != demoted_.end()) {
+      if (utime < it->second.first && it->second.second == GoalKey(r))
+        requests.back().priority = lowest - 1;
+      else
+        demoted_.erase(it);
+    }
   }
+
   plan_ = fleet::PlanTraffic(graph_, requests, utime, options_.traffic);
   execution_ = fleet::TrafficExecution(graph_, plan_, options_.traffic);
   for (size_t i = 0; i < robots.size(); ++i) execution_.Observe(i, robots[i].position);

@@ -27,6 +27,14 @@ struct TrafficServiceOptions {
   // plan by more waits, one behind it (or less ahead) drives on. The order between robots
   // does not depend on it (that is the blocked waypoints').
   double plan_time_slack_s = 4.0;
+  // A wait cycle (fleet::FindWaitCycle: robots waiting at gates for each other, or one its
+  // avoidance holds back waiting for the robot in its way) whose robots have entered no
+  // waypoint for this long is a deadlock: counted (`deadlocks`) and broken at once by a
+  // re-plan from where the robots stand, the cycle's youngest task planned last (around
+  // the others as they are now). Longer than the agent's own recovery from being held
+  // back (navigation::NavigatorOptions::max_held_back_s), which gets its chance first.
+  double deadlock_s = 15.0;
+  double demoted_s = 60.0;  // the robot planned last stays last this long, unless its goal changes
 };
 
 // The reservation time of a waypoint a robot may not enter yet (until a later directive).
@@ -36,6 +44,7 @@ inline constexpr int64_t kBlockedUtime = INT64_MAX;
 // goal: idle), and the task it was planned for.
 struct TrafficRobot : fleet::TrafficRequest {
   std::string task_id;
+  bool held_back = false;  // its navigation reports avoiding or stuck: maybe a robot in its way
 };
 
 class TrafficService {
@@ -53,11 +62,16 @@ class TrafficService {
   // The plan outcome for a robot (kIdle when unknown).
   fleet::PlanOutcome OutcomeOf(const std::string& id) const;
   const Counters& counters() const { return counters_; }
+  // The last deadlock broken, e.g. "r0 -> r1 -> r4 -> r0 for 15.0 s; r4 planned last"
+  // ("" when none yet).
+  const std::string& last_deadlock() const { return last_deadlock_; }
   const fleet::TrafficGraph& graph() const { return graph_; }
 
  private:
   bool NeedsReplan(int64_t utime, const std::vector<TrafficRobot>& robots);
   void Replan(int64_t utime, const std::vector<TrafficRobot>& robots);
+  // Follows wait cycles; on a deadlock re-plans (true).
+  bool BreakDeadlock(int64_t utime, const std::vector<TrafficRobot>& robots);
 
   TrafficServiceOptions options_;
   fleet::TrafficGraph graph_;
@@ -68,6 +82,13 @@ class TrafficService {
   int64_t last_replan_utime_ = -1;
   bool deviated_ = false;
   Counters counters_;
+  // The wait cycle being watched (robot ids in wait order), since when, and where its
+  // robots were then; robots planned last after a deadlock (until, and the goal key then).
+  std::vector<std::string> cycle_;
+  std::vector<Eigen::Vector2d> cycle_from_;
+  int64_t cycle_since_utime_ = 0;
+  std::map<std::string, std::pair<int64_t, std::string>> demoted_;
+  std::string last_deadlock_;
 };
 
 }  // namespace sonarfleet::server

@@ -75,6 +75,50 @@ TEST_F(TrafficServiceTest, HeadOnTheYoungerTaskWaitsOutsideTheCorridorUntilTheOt
   EXPECT_EQ(FirstBlocked(Directive("b")), Directive("b").num_waypoints);
 }
 
+// Issue 5 item 3: a wait cycle is detected and broken. Head-on as above; a, allowed
+// through, stops short of the east mouth, its avoidance holding it back from b, who waits
+// for a to pass: each waits for the other. After deadlock_s with no one moving it is a
+// deadlock: counted, and the plan made again with the younger task (b) planned last.
+TEST_F(TrafficServiceTest, AWaitCycleIsADeadlockBrokenByAReplanWithTheYoungerLast) {
+  std::vector<TrafficRobot> robots = {Robot("a", {1.25, 1.5}, Eigen::Vector2d(8.75, 2.25), 1),
+                                      Robot("b", {9.25, 0.6}, Eigen::Vector2d(1.25, 2.25), 2)};
+  int64_t t = 10 * kS;
+  service_.Update(t, robots);
+  const robot_directive_t a = Directive("a"), b = Directive("b");
+  const int blocked = FirstBlocked(b);
+  ASSERT_GT(blocked, 0);
+  const Eigen::Vector2d b_waits(b.waypoints[blocked - 1].x_m, b.waypoints[blocked - 1].y_m);
+  robots[1].position = b_waits;
+  // a along its route up to the first waypoint within 1.1 m of b (two cells: 1.0 m).
+  for (const auto& w : a.waypoints) {
+    robots[0].position = {w.x_m, w.y_m};
+    service_.Update(t += kS, robots);
+    if ((robots[0].position - b_waits).norm() < 1.1) break;
+  }
+  ASSERT_LT((robots[0].position - b_waits).norm(), 1.1);
+  ASSERT_FALSE(service_.Waiting("a"));
+  ASSERT_TRUE(service_.Waiting("b"));
+  const int64_t replans = service_.counters().Get("replans");
+  // Not held back: b waits for a, a for nobody: no cycle, however long.
+  for (int i = 0; i < 30; ++i) service_.Update(t += kS, robots);
+  EXPECT_EQ(service_.counters().Get("deadlocks"), 0);
+  // Held back (avoiding): the cycle a -> b -> a, a deadlock after deadlock_s.
+  robots[0].held_back = true;
+  const int64_t since = t;
+  while (service_.counters().Get("deadlocks") == 0 && t < since + 60 * kS) service_.Update(t += kS, robots);
+  EXPECT_EQ(service_.counters().Get("deadlocks"), 1);
+  EXPECT_NEAR((t - since) * 1e-6, TrafficServiceOptions{}.deadlock_s, 1.0 + 1e-9);
+  EXPECT_EQ(service_.last_deadlock().rfind("a -> b -> a for 1", 0), 0) << service_.last_deadlock();
+  EXPECT_NE(service_.last_deadlock().find("b planned last"), std::string::npos) << service_.last_deadlock();
+  EXPECT_GT(service_.counters().Get("replans"), replans) << "broken by a re-plan";
+  // a moves on (its recovery, a new route): the watch starts again, no second deadlock.
+  robots[0].position += Eigen::Vector2d(-0.6, 0.0);
+  const int64_t deadlocks = service_.counters().Get("deadlocks");
+  service_.Update(t += kS, robots);
+  for (int i = 0; i < 10; ++i) service_.Update(t += kS, robots);
+  EXPECT_EQ(service_.counters().Get("deadlocks"), deadlocks);
+}
+
 TEST_F(TrafficServiceTest, ReplansWhenAGoalChangesOrARobotLeavesItsRoute) {
   std::vector<TrafficRobot> robots = {Robot("a", {1.25, 1.5}, Eigen::Vector2d(8.75, 2.25))};
   service_.Update(0, robots);

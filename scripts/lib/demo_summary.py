@@ -45,7 +45,7 @@ def figures(rig, out, which):
         "sonar_pos_err_m_max": max((x["error_m"] for x in sonars), default=None),
         "sonar_ang_err_deg_max": max((x["error_deg"] for x in sonars), default=None),
         "map_occupied_cells": (m or {}).get("map", {}).get("occupied_cells"),
-        **{key: (f or {}).get(key) for key in ("tasks", "tasks_done", "tasks_failed", "deadlocks", "wall_collisions",
+        **{key: (f or {}).get(key) for key in ("tasks", "tasks_done", "tasks_failed", "deadlocks", "unfinished", "wall_collisions",
                                                   "robot_collisions", "mean_task_s", "sim_s", "wall_s")},
         # Goals an agent reported reached while truly > 0.5 m from where it believed it was.
         "goals_elsewhere": sum(v.get("goals_elsewhere", 0) for v in (r or {}).get("robots", {}).values()),
@@ -87,7 +87,7 @@ def main():
                                      "the world's ground truth (--map truth), not the rig's map"))
     f = load(os.path.join(out, "fleet.json"))
     if f:
-        print(f"tasks: {f['tasks_done']}/{f['tasks']} done, {f['tasks_failed']} failed, {f['deadlocks']} unfinished; "
+        print(f"tasks: {f['tasks_done']}/{f['tasks']} done, {f['tasks_failed']} failed, {f.get('unfinished', f['deadlocks'])} unfinished, {f['deadlocks']} deadlocks broken; "
               f"mean task {f['mean_task_s']} s; {f['sim_s']} s of sim time in {f['wall_s']} s; "
               f"collisions: {f['wall_collisions']} with walls, {f['robot_collisions']} between robots")
     r = load(os.path.join(out, "render.json"))
