@@ -102,14 +102,21 @@ bool TrafficService::BreakDeadlock(int64_t utime, const std::vector<TrafficRobot
     return false;
   }
   if (cycle.empty() || (utime - cycle_since_utime_) * 1e-6 < options_.deadlock_s) return false;
-  // A deadlock: the youngest task of the cycle (lowest priority, newest) is planned last.
-  size_t last = cycle.front();
+  // A deadlock: the youngest task of the cycle (lowest priority, newest) is planned last;
+  // when the same cycle comes back, the youngest of those not planned last already.
+  auto demoted = [&](size_t i) {
+    auto it = demoted_.find(plan_.robots[i].robot_id);
+    return it != demoted_.end() && utime < it->second.first;
+  };
+  const bool all_demoted = std::all_of(cycle.begin(), cycle.end(), demoted);
+  std::optional<size_t> last;
   for (size_t i : cycle) {
+    if (demoted(i) && !all_demoted) continue;
     const TrafficRobot& a = *by_index[i];
-    const TrafficRobot& b = *by_index[last];
-    if (a.priority < b.priority || (a.priority == b.priority && a.since_utime > b.since_utime)) last = i;
+    const TrafficRobot* b = last ? by_index[*last] : nullptr;
+    if (!b || a.priority < b->priority || (a.priority == b->priority && a.since_utime > b->since_utime)) last = i;
   }
-  const std::string& victim = plan_.robots[last].robot_id;
+  const std::string& victim = plan_.robots[*last].robot_id;
   demoted_[victim] = {utime + static_cast<int64_t>(options_.demoted_s * 1e6), planned_for_[victim]};
   char for_s[32];
   std::snprintf(for_s, sizeof(for_s), " for %.1f s", (utime - cycle_since_utime_) * 1e-6);

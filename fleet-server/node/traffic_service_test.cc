@@ -111,6 +111,11 @@ TEST_F(TrafficServiceTest, AWaitCycleIsADeadlockBrokenByAReplanWithTheYoungerLas
   EXPECT_EQ(service_.last_deadlock().rfind("a -> b -> a for 1", 0), 0) << service_.last_deadlock();
   EXPECT_NE(service_.last_deadlock().find("b planned last"), std::string::npos) << service_.last_deadlock();
   EXPECT_GT(service_.counters().Get("replans"), replans) << "broken by a re-plan";
+  // Still standing as they were, and a still held back: the new plan has them in the same
+  // cycle, and the second time the other one is planned last.
+  for (int i = 0; i < 20; ++i) service_.Update(t += kS, robots);
+  EXPECT_EQ(service_.counters().Get("deadlocks"), 2);
+  EXPECT_NE(service_.last_deadlock().find("a planned last"), std::string::npos) << service_.last_deadlock();
   // a moves on (its recovery, a new route): the watch starts again, no second deadlock.
   robots[0].position += Eigen::Vector2d(-0.6, 0.0);
   const int64_t deadlocks = service_.counters().Get("deadlocks");
