@@ -88,4 +88,4 @@ add_test(NAME multiprocess.fleet_corridor
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fleet_corridor_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} --hosts)
 set_tests_properties(multiprocess.fleet_corridor PROPERTIES LABELS multiprocess TIMEOUT 600 RUN_SERIAL TRUE)
 # Enabled: 20 of 20 runs passed after the jam and contact fixes (docs/traffic.md, "The corridor jam");
-# after the held-back fix 84 of 85, no jam (docs/traffic.md, "Held back for good").
+# after the held-back fix 99 of 100, no jam (docs/traffic.md, "Held back for good").
