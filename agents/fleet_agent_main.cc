@@ -56,7 +56,7 @@ bool ParsePatrol(const std::string& text, std::vector<navigation::Goal>* goals) 
 }  // namespace
 
 int main(int argc, char** argv) {
-  Flags flags(argc, argv, {"help", "allow-unsigned", "no-calibration"});
+  Flags flags(argc, argv, {"help", "allow-unsigned", "no-calibration", "evidence-scatter-only"});
   if (flags.Has("help")) {
     std::printf("usage: fleet-agent --robot ID [--map MAP.yaml|server] [--model NAME] [--seed S] [--url URL]\n"
                 "                   [--patrol \"x,y;x,y\"] [--patrol-random N] [--robots-dir DIR]\n"
@@ -70,7 +70,8 @@ int main(int argc, char** argv) {
                 "  --calibration CAL.yaml: this robot's calibration (else the one served on CALIBRATION_<id>).\n"
                 "  --no-calibration: ignore CALIBRATION_<id> (nominal parameters; to measure the difference).\n"
                 "  --lost-evidence E: go lost when the readings' evidence against the estimate sums to E\n"
-                "    (MclOptions::lost_evidence; default %.0f, negative: off).\n"
+                "    (MclOptions::lost_evidence; default %.0f, negative: off); --evidence-scatter-only:\n"
+                "    a localized robot then only gets uniform particles (MclOptions::evidence_scatter_only).\n"
                 "       fleet-agent --replay LOG --robot ID --map MAP.yaml --trajectory OUT [--model NAME] [--seed S]\n",
                 agents::FleetAgentOptions().localizer.mcl.lost_evidence);
     return 0;
@@ -93,6 +94,7 @@ int main(int argc, char** argv) {
   options.allow_unsigned_directives = flags.Bool("allow-unsigned");
   options.apply_served_calibration = !flags.Bool("no-calibration");
   options.localizer.mcl.lost_evidence = flags.Double("lost-evidence", options.localizer.mcl.lost_evidence);
+  options.localizer.mcl.evidence_scatter_only = flags.Bool("evidence-scatter-only");
   if (const std::string e = flags.Errors(); !e.empty()) {
     std::fprintf(stderr, "fleet-agent: %s\n", e.c_str());
     return 2;

@@ -89,7 +89,7 @@ bool WriteSamples(const std::string& path, const std::vector<sim::LocalizationSa
 }  // namespace
 
 int main(int argc, char** argv) {
-  Flags flags(argc, argv, {"no-kidnap", "wander", "compare-laser", "filter-truth"});
+  Flags flags(argc, argv, {"no-kidnap", "wander", "compare-laser", "filter-truth", "evidence-scatter-only"});
   const auto worlds = Split(flags.String("worlds", "classroom,office,willow"));
   const int runs = static_cast<int>(flags.Int("runs", 20));
   const uint64_t seed = static_cast<uint64_t>(flags.Int("seed", 1));
@@ -128,6 +128,7 @@ int main(int argc, char** argv) {
   mcl.consistency_alpha = flags.Double("consistency-alpha", mcl.consistency_alpha);
   mcl.lost_evidence = flags.Double("lost-evidence", mcl.lost_evidence);
   mcl.lost_taboo_m = flags.Double("lost-taboo", mcl.lost_taboo_m);
+  mcl.evidence_scatter_only = flags.Bool("evidence-scatter-only");
   mcl.evidence_agree = flags.Double("evidence-agree", mcl.evidence_agree);
   mcl.evidence_silent = flags.Double("evidence-silent", mcl.evidence_silent);
   mcl.evidence_longer = flags.Double("evidence-longer", mcl.evidence_longer);

@@ -270,7 +270,7 @@ void SonarMcl::FinishCorrection(float max_lw, double w_avg,
   const double lost_below = options_.lost_min_consistency >= 0.0
                                 ? options_.lost_min_consistency
                                 : options_.localized_min_consistency - options_.consistency_hysteresis;
-  bool evidence_confirms = false;
+  bool evidence_confirms = false, evidence_scatter = false;
   if (options_.lost_evidence > 0) {
     // Evidence that the estimate is the wrong place, summed while the cloud is tight (a
     // spread cloud's mean is no place): CUSUM of per-reading log-likelihood ratios.
@@ -285,9 +285,13 @@ void SonarMcl::FinishCorrection(float max_lw, double w_avg,
       // Each crossing is new evidence (the sum starts over): the first makes the filter
       // lost, a second one before it is localized again confirms it was no passing dip.
       evidence_cusum_ = 0.0;
-      evidence_confirms = rejected_once_;
-      rejected_once_ = true;
-      if (estimate_.state != MclState::kLost) BecomeLost(MclLostReason::kDisagree);
+      if (options_.evidence_scatter_only && estimate_.state == MclState::kLocalized) {
+        evidence_scatter = true;  // look elsewhere, but stay localized unless the cloud moves
+      } else {
+        evidence_confirms = rejected_once_;
+        rejected_once_ = true;
+        if (estimate_.state != MclState::kLost) BecomeLost(MclLostReason::kDisagree);
+      }
     }
   } else {
     const bool disagree = lenient_consistency_ewma_ < lost_below;
@@ -310,10 +314,12 @@ void SonarMcl::FinishCorrection(float max_lw, double w_avg,
     localized_streak_ = 0;
     if (estimate_.state == MclState::kLocalized) BecomeLost(MclLostReason::kMisfit);
   }
-  const bool scatter = scatter_armed_ && (evidence_confirms || disagree_streak_ >= options_.lost_confirm_updates ||
-                                       (estimate_.lost_reason == MclLostReason::kMisfit &&
-                                        estimate_.state != MclState::kLocalized &&
-                                        misfit_streak_ >= options_.lost_injection_updates + options_.lost_confirm_updates));
+  const bool misfit_confirmed = estimate_.lost_reason == MclLostReason::kMisfit &&
+                                estimate_.state != MclState::kLocalized &&
+                                misfit_streak_ >= options_.lost_injection_updates + options_.lost_confirm_updates;
+  const bool scatter = evidence_scatter ||
+                       (scatter_armed_ && (evidence_confirms || disagree_streak_ >= options_.lost_confirm_updates ||
+                                           misfit_confirmed));
   if (scatter && options_.lost_global_particles > 0) {
     scatter_armed_ = false;
     if (!resample) Resample(0.0);  // equal weights, so the uniform ones weigh as much

@@ -101,6 +101,11 @@ struct MclOptions {
   // the classroom's desks, which the sonar sees only face-on, it makes correct robots lost
   // and 2 of 3 crowded agents reached no goal (multiprocess.agents_localize_and_reach_goals).
   double lost_evidence = -1.0;
+  // With lost_evidence: a localized filter whose evidence crosses it stays localized and
+  // only gets the lost_global_particles uniform particles (if its place is right they die
+  // out, if not the cloud moves or spreads and is lost for that). No needless losses, but a
+  // look-alike place that the likelihood fits as well is kept (README).
+  bool evidence_scatter_only = false;
   double evidence_agree = -0.2;   // ln(0.77 / 0.94): an agreeing reading
   double evidence_silent = 1.0;   // ln(0.11 / 0.04): no echo from a surface facing the cone
   double evidence_longer = 1.6;   // ln(0.12 / 0.025): an echo from behind the mapped surface
