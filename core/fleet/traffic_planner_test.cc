@@ -226,7 +226,6 @@ TEST(TrafficGraph, NodesKeepClearOfTheWallsWhereTheSquareHasRoom) {
 
 TEST(TrafficPlanner, CrossingRobotsNeverMeet) {
   const Scene sc(RectRooms(8, 8, {{0.1, 0.1, 7.9, 7.9}}));
-  const TrafficGraph& g = sc.graph;
   const auto req = Pair({0.75, 3.75}, {7.25, 3.75}, {3.75, 0.75}, {3.75, 7.25});
   const TrafficPlan plan = PlanAndCheck(sc, req);
   EXPECT_EQ(plan.robots[0].nodes.size(), 14u) << "the older request goes straight: 13 cells";
@@ -408,7 +407,6 @@ TEST(TrafficExecution, WaitCyclesOfTwoAndThreeRobotsOnHandMadePlans) {
 
 TEST(TrafficPlanner, TwoNeighboursSwapPlacesWithoutPassingThroughEachOther) {
   const Scene sc(RectRooms(4, 4, {{0.1, 0.1, 3.9, 3.9}}));
-  const TrafficGraph& g = sc.graph;
   const auto req = Pair({1.75, 1.75}, {2.25, 1.75}, {2.25, 1.75}, {1.75, 1.75});
   const TrafficPlan plan = PlanAndCheck(sc, req);
   EXPECT_GT(plan.robots[1].nodes.size(), 2u) << "b steps aside";
