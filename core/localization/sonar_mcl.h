@@ -97,9 +97,9 @@ struct MclOptions {
   // second crossing before the filter is localized again confirms the loss (the uniform
   // particles below). Any tight cloud is checked, so a wrong one is not localized either.
   // <= 0: the share above decides. Off by default: at 20 it meets the 2 % floor before the
-  // kidnapping in the classroom and on Willow (README, *Localization results*), but next to
-  // the classroom's desks, which the sonar sees only face-on, it makes correct robots lost
-  // and 2 of 3 crowded agents reached no goal (multiprocess.agents_localize_and_reach_goals).
+  // kidnapping in the classroom and on Willow (README, *Localization results*), but in the
+  // aisles between the classroom's desks it makes correct robots lost, and 2 of 3 crowded
+  // agents reached no goal (multiprocess.agents_localize_and_reach_goals).
   double lost_evidence = -1.0;
   // With lost_evidence: a localized filter whose evidence crosses it stays localized and
   // only gets the lost_global_particles uniform particles (if its place is right they die
