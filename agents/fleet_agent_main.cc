@@ -56,7 +56,7 @@ bool ParsePatrol(const std::string& text, std::vector<navigation::Goal>* goals) 
 }  // namespace
 
 int main(int argc, char** argv) {
-  Flags flags(argc, argv, {"help", "allow-unsigned", "no-calibration", "evidence-scatter-only"});
+  Flags flags(argc, argv, {"help", "allow-unsigned", "no-calibration", "evidence-scatter-only", "no-rival-audit"});
   if (flags.Has("help")) {
     std::printf("usage: fleet-agent --robot ID [--map MAP.yaml|server] [--model NAME] [--seed S] [--url URL]\n"
                 "                   [--patrol \"x,y;x,y\"] [--patrol-random N] [--robots-dir DIR]\n"
@@ -72,6 +72,8 @@ int main(int argc, char** argv) {
                 "  --lost-evidence E: go lost when the readings' evidence against the estimate sums to E\n"
                 "    (MclOptions::lost_evidence; default %.0f, negative: off); --evidence-scatter-only:\n"
                 "    a localized robot then only gets uniform particles (MclOptions::evidence_scatter_only).\n"
+                "  --no-rival-audit: localized without checking the map for a look-alike place\n"
+                "    (SonarLocalizerOptions::audit; to measure the difference).\n"
                 "       fleet-agent --replay LOG --robot ID --map MAP.yaml --trajectory OUT [--model NAME] [--seed S]\n",
                 agents::FleetAgentOptions().localizer.mcl.lost_evidence);
     return 0;
@@ -95,6 +97,7 @@ int main(int argc, char** argv) {
   options.apply_served_calibration = !flags.Bool("no-calibration");
   options.localizer.mcl.lost_evidence = flags.Double("lost-evidence", options.localizer.mcl.lost_evidence);
   options.localizer.mcl.evidence_scatter_only = flags.Bool("evidence-scatter-only");
+  options.localizer.audit = !flags.Bool("no-rival-audit");
   if (const std::string e = flags.Errors(); !e.empty()) {
     std::fprintf(stderr, "fleet-agent: %s\n", e.c_str());
     return 2;

@@ -8,6 +8,7 @@
 #include <cstdlib>
 
 #include "bench_json.h"
+#include "core/localization/rival_audit.h"
 #include "core/localization/sonar_mcl.h"
 #include "core/sensors/sonar_model.h"
 #include "sim/engine/world.h"
@@ -85,6 +86,41 @@ void BM_GlobalInit100k(benchmark::State& state) {
 }
 BENCHMARK(BM_GlobalInit100k)->Unit(benchmark::kMillisecond);
 
+// The rival audit (core/localization/rival_audit.h) on the office map: the readings of
+// 3 m of travel (r0 turning on the spot at its start, 0.2 m per rad) searched over the
+// whole map. It runs when a filter would become localized and every 3 m while localized.
+void BM_RivalAudit(benchmark::State& state) {
+  Setup& s = Office();
+  const auto& model = s.world.robots[0].nominal;
+  std::vector<localization::AuditMount> mounts;
+  for (const auto& m : model.sonar.mounts) mounts.push_back({m.index, m.pose});
+  localization::RivalAudit audit(localization::RivalAuditOptions{}, mounts);
+  const grid::OccupancyGrid map = sim::SonarGroundTruthMap(s.world);
+  grid::DistanceFieldOptions df;
+  df.unknown_is_occupied = true;
+  const sensors::RangeScene scene(grid::DistanceField(map, df), {});
+  std::mt19937_64 rng(2);
+  geometry::Pose2 pose = s.truth;
+  for (int k = 0; k <= 160; ++k) {
+    pose.theta = geometry::NormalizeAngle(s.truth.theta + 0.1 * k);
+    std::vector<std::pair<int, double>> readings;
+    for (const auto& m : model.sonar.mounts) {
+      const auto e = sensors::SimulateSonarEcho(scene, pose * m.pose, model.sonar.model, rng);
+      readings.emplace_back(m.index, e.status == sensors::SonarStatus::kValid ? e.range_m : -1.0);
+    }
+    audit.AddScan(pose, readings);
+  }
+  const localization::SonarLikelihood likelihood(*s.table);
+  localization::RivalAuditResult r;
+  for (auto _ : state) {
+    r = audit.Audit(pose, *s.table, likelihood);
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["margin"] = r.margin();
+  state.counters["readings"] = r.readings;
+}
+BENCHMARK(BM_RivalAudit)->Unit(benchmark::kMillisecond)->Repetitions(3)->ReportAggregatesOnly(false);
+
 }  // namespace
 }  // namespace sonarfleet::bench
 
@@ -103,6 +139,7 @@ int main(int argc, char** argv) {
     Setup& s = Office();
     return "{\"update_ms_median\": " + JsonNumber(ms("BM_Update5000x8")) +
            ", \"init_100k_ms\": " + JsonNumber(ms("BM_GlobalInit100k")) +
+           ", \"rival_audit_ms_median\": " + JsonNumber(ms("BM_RivalAudit")) +
            ", \"tables_mb\": " + JsonNumber(s.table->memory_bytes() / 1e6) +
            ", \"table_build_s_one_core\": " + JsonNumber(s.table_build_s) +
            ", \"particles\": 5000, \"sonars\": 8, \"world\": \"office\"}";

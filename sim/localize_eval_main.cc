@@ -89,7 +89,7 @@ bool WriteSamples(const std::string& path, const std::vector<sim::LocalizationSa
 }  // namespace
 
 int main(int argc, char** argv) {
-  Flags flags(argc, argv, {"no-kidnap", "wander", "compare-laser", "filter-truth", "evidence-scatter-only"});
+  Flags flags(argc, argv, {"no-kidnap", "wander", "compare-laser", "filter-truth", "evidence-scatter-only", "no-rival-audit", "print-audits"});
   const auto worlds = Split(flags.String("worlds", "classroom,office,willow"));
   const int runs = static_cast<int>(flags.Int("runs", 20));
   const uint64_t seed = static_cast<uint64_t>(flags.Int("seed", 1));
@@ -101,6 +101,7 @@ int main(int argc, char** argv) {
   const bool wander = flags.Bool("wander");
   // --bystanders N: N more robots wander in the world (unmapped obstacles in front of the sonars).
   const int bystanders = static_cast<int>(flags.Int("bystanders", 0));
+  const bool print_audits = flags.Bool("print-audits");  // each rival audit, with the truth
   // The laser comparison: the reference robot's laser (config/robots/reference.yaml) on
   // the same runs, through the same filter with a likelihood field (extra laser_* keys).
   const bool compare_laser = flags.Bool("compare-laser");
@@ -129,6 +130,11 @@ int main(int argc, char** argv) {
   mcl.lost_evidence = flags.Double("lost-evidence", mcl.lost_evidence);
   mcl.lost_taboo_m = flags.Double("lost-taboo", mcl.lost_taboo_m);
   mcl.evidence_scatter_only = flags.Bool("evidence-scatter-only");
+  localizer.audit = !flags.Bool("no-rival-audit");
+  localizer.audit_confirm_margin = flags.Double("audit-confirm-margin", localizer.audit_confirm_margin);
+  localizer.audit_switch_margin = flags.Double("audit-switch-margin", localizer.audit_switch_margin);
+  localizer.audit_period_m = flags.Double("audit-period", localizer.audit_period_m);
+  localizer.audit_options.history_m = flags.Double("audit-history", localizer.audit_options.history_m);
   mcl.evidence_agree = flags.Double("evidence-agree", mcl.evidence_agree);
   mcl.evidence_silent = flags.Double("evidence-silent", mcl.evidence_silent);
   mcl.evidence_longer = flags.Double("evidence-longer", mcl.evidence_longer);
@@ -212,6 +218,7 @@ int main(int argc, char** argv) {
       o.filter_uses_truth = filter_truth;
       o.goal_directed = !wander;
       o.bystanders = bystanders;
+      o.print_audits = print_audits;
       o.laser_field = field;
       if (laser) o.laser = *laser;
       const auto r = sim::RunLocalization(*world, table, o);

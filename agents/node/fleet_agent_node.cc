@@ -341,7 +341,7 @@ bool FleetAgentNode::ApplyCalibration(const io::RobotCalibrationRecord& calibrat
   calibrated_ = true;
   calibration_utime_ = calibration.calibrated_utime;
   ++calibrations_applied_;
-  localizer_.mcl().SetMounts(model_.sonar.mounts);  // the particles stay
+  localizer_.SetMounts(model_.sonar.mounts);  // the particles stay
   if (tick_odometry_) {
     // Dead reckoning on from here with the calibrated wheels, continuing the same frame.
     kinematics::DiffDriveParams p = model_.kinematics;
@@ -367,7 +367,7 @@ kinematics::Twist FleetAgentNode::ForDriver(const kinematics::Twist& twist) cons
 
 void FleetAgentNode::SetMap(const grid::OccupancyGrid& map, std::shared_ptr<const localization::SonarRangeTable> table,
                             int64_t version) {
-  localizer_.mcl().SetTable(std::move(table));
+  localizer_.SetTable(std::move(table));
   navigator_.SetMap(map);
   options_.map_version = version;
 }

@@ -69,8 +69,19 @@ Result<ReplayStats> ReplayLocalization(const std::string& log_path, const std::s
       continue;
     }
     // Updates are decided at odometry times, as the live agent does at its ticks.
+    const int audits_before = localizer.audit_counts().audits;
     if (ev->channel != odom_channel || !localizer.Update(utime)) continue;
     const auto& e = localizer.estimate();
+    if (localizer.audit_counts().audits != audits_before) {
+      const auto& a = localizer.last_audit();
+      std::fprintf(stderr, "fleet-agent --replay: t=%.2f s audit over %.1f m (%d readings): estimate (%.2f, %.2f, %.0f deg) %.1f",
+                   utime * 1e-6, a.history_m, a.readings, a.estimate.x, a.estimate.y, a.estimate.theta * 180.0 / M_PI,
+                   a.estimate_log_likelihood);
+      if (a.rival)
+        std::fprintf(stderr, ", rival (%.2f, %.2f, %.0f deg) %.1f, margin %.1f", a.rival->x, a.rival->y,
+                     a.rival->theta * 180.0 / M_PI, a.rival_log_likelihood, a.margin());
+      std::fprintf(stderr, " -> %s\n", e.state == localization::MclState::kLocalized ? "localized" : "not localized");
+    }
     const bool localized = e.state == localization::MclState::kLocalized;
     ++stats.updates;
     stats.localized_updates += localized;

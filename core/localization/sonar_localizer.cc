@@ -4,6 +4,16 @@
 
 namespace sonarfleet::localization {
 
+namespace {
+
+std::vector<AuditMount> AuditMounts(const std::vector<robot::SonarMount>& mounts) {
+  std::vector<AuditMount> out;
+  for (const auto& m : mounts) out.push_back({m.index, m.pose});
+  return out;
+}
+
+}  // namespace
+
 bool UpdateDue(const SonarLocalizerOptions& o, const geometry::Pose2& delta, int64_t utime,
                int64_t last_update_utime) {
   return std::hypot(delta.x, delta.y) >= o.update_min_travel_m || std::abs(delta.theta) >= o.update_min_rotation_rad ||
@@ -12,8 +22,17 @@ bool UpdateDue(const SonarLocalizerOptions& o, const geometry::Pose2& delta, int
 
 SonarLocalizer::SonarLocalizer(std::shared_ptr<const SonarRangeTable> table, const robot::RobotModel& model,
                                const SonarLocalizerOptions& options, uint64_t seed)
-    : options_(options), mcl_(std::move(table), model, options.mcl, seed) {
+    : options_(options),
+      mcl_(std::move(table), model, options.mcl, seed),
+      audit_(options.audit_options, AuditMounts(model.sonar.mounts)) {
   mcl_.InitializeUniform(options_.mcl.initial_particles);
+}
+
+void SonarLocalizer::SetTable(std::shared_ptr<const SonarRangeTable> table) { mcl_.SetTable(std::move(table)); }
+
+int SonarLocalizer::SetMounts(const std::vector<robot::SonarMount>& mounts) {
+  audit_.SetMounts(AuditMounts(mounts));
+  return mcl_.SetMounts(mounts);
 }
 
 void SonarLocalizer::OnOdometry(const sensors::OdometryMeasurement& odometry) {
@@ -35,11 +54,47 @@ bool SonarLocalizer::Update(int64_t utime) {
   obs.reserve(fresh_.size());
   for (const auto& [index, o] : fresh_) obs.push_back(o);
   fresh_.clear();
+  const MclState before = mcl_.estimate().state;
   mcl_.Predict(delta);
   mcl_.Correct(obs);
   odom_at_update_ = odom_pose_;
   last_update_utime_ = utime;
+  if (options_.audit) {
+    std::vector<std::pair<int, double>> readings;
+    readings.reserve(obs.size());
+    for (const auto& o : obs) readings.emplace_back(o.index, o.echo ? o.range_m : -1.0);
+    audit_.AddScan(odom_pose_, readings);
+    travel_since_audit_m_ += std::hypot(delta.x, delta.y) + 0.2 * std::abs(geometry::NormalizeAngle(delta.theta));
+    const MclState now = mcl_.estimate().state;
+    if (before == MclState::kLocalized && now != MclState::kLocalized) {
+      audit_.Clear();  // lost (kidnapped?): the readings before may be of another place
+    } else if (now == MclState::kLocalized && before != MclState::kLocalized) {
+      RunAudit(true);
+    } else if (now == MclState::kLocalized && travel_since_audit_m_ >= options_.audit_period_m) {
+      RunAudit(false);
+    }
+  }
   return true;
+}
+
+void SonarLocalizer::RunAudit(bool confirming) {
+  travel_since_audit_m_ = 0.0;
+  if (audit_.history_m() < options_.audit_min_history_m) return;  // nothing to judge yet: as MCL says
+  last_audit_ = audit_.Audit(mcl_.estimate().pose, mcl_.table(), mcl_.likelihood());
+  if (!last_audit_.valid) return;
+  ++audit_counts_.audits;
+  const double margin = last_audit_.margin();
+  const bool doubt = confirming ? margin > -options_.audit_confirm_margin : margin > options_.audit_switch_margin;
+  if (!doubt) {
+    audit_counts_.confirmed += confirming;
+    return;
+  }
+  (confirming ? audit_counts_.rejected : audit_counts_.switched)++;
+  // A rival that fits better gets particles; one that fits about as well only delays the
+  // localization (particles there could make a right filter jump to the twin).
+  if (margin > 0.0)
+    mcl_.AddHypothesis(*last_audit_.rival, Eigen::Vector3d(0.1, 0.1, 0.05), options_.audit_hypothesis_particles);
+  mcl_.Unconfirm();
 }
 
 }  // namespace sonarfleet::localization

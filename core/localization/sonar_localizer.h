@@ -1,11 +1,14 @@
 #pragma once
 // SonarMcl fed by a robot's raw data streams: odometry (dead-reckoned poses) and sonar
 // scans, with the update policy of AMCL (update after enough motion, or after a while
-// standing still). Shared by fleet-agent, its offline replay and the simulation
-// experiments, so they all localize the same way.
+// standing still), and the rival audit (rival_audit.h) that confirms a localization.
+// Shared by fleet-agent, its offline replay and the simulation experiments, so they all
+// localize the same way.
 #include <map>
 #include <memory>
+#include <optional>
 
+#include "core/localization/rival_audit.h"
 #include "core/localization/sonar_mcl.h"
 #include "core/sensors/measurements.h"
 
@@ -16,12 +19,33 @@ struct SonarLocalizerOptions {
   double update_min_rotation_rad = 0.05;
   double update_max_interval_s = 0.5;  // ...or this much time
   MclOptions mcl;
+  // The rival audit: when the filter becomes localized, the readings of the last
+  // audit.history_m must fit the estimate better than any other place of the map by
+  // confirm_margin (log-likelihood); else the filter is not localized yet and that place
+  // gets particles. While localized, every audit_period_m of travel, a place that fits
+  // better than the estimate by switch_margin gets particles and the localization is to be
+  // confirmed again. Off: audit = false.
+  bool audit = true;
+  RivalAuditOptions audit_options;
+  double audit_confirm_margin = 4.0;
+  double audit_switch_margin = 20.0;
+  double audit_period_m = 3.0;
+  double audit_min_history_m = 1.5;
+  int audit_hypothesis_particles = 2000;
 };
 
 // AMCL's update policy: due when the odometry moved update_min_travel_m or turned
 // update_min_rotation_rad since the last update (`delta`), or update_max_interval_s after it.
 bool UpdateDue(const SonarLocalizerOptions& policy, const geometry::Pose2& delta, int64_t utime,
                int64_t last_update_utime);
+
+// What the audits found so far.
+struct AuditCounts {
+  int audits = 0;
+  int confirmed = 0;  // localized after the audit
+  int rejected = 0;   // a look-alike place fit about as well: not localized yet
+  int switched = 0;   // while localized, another place fit clearly better
+};
 
 class SonarLocalizer {
  public:
@@ -34,18 +58,30 @@ class SonarLocalizer {
   // Runs a filter update with the motion and the freshest reading of each sonar since the
   // last one, when due at utime. Returns true when it ran.
   bool Update(int64_t utime);
+  // A new map / new sonar mounts (the robot's calibration): the particles are kept.
+  void SetTable(std::shared_ptr<const SonarRangeTable> table);
+  int SetMounts(const std::vector<robot::SonarMount>& mounts);
 
   const MclEstimate& estimate() const { return mcl_.estimate(); }
   const SonarMcl& mcl() const { return mcl_; }
   SonarMcl& mcl() { return mcl_; }
+  const AuditCounts& audit_counts() const { return audit_counts_; }
+  // The last audit (none yet: valid false).
+  const RivalAuditResult& last_audit() const { return last_audit_; }
 
  private:
+  void RunAudit(bool confirming);
+
   SonarLocalizerOptions options_;
   SonarMcl mcl_;
+  RivalAudit audit_;
   bool have_odometry_ = false;
   geometry::Pose2 odom_pose_, odom_at_update_;
   int64_t last_update_utime_ = -1;
   std::map<int, SonarObservation> fresh_;
+  double travel_since_audit_m_ = 0.0;
+  AuditCounts audit_counts_;
+  RivalAuditResult last_audit_;
 };
 
 }  // namespace sonarfleet::localization

@@ -138,6 +138,25 @@ void SonarMcl::InitializeGaussian(const geometry::Pose2& mean, const Eigen::Vect
   estimate_.state = MclState::kConverging;
 }
 
+void SonarMcl::AddHypothesis(const geometry::Pose2& pose, const Eigen::Vector3d& sd, int count) {
+  count = std::min(count, options_.max_particles);
+  if (count <= 0 || particles_.empty()) return;
+  float max_lw = -std::numeric_limits<float>::infinity();
+  for (const auto& p : particles_) max_lw = std::max(max_lw, p.log_weight);
+  for (int k = 0; k < count; ++k) {
+    particles_.push_back({static_cast<float>(pose.x + sd.x() * rng_.Normal()),
+                          static_cast<float>(pose.y + sd.y() * rng_.Normal()),
+                          WrapAngle(static_cast<float>(pose.theta + sd.z() * rng_.Normal())), max_lw});
+  }
+  ComputeWeights();
+}
+
+void SonarMcl::Unconfirm() {
+  localized_streak_ = 0;
+  tight_travel_m_ = 0.0;
+  if (estimate_.state == MclState::kLocalized) estimate_.state = MclState::kConverging;
+}
+
 void SonarMcl::ResetConfirmation() {
   w_slow_ = w_fast_ = 0.0;
   localized_streak_ = misfit_streak_ = disagree_streak_ = 0;

@@ -204,6 +204,14 @@ class SonarMcl {
   // index the filter was not built with are ignored (returns how many were taken).
   int SetMounts(const std::vector<robot::SonarMount>& mounts);
 
+  // A place the filter must keep telling apart from its estimate (RivalAudit): `count`
+  // particles around `pose`, weighted like the best ones (capped at max_particles in all).
+  void AddHypothesis(const geometry::Pose2& pose, const Eigen::Vector3d& std_dev, int count);
+  // Localized -> converging: the localization is to be confirmed again (streak, travel).
+  void Unconfirm();
+
+  const SonarRangeTable& table() const { return *table_; }
+  const SonarLikelihood& likelihood() const { return *likelihood_; }
   const MclEstimate& estimate() const { return estimate_; }
   const std::vector<Particle>& particles() const { return particles_; }
   // Normalized weights of particles() (sum 1).

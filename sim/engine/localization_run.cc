@@ -260,9 +260,20 @@ LocalizationRunResult RunLocalization(const World& world, std::shared_ptr<const 
     }
     if (sonar_done) continue;
     const auto t0 = std::chrono::steady_clock::now();
+    const int audits_before = localizer.audit_counts().audits;
     if (!localizer.Update(sim.utime())) continue;
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     const auto& est = mcl.estimate();
+    if (o.print_audits && localizer.audit_counts().audits != audits_before) {
+      const auto& a = localizer.last_audit();
+      std::fprintf(stderr, "  audit t=%.1f travel %.1f m: truth (%.2f, %.2f, %.0f) estimate (%.2f, %.2f, %.0f) %.1f", sim.utime() * 1e-6,
+                   travel, truth.x, truth.y, truth.theta * 180 / M_PI, a.estimate.x, a.estimate.y,
+                   a.estimate.theta * 180 / M_PI, a.estimate_log_likelihood);
+      if (a.rival)
+        std::fprintf(stderr, " rival (%.2f, %.2f, %.0f) margin %.1f", a.rival->x, a.rival->y, a.rival->theta * 180 / M_PI,
+                     a.margin());
+      std::fprintf(stderr, " -> %s\n", localization::MclStateName(est.state));
+    }
     r.samples.push_back({sim.utime() * 1e-6, travel, truth, est.pose, est.state, est.num_particles});
     if (sonar.Add(truth, est, travel, ms) != Scorer::Event::kNone) r.snapshots.emplace_back(travel, mcl.particles());
   }

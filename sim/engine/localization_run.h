@@ -36,6 +36,7 @@ struct LocalizationRunOptions {
   double kidnap_after_m = 5.0;        // travel after convergence before the kidnapping
   double kidnap_recover_within_m = 20.0;
   localization::SonarLocalizerOptions localizer;
+  bool print_audits = false;  // each rival audit to stderr, with the truth
   // The filter uses the robot's TRUE wheels and sonar mounts (a perfect calibration; the rig's
   // is within 0.1 % / 4 mm / 0.4 deg of it) and dead-reckons from the encoder ticks with them,
   // as fleet-agent does once calibrated. false: the nominal model and the driver's odometry.

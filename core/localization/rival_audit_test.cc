@@ -1,0 +1,120 @@
+#include "core/localization/rival_audit.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/common/testing/test_grids.h"
+
+namespace sonarfleet::localization {
+namespace {
+
+// 8 sonars on a 15 cm ring, every 45 deg.
+std::vector<AuditMount> Ring() {
+  std::vector<AuditMount> m;
+  for (int i = 0; i < 8; ++i) {
+    const double a = i * M_PI / 4;
+    m.push_back({i, {0.15 * std::cos(a), 0.15 * std::sin(a), a}});
+  }
+  return m;
+}
+
+sensors::SonarModelOptions Sonar() {
+  sensors::SonarModelOptions o;
+  o.critical_angle_rad = 25.0 * M_PI / 180.0;
+  return o;
+}
+
+// A 6 x 4 m walled room (the same after a half turn about its centre (3, 2)); with_box:
+// a 0.5 x 0.5 m box in one corner breaks that symmetry.
+grid::OccupancyGrid Room(bool with_box) {
+  grid::OccupancyGrid g = testing_support::WalledRoom(120, 80);
+  if (with_box)
+    for (int cy = 2; cy < 12; ++cy)
+      for (int cx = 96; cx < 106; ++cx) g.SetProbability(cx, cy, 0.99);
+  return g;
+}
+
+// Readings the table itself predicts at `pose` (a sensor that sees exactly the map).
+std::vector<std::pair<int, double>> Readings(const SonarRangeTable& table, const geometry::Pose2& pose) {
+  std::vector<std::pair<int, double>> out;
+  for (const AuditMount& m : Ring()) {
+    const geometry::Pose2 s = pose * m.pose;
+    const uint8_t code = table.Lookup(static_cast<float>(s.x), static_cast<float>(s.y), table.HeadingBin(s.theta));
+    out.emplace_back(m.index, code <= SonarRangeTable::kMaxRangeCode ? table.CodeToRange(code) : -1.0);
+  }
+  return out;
+}
+
+// Drives from (1.5, 1.0) to (4.0, 1.0) facing +x; odometry is the truth shifted by an
+// arbitrary fixed frame (the audit must only use relative motion).
+RivalAudit DriveAlong(const SonarRangeTable& table, geometry::Pose2* end) {
+  RivalAudit audit(RivalAuditOptions{}, Ring());
+  const geometry::Pose2 odom_frame{-7.0, 3.0, 1.0};
+  for (double x = 1.5; x <= 4.0 + 1e-9; x += 0.05) {
+    const geometry::Pose2 truth{x, 1.0, 0.0};
+    audit.AddScan(odom_frame * truth, Readings(table, truth));
+    *end = truth;
+  }
+  return audit;
+}
+
+TEST(RivalAudit, FindsTheHalfTurnTwinOfASymmetricRoomAsGoodAsTheTruth) {
+  const SonarRangeTable table(Room(false), Sonar());
+  const SonarLikelihood likelihood(table);
+  geometry::Pose2 truth;
+  const RivalAudit audit = DriveAlong(table, &truth);
+  EXPECT_NEAR(audit.history_m(), 2.5, 0.06);
+  const RivalAuditResult r = audit.Audit(truth, table, likelihood);
+  ASSERT_TRUE(r.valid);
+  ASSERT_TRUE(r.rival.has_value());
+  EXPECT_NEAR(r.estimate.x, truth.x, 0.15);
+  EXPECT_NEAR(r.estimate.y, truth.y, 0.15);
+  // The twin: (6 - x, 4 - y), turned by pi.
+  EXPECT_NEAR(r.rival->x, 6.0 - truth.x, 0.2);
+  EXPECT_NEAR(r.rival->y, 4.0 - truth.y, 0.2);
+  EXPECT_NEAR(std::abs(geometry::NormalizeAngle(r.rival->theta - M_PI)), 0.0, 0.1);
+  EXPECT_NEAR(r.margin(), 0.0, 3.0) << "the twin fits as well: nothing tells them apart";
+}
+
+TEST(RivalAudit, TheTruthWinsClearlyOnceTheReadingsSawWhatBreaksTheSymmetry) {
+  const SonarRangeTable table(Room(true), Sonar());
+  const SonarLikelihood likelihood(table);
+  geometry::Pose2 truth;
+  const RivalAudit audit = DriveAlong(table, &truth);
+  const RivalAuditResult r = audit.Audit(truth, table, likelihood);
+  ASSERT_TRUE(r.valid);
+  EXPECT_LT(r.margin(), -10.0);
+}
+
+TEST(RivalAudit, AtTheWrongTwinTheRivalIsTheTruthAndFitsClearlyBetter) {
+  const SonarRangeTable table(Room(true), Sonar());
+  const SonarLikelihood likelihood(table);
+  geometry::Pose2 truth;
+  const RivalAudit audit = DriveAlong(table, &truth);
+  const geometry::Pose2 twin{6.0 - truth.x, 4.0 - truth.y, M_PI};
+  const RivalAuditResult r = audit.Audit(twin, table, likelihood);
+  ASSERT_TRUE(r.valid && r.rival.has_value());
+  EXPECT_GT(r.margin(), 10.0);
+  EXPECT_NEAR(r.rival->x, truth.x, 0.2);
+  EXPECT_NEAR(r.rival->y, truth.y, 0.2);
+  EXPECT_NEAR(geometry::NormalizeAngle(r.rival->theta - truth.theta), 0.0, 0.1);
+}
+
+TEST(RivalAudit, KeepsOnlyTheLastHistoryAndNothingAfterClear) {
+  const SonarRangeTable table(Room(false), Sonar());
+  const SonarLikelihood likelihood(table);
+  RivalAuditOptions o;
+  o.history_m = 1.0;
+  RivalAudit audit(o, Ring());
+  for (double x = 1.0; x <= 4.0 + 1e-9; x += 0.05) audit.AddScan({x, 1.0, 0.0}, Readings(table, {x, 1.0, 0.0}));
+  EXPECT_LE(audit.history_m(), 1.0 + 1e-9);
+  EXPECT_GE(audit.history_m(), 0.85);
+  EXPECT_LE(audit.scans(), 11);
+  audit.Clear();
+  EXPECT_EQ(audit.scans(), 0);
+  EXPECT_FALSE(audit.Audit({2.0, 1.0, 0.0}, table, likelihood).valid);
+}
+
+}  // namespace
+}  // namespace sonarfleet::localization
