@@ -110,6 +110,26 @@ geometry::Pose2 RivalAudit::Refine(const std::vector<Ray>& rays, geometry::Pose2
   return pose;
 }
 
+geometry::Pose2 RivalAudit::Polish(const std::vector<Ray>& rays, const geometry::Pose2& around, double* score,
+                                   const SonarRangeTable& table, const SonarLikelihood& likelihood) const {
+  geometry::Pose2 start = around;
+  double start_score = -std::numeric_limits<double>::infinity();
+  const int n_xy = static_cast<int>(std::lround(options_.polish_m / options_.polish_step_m));
+  const int n_th = static_cast<int>(std::lround(options_.polish_rad / options_.polish_step_rad));
+  for (int i = -n_xy; i <= n_xy; ++i)
+    for (int j = -n_xy; j <= n_xy; ++j)
+      for (int k = -n_th; k <= n_th; ++k) {
+        const geometry::Pose2 q{around.x + i * options_.polish_step_m, around.y + j * options_.polish_step_m,
+                                geometry::NormalizeAngle(around.theta + k * options_.polish_step_rad)};
+        const double v = ScoreRays(rays, q, table, likelihood);
+        if (v > start_score) {
+          start_score = v;
+          start = q;
+        }
+      }
+  return Refine(rays, start, score, table, likelihood);
+}
+
 RivalAuditResult RivalAudit::Audit(const geometry::Pose2& estimate, const SonarRangeTable& table,
                                    const SonarLikelihood& likelihood) const {
   RivalAuditResult result;
@@ -119,25 +139,9 @@ RivalAuditResult RivalAudit::Audit(const geometry::Pose2& estimate, const SonarR
   result.history_m = history_m();
   if (all.empty() || coarse.empty()) return result;
   result.valid = true;
-  // The estimate may lag the truth by a few cells (near walls the cloud is sharp): a local
-  // grid search around it first, so its place is judged at its best, as the rivals are.
-  geometry::Pose2 start = estimate;
-  double start_score = -std::numeric_limits<double>::infinity();
-  const int n_xy = static_cast<int>(std::lround(options_.estimate_search_m / options_.estimate_search_step_m));
-  const int n_th = static_cast<int>(std::lround(options_.estimate_search_rad / options_.estimate_search_step_rad));
-  for (int i = -n_xy; i <= n_xy; ++i)
-    for (int j = -n_xy; j <= n_xy; ++j)
-      for (int k = -n_th; k <= n_th; ++k) {
-        const geometry::Pose2 q{estimate.x + i * options_.estimate_search_step_m,
-                                estimate.y + j * options_.estimate_search_step_m,
-                                geometry::NormalizeAngle(estimate.theta + k * options_.estimate_search_step_rad)};
-        const double v = ScoreRays(all, q, table, likelihood);
-        if (v > start_score) {
-          start_score = v;
-          start = q;
-        }
-      }
-  result.estimate = Refine(all, start, &result.estimate_log_likelihood, table, likelihood);
+  // The estimate may lag the truth by a few cells (near walls the cloud is sharp): it is
+  // judged at its best nearby, as the best rivals are.
+  result.estimate = Polish(all, estimate, &result.estimate_log_likelihood, table, likelihood);
 
   // Global pass, first on the readings of the last quick_history_m at every cell and
   // heading (the quick_keep best are kept), then on the last coarse_history_m; the best
@@ -188,13 +192,24 @@ RivalAuditResult RivalAudit::Audit(const geometry::Pose2& estimate, const SonarR
   std::partial_sort(candidates.begin(), candidates.begin() + keep, candidates.end(),
                     [](const auto& a, const auto& b) { return a.first > b.first; });
 
-  // Refined on the whole history; the rival is the best that is not the estimate's place.
+  // Refined on the whole history; the best few that are not the estimate's place are
+  // polished like the estimate, and the rival is the best of them.
+  const auto elsewhere = [&](const geometry::Pose2& q) {
+    return std::hypot(q.x - result.estimate.x, q.y - result.estimate.y) > options_.rival_min_distance_m ||
+           std::abs(geometry::NormalizeAngle(q.theta - result.estimate.theta)) > options_.rival_min_angle_rad;
+  };
+  std::vector<Scored> refined;
   for (size_t i = 0; i < keep; ++i) {
     double v = 0.0;
     const geometry::Pose2 q = Refine(all, candidates[i].second, &v, table, likelihood);
-    const bool elsewhere = std::hypot(q.x - result.estimate.x, q.y - result.estimate.y) > options_.rival_min_distance_m ||
-                           std::abs(geometry::NormalizeAngle(q.theta - result.estimate.theta)) > options_.rival_min_angle_rad;
-    if (elsewhere && (!result.rival || v > result.rival_log_likelihood)) {
+    if (elsewhere(q)) refined.emplace_back(v, q);
+  }
+  const size_t polish = std::min<size_t>(refined.size(), static_cast<size_t>(std::max(0, options_.polish_candidates)));
+  std::partial_sort(refined.begin(), refined.begin() + polish, refined.end(), worse);
+  for (size_t i = 0; i < polish; ++i) {
+    double v = 0.0;
+    const geometry::Pose2 q = Polish(all, refined[i].second, &v, table, likelihood);
+    if (elsewhere(q) && (!result.rival || v > result.rival_log_likelihood)) {
       result.rival = q;
       result.rival_log_likelihood = v;
     }

@@ -40,11 +40,14 @@ struct RivalAuditOptions {
   double rival_bucket_m = 0.5;    // one refined candidate per bucket of this size...
   double rival_bucket_rad = 30.0 * M_PI / 180.0;  // ...and heading
   int refine_candidates = 48;     // buckets refined (the best by the global pass)
-  // The estimate is judged at its best within this of it (a grid search, then refined).
-  double estimate_search_m = 0.3;
-  double estimate_search_step_m = 0.1;
-  double estimate_search_rad = 10.0 * M_PI / 180.0;
-  double estimate_search_step_rad = 2.5 * M_PI / 180.0;
+  // The estimate and the polish_candidates best rivals are judged at their best within
+  // this of them (a grid search, then refined): the table's cells and heading bins make
+  // the score jump, and the comparison must be fair.
+  double polish_m = 0.3;
+  double polish_step_m = 0.1;
+  double polish_rad = 10.0 * M_PI / 180.0;
+  double polish_step_rad = 2.5 * M_PI / 180.0;
+  int polish_candidates = 8;
   double rival_min_distance_m = 1.0;  // a rival is a different place: this far...
   double rival_min_angle_rad = 45.0 * M_PI / 180.0;  // ...or turned this much
 };
@@ -103,6 +106,9 @@ class RivalAudit {
                           const SonarLikelihood& likelihood);
   static double ScoreRaysAt(const std::vector<Ray>& rays, const geometry::Pose2& pose, double cos_theta,
                             double sin_theta, const SonarRangeTable& table, const SonarLikelihood& likelihood);
+  // A grid search within polish_m / polish_rad, then Refine.
+  geometry::Pose2 Polish(const std::vector<Ray>& rays, const geometry::Pose2& around, double* score,
+                         const SonarRangeTable& table, const SonarLikelihood& likelihood) const;
   geometry::Pose2 Refine(const std::vector<Ray>& rays, geometry::Pose2 pose, double* score,
                          const SonarRangeTable& table, const SonarLikelihood& likelihood) const;
 

@@ -46,13 +46,14 @@ std::vector<std::pair<int, double>> Readings(const SonarRangeTable& table, const
   return out;
 }
 
-// Drives from (1.5, 1.0) to (4.0, 1.0) facing +x; odometry is the truth shifted by an
-// arbitrary fixed frame (the audit must only use relative motion).
+// Drives from (1.52, 1.03) to (4.02, 1.03) facing +x (off the table's cell edges, so the
+// twin's lookups round the same way); odometry is the truth in an arbitrary fixed frame
+// (the audit must only use relative motion).
 RivalAudit DriveAlong(const SonarRangeTable& table, geometry::Pose2* end) {
   RivalAudit audit(RivalAuditOptions{}, Ring());
   const geometry::Pose2 odom_frame{-7.0, 3.0, 1.0};
-  for (double x = 1.5; x <= 4.0 + 1e-9; x += 0.05) {
-    const geometry::Pose2 truth{x, 1.0, 0.0};
+  for (double x = 1.52; x <= 4.02 + 1e-9; x += 0.05) {
+    const geometry::Pose2 truth{x, 1.03, 0.0};
     audit.AddScan(odom_frame * truth, Readings(table, truth));
     *end = truth;
   }
@@ -74,7 +75,10 @@ TEST(RivalAudit, FindsTheHalfTurnTwinOfASymmetricRoomAsGoodAsTheTruth) {
   EXPECT_NEAR(r.rival->x, 6.0 - truth.x, 0.2);
   EXPECT_NEAR(r.rival->y, 4.0 - truth.y, 0.2);
   EXPECT_NEAR(std::abs(geometry::NormalizeAngle(r.rival->theta - M_PI)), 0.0, 0.1);
-  EXPECT_NEAR(r.margin(), 0.0, 3.0) << "the twin fits as well: nothing tells them apart";
+  // Nothing tells them apart but the table's quantization (the twin's sensors fall at other
+  // places inside their cells): a few log-likelihood units, against about 100 once the
+  // readings saw the box (the tests below).
+  EXPECT_NEAR(r.margin(), 0.0, 10.0) << "the twin fits as well: nothing tells them apart";
 }
 
 TEST(RivalAudit, TheTruthWinsClearlyOnceTheReadingsSawWhatBreaksTheSymmetry) {
@@ -84,7 +88,7 @@ TEST(RivalAudit, TheTruthWinsClearlyOnceTheReadingsSawWhatBreaksTheSymmetry) {
   const RivalAudit audit = DriveAlong(table, &truth);
   const RivalAuditResult r = audit.Audit(truth, table, likelihood);
   ASSERT_TRUE(r.valid);
-  EXPECT_LT(r.margin(), -10.0);
+  EXPECT_LT(r.margin(), -50.0);
 }
 
 TEST(RivalAudit, AtTheWrongTwinTheRivalIsTheTruthAndFitsClearlyBetter) {
@@ -95,7 +99,7 @@ TEST(RivalAudit, AtTheWrongTwinTheRivalIsTheTruthAndFitsClearlyBetter) {
   const geometry::Pose2 twin{6.0 - truth.x, 4.0 - truth.y, M_PI};
   const RivalAuditResult r = audit.Audit(twin, table, likelihood);
   ASSERT_TRUE(r.valid && r.rival.has_value());
-  EXPECT_GT(r.margin(), 10.0);
+  EXPECT_GT(r.margin(), 50.0);
   EXPECT_NEAR(r.rival->x, truth.x, 0.2);
   EXPECT_NEAR(r.rival->y, truth.y, 0.2);
   EXPECT_NEAR(geometry::NormalizeAngle(r.rival->theta - truth.theta), 0.0, 0.1);
