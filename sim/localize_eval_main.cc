@@ -133,6 +133,9 @@ int main(int argc, char** argv) {
   mcl.evidence_silent = flags.Double("evidence-silent", mcl.evidence_silent);
   mcl.evidence_longer = flags.Double("evidence-longer", mcl.evidence_longer);
   const std::string map_path = flags.String("map", "");
+  localization::SonarRangeTableOptions table_options;
+  table_options.robust_echo_rays = static_cast<int>(flags.Int("robust-echo-rays", table_options.robust_echo_rays));
+  mcl.evidence_fragile_weight = flags.Double("evidence-fragile-weight", mcl.evidence_fragile_weight);
   // --true-like WORLD:ROBOT: every robot has ROBOT's true wheels and mounts (fleet-sim's flag);
   // --filter-truth: the filter uses them (a calibrated robot), else the nominal model.
   const std::string true_like = flags.String("true-like", "");
@@ -143,6 +146,8 @@ int main(int argc, char** argv) {
   }
   std::string errors = flags.Errors();
   if (errors.empty() && !(bystanders >= 0 && bystanders <= 20)) errors = "--bystanders must be 0..20";
+  if (errors.empty() && !(table_options.robust_echo_rays >= 1 && table_options.robust_echo_rays <= 11))
+    errors = "--robust-echo-rays must be 1..11";
   if (!errors.empty()) {
     std::fprintf(stderr, "localize-eval: %s\n", errors.c_str());
     return 2;
@@ -196,7 +201,7 @@ int main(int argc, char** argv) {
       }
       sonar_map = std::move(loaded->grid);
     }
-    auto table = std::make_shared<const localization::SonarRangeTable>(sonar_map, model.sonar.model);
+    auto table = std::make_shared<const localization::SonarRangeTable>(sonar_map, model.sonar.model, table_options);
     const double table_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::shared_ptr<const localization::LaserLikelihoodField> field;
     if (laser)

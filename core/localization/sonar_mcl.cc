@@ -365,8 +365,10 @@ ReadingAgreement SonarMcl::ConsistencyAt(const geometry::Pose2& pose, const std:
     const Mount& m = mounts_[o.index];
     int sb = hb + m.heading_bin;
     if (sb >= bins) sb -= bins;
-    const uint8_t code = table.Lookup(static_cast<float>(pose.x + c * m.x - s * m.y),
-                                      static_cast<float>(pose.y + s * m.x + c * m.y), sb);
+    const float sx = static_cast<float>(pose.x + c * m.x - s * m.y), sy = static_cast<float>(pose.y + s * m.x + c * m.y);
+    const uint8_t code = table.Lookup(sx, sy, sb);
+    // A fragile expected echo (a corner or post few rays see) missed is weak evidence.
+    const double against = table.Fragile(sx, sy, sb) ? options_.evidence_fragile_weight : 1.0;
     const int z = likelihood_->ReadingCode(o.range_m, o.echo);
     const bool silent = z == likelihood_->no_echo_code();
     bool ok = false;
@@ -376,7 +378,7 @@ ReadingAgreement SonarMcl::ConsistencyAt(const geometry::Pose2& pose, const std:
       evidence += ok ? options_.evidence_agree : 0.0;
       shorter += !ok && z * step < options_.consistency_near_m;  // something unmapped close in front
     } else if (silent) {
-      evidence += options_.evidence_silent;
+      evidence += against * options_.evidence_silent;
     } else {
       // A shorter reading is counted both ways (strict: disagrees, lenient: agrees).
       const double expected = code * step;
@@ -384,7 +386,7 @@ ReadingAgreement SonarMcl::ConsistencyAt(const geometry::Pose2& pose, const std:
            options_.consistency_tolerance_m + options_.consistency_tolerance_per_m * expected;
       // Leniently, only what is close in front: another robot or a person nearby.
       shorter += !ok && z * step < std::min(expected, options_.consistency_near_m);
-      evidence += ok ? options_.evidence_agree : z * step > expected ? options_.evidence_longer : 0.0;
+      evidence += ok ? options_.evidence_agree : z * step > expected ? against * options_.evidence_longer : 0.0;
     }
     agree += ok;
     ++counted;

@@ -110,6 +110,13 @@ struct MclOptions {
   double evidence_silent = 1.0;   // ln(0.11 / 0.04): no echo from a surface facing the cone
   double evidence_longer = 1.6;   // ln(0.12 / 0.025): an echo from behind the mapped surface
   double evidence_min_motion_m = 0.04;  // travel (+ 0.2 m per rad of turning)
+  // A silent or longer reading where the table's expected echo is fragile
+  // (SonarRangeTable::Fragile: a desk top's corner, a post, a wall near the critical angle,
+  // seen facing by fewer than 3 of the cone's rays) counts this much of its weight. At the true pose in
+  // the classroom this took the mean evidence per reading near the desks from -0.036 to
+  // -0.15 and left no half-metre patch >= 0 (was 58 of 356); 1 m off it stays +0.38
+  // (was +0.57). sonar-agreement measures it (docs/sonar-posts.md).
+  double evidence_fragile_weight = 0.0;  // 1: counted like any other
   // When a localized filter found the readings no longer fit or agree (kMisfit or
   // kDisagree: kidnapped, or it was wrong) and they still do not for lost_confirm_updates
   // more updates (not a passing dip), it adds this many particles uniform over the free

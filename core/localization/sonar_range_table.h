@@ -19,6 +19,19 @@ struct SonarRangeTableOptions {
   double range_step_m = 0.02;  // quantization of the stored ranges
   int threads = 2;             // building is parallel over rows
   double robot_radius_m = 0.17;  // cells where the robot's centre fits are listed for sampling
+  // An expected echo is marked fragile (Fragile()) when fewer than this many of the cone's
+  // rays (one per heading bin) see a surface facing the sensor within
+  // robust_echo_tolerance_m (+ _per_m x range) of it: a convex corner such as a desk top's,
+  // a post, a wall near the critical angle. Whether the simulator's (or a real) cone hears
+  // it depends on centimetres of position and a degree of heading, which a 10 cm, 3-degree
+  // table cannot resolve. In the classroom, at the true pose, such readings made the
+  // evidence kidnapping detector drift towards "lost" on 58 of 356 half-metre patches
+  // (desk aisles); the codes stay the nearest facing range, because the likelihood needs
+  // them (expecting what is behind a fragile echo instead raised false confidence before
+  // the kidnapping from 4.6 % to 14-25 %). docs/sonar-posts.md. <= 1: nothing is fragile.
+  int robust_echo_rays = 3;
+  double robust_echo_tolerance_m = 0.1;
+  double robust_echo_tolerance_per_m = 0.05;
 };
 
 class SonarRangeTable {
@@ -40,26 +53,42 @@ class SonarRangeTable {
 
   // Code for a sensor at map point (x, y) with heading bin h; kNothing outside the table.
   uint8_t Lookup(float x, float y, int heading_bin) const {
-    const int cx = static_cast<int>((x - origin_x_) * inv_cell_);
-    const int cy = static_cast<int>((y - origin_y_) * inv_cell_);
-    if (static_cast<unsigned>(cx) >= static_cast<unsigned>(geometry_.width) ||
-        static_cast<unsigned>(cy) >= static_cast<unsigned>(geometry_.height) || x < origin_x_ || y < origin_y_)
-      return kNothing;
-    return codes_[(static_cast<size_t>(cy) * geometry_.width + cx) * options_.heading_bins + heading_bin];
+    const size_t i = CodeIndex(x, y, heading_bin);
+    return i == kOutside ? kNothing : codes_[i];
+  }
+  // Whether the expected echo there is fragile (SonarRangeTableOptions::robust_echo_rays);
+  // false outside the table and where no echo is expected.
+  bool Fragile(float x, float y, int heading_bin) const {
+    const size_t i = CodeIndex(x, y, heading_bin);
+    if (i == kOutside) return false;
+    return (fragile_[i >> 6] >> (i & 63)) & 1u;
   }
   int HeadingBin(double theta_rad) const;
   double CodeToRange(uint8_t code) const { return code * options_.range_step_m; }
   // Table cells (cy * width + cx) where the robot's centre fits: the support of a
   // uniform prior.
   const std::vector<int32_t>& robot_cells() const { return robot_cells_; }
-  size_t memory_bytes() const { return codes_.size() + robot_cells_.size() * sizeof(int32_t); }
+  size_t memory_bytes() const {
+    return codes_.size() + fragile_.size() * sizeof(uint64_t) + robot_cells_.size() * sizeof(int32_t);
+  }
 
  private:
+  static constexpr size_t kOutside = ~size_t{0};
+  size_t CodeIndex(float x, float y, int heading_bin) const {
+    const int cx = static_cast<int>((x - origin_x_) * inv_cell_);
+    const int cy = static_cast<int>((y - origin_y_) * inv_cell_);
+    if (static_cast<unsigned>(cx) >= static_cast<unsigned>(geometry_.width) ||
+        static_cast<unsigned>(cy) >= static_cast<unsigned>(geometry_.height) || x < origin_x_ || y < origin_y_)
+      return kOutside;
+    return (static_cast<size_t>(cy) * geometry_.width + cx) * options_.heading_bins + heading_bin;
+  }
+
   SonarRangeTableOptions options_;
   sensors::SonarModelOptions sonar_;
   grid::GridGeometry geometry_;  // of the table (cell_m), aligned with the map's origin
   float origin_x_ = 0.f, origin_y_ = 0.f, inv_cell_ = 1.f;
   std::vector<uint8_t> codes_;
+  std::vector<uint64_t> fragile_;  // one bit per code
   std::vector<int32_t> robot_cells_;
 };
 

@@ -92,5 +92,29 @@ TEST(SonarLikelihood, PrefersTheExpectedRangeAndSilenceWhereNothingFaces) {
   EXPECT_EQ(lik.ReadingCode(9.0, true), silence) << "beyond max range reads as silence";
 }
 
+TEST(SonarRangeTable, AnEchoThatOneRayAloneSeesIsFragile) {
+  // A 5 cm post (one map cell) 1.5 m from the sensor, on its 3-degree ray, the wall 2.85 m
+  // behind it: at 1.5 m the post spans 2 degrees, so the neighbouring rays (7.7 cm off) miss it.
+  grid::OccupancyGrid room = Room();
+  room.SetProbability(90, 42, 0.99);  // centre (4.525, 2.125)
+  const SonarRangeTable table(room, Sonar());
+  const float x = 3.05f, y = 2.05f;  // a table cell's centre
+  const int ahead = table.HeadingBin(3.0 * M_PI / 180.0);
+  const uint8_t code = table.Lookup(x, y, ahead);
+  ASSERT_LE(code, SonarRangeTable::kMaxRangeCode);
+  // The code stays the post's range (the likelihood uses it)...
+  EXPECT_NEAR(table.CodeToRange(code), std::hypot(4.525 - 3.05, 2.125 - 2.05) - 0.025, 0.03);
+  // ...but it is marked fragile; the wall behind, seen by all 11 rays, is not.
+  EXPECT_TRUE(table.Fragile(x, y, ahead));
+  EXPECT_FALSE(table.Fragile(x, y, table.HeadingBin(M_PI)));
+  EXPECT_FALSE(table.Fragile(x, y, table.HeadingBin(M_PI / 2)));
+  // With robust_echo_rays = 1 nothing is fragile; the codes do not change.
+  SonarRangeTableOptions one;
+  one.robust_echo_rays = 1;
+  const SonarRangeTable plain(room, Sonar(), one);
+  EXPECT_FALSE(plain.Fragile(x, y, ahead));
+  EXPECT_EQ(plain.Lookup(x, y, ahead), code);
+}
+
 }  // namespace
 }  // namespace sonarfleet::localization

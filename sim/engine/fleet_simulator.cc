@@ -11,14 +11,6 @@ namespace {
 
 int64_t SecondsToUs(double s) { return static_cast<int64_t>(std::llround(s * 1e6)); }
 
-sensors::RangeScene MakeScene(const World& world) {
-  grid::DistanceFieldOptions df;
-  df.unknown_is_occupied = true;  // unexplored space is solid: nothing drives or sees through it
-  std::vector<sensors::Segment> segments = world.glass;
-  segments.insert(segments.end(), world.tables.begin(), world.tables.end());
-  return sensors::RangeScene(grid::DistanceField(world.map, df), std::move(segments));
-}
-
 constexpr double kContactHysteresisM = 0.01;  // contact ends this far from the obstacle
 constexpr double kCreepToleranceM = 1e-4;     // per step: slip while turning in place
 constexpr double kMaxPenetrationM = 0.005;    // never closer than this into an obstacle
@@ -36,7 +28,7 @@ void StepOutput::Clear() {
 }
 
 FleetSimulator::FleetSimulator(World world, const FleetSimulatorOptions& options)
-    : world_(std::move(world)), options_(options), scene_(MakeScene(world_)) {
+    : world_(std::move(world)), options_(options), scene_(WorldScene(world_)) {
   utime_ = options_.start_utime;
   dt_us_ = SecondsToUs(options_.physics_dt_s);
   next_odometry_utime_ = utime_;

@@ -72,6 +72,14 @@ grid::OccupancyGrid SonarGroundTruthMap(const World& world) {
   return map;
 }
 
+sensors::RangeScene WorldScene(const World& world) {
+  grid::DistanceFieldOptions df;
+  df.unknown_is_occupied = true;  // unexplored space is solid: nothing drives or sees through it
+  std::vector<sensors::Segment> segments = world.glass;
+  segments.insert(segments.end(), world.tables.begin(), world.tables.end());
+  return sensors::RangeScene(grid::DistanceField(world.map, df), std::move(segments));
+}
+
 std::string DefaultRobotsDir() { return std::string(SONARFLEET_SOURCE_DIR) + "/config/robots"; }
 
 std::string ResolveWorldPath(const std::string& name) {

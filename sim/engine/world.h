@@ -44,6 +44,10 @@ Result<World> LoadWorld(const std::string& path, const WorldLoadOptions& options
 // until the calibration rig builds one from real sonar readings.
 grid::OccupancyGrid SonarGroundTruthMap(const World& world);
 
+// What the simulator's range sensors see: the map's distance field (unknown cells are
+// solid), glass and table tops as segments. Robots (discs) are added per step.
+sensors::RangeScene WorldScene(const World& world);
+
 // How `robot`'s true parameters differ from its nominal model, as offsets (wheel radii and
 // baseline in percent, each sonar's mount delta: true = nominal * delta): to give another
 // robot the same truth (fleet-sim --true-like). ApplyOffsets(r.nominal, TrueOffsetsOf(r))
