@@ -108,7 +108,8 @@ std::string SonarAgreementResult::Json() const {
   std::string s = "{\"poses\": " + std::to_string(poses) + ", \"poses_near_posts\": " + std::to_string(poses_near_posts) +
                   ", \"all\": " + all.Json() + ", \"near_posts\": " + near_posts.Json() +
                   ", \"away_from_posts\": " + away_from_posts.Json() + ", \"cone_holds_post\": " + cone_holds_post.Json() +
-                  ", \"wrong_place\": " + wrong_place.Json() + ", \"patches\": " + std::to_string(patches) +
+                  ", \"wrong_place\": " + wrong_place.Json() + ", \"fragile\": " + fragile.Json() +
+                  ", \"wrong_place_fragile\": " + wrong_place_fragile.Json() + ", \"patches\": " + std::to_string(patches) +
                   ", \"patches_not_negative\": " + std::to_string(patches_not_negative) +
                   ", \"worst_patch\": {\"evidence_per_reading\": " + Fixed(worst_patch_evidence, 4) +
                   ", \"x\": " + Fixed(worst_patch_x, 2) + ", \"y\": " + Fixed(worst_patch_y, 2) + "}" +
@@ -125,6 +126,28 @@ SonarAgreementResult MeasureSonarAgreement(const World& world,
   const WorldRobot& robot = world.robots.at(options.robot);
   const robot::RobotModel& filter_model = options.filter_uses_truth ? robot.truth : robot.nominal;
   const localization::SonarMcl mcl(table, filter_model, options.mcl, options.seed);
+  // Classes come from a filter that counts every reading (fragile ones too); the evidence from `mcl`.
+  localization::MclOptions counting_options = options.mcl;
+  counting_options.evidence_fragile_weight = 1.0;
+  const localization::SonarMcl counting(table, filter_model, counting_options, options.seed);
+  auto classify = [&](const geometry::Pose2& at, const localization::SonarObservation& obs, AgreementTally* t) {
+    const double c = counting.ConsistencyAt(at, {obs}).evidence;
+    t->readings = 1;
+    t->evidence = mcl.ConsistencyAt(at, {obs}).evidence;
+    t->agree = std::abs(c - options.mcl.evidence_agree) < 1e-9;
+    t->silent = std::abs(c - options.mcl.evidence_silent) < 1e-9;
+    t->longer = std::abs(c - options.mcl.evidence_longer) < 1e-9;
+    t->neutral = 1 - t->agree - t->silent - t->longer;
+  };
+  auto fragile_at = [&](const geometry::Pose2& at, int index) {
+    for (const robot::SonarMount& fm : filter_model.sonar.mounts) {
+      if (fm.index != index) continue;
+      const geometry::Pose2 fs = at * fm.pose;
+      const int bin = (table->HeadingBin(at.theta) + table->HeadingBin(fm.pose.theta)) % table->heading_bins();
+      return table->Fragile(static_cast<float>(fs.x), static_cast<float>(fs.y), bin);
+    }
+    return false;
+  };
   const TargetFinder finder(world, options.post_max_size_m);
   const grid::GridGeometry& mg = world.map.geometry();
   std::vector<Eigen::Vector2d> post_cells;
@@ -164,16 +187,10 @@ SonarAgreementResult MeasureSonarAgreement(const World& world,
       const geometry::Pose2 sensor = pose * m.pose;
       const sensors::SonarEcho echo = sensors::SimulateSonarEcho(finder.scene(), sensor, sonar, rng);
       const localization::SonarObservation obs{m.index, echo.range_m, echo.status == sensors::SonarStatus::kValid};
-      const double e = mcl.ConsistencyAt(pose, {obs}).evidence;
       AgreementTally t;
-      t.readings = 1;
-      t.evidence = e;
-      if (std::abs(e - options.mcl.evidence_agree) < 1e-9) {
-        t.agree = 1;
-      } else if (std::abs(e - options.mcl.evidence_silent) < 1e-9) {
-        t.silent = 1;
-      } else if (std::abs(e - options.mcl.evidence_longer) < 1e-9) {
-        t.longer = 1;
+      classify(pose, obs, &t);
+      const double e = t.evidence;
+      if (t.longer) {
         // The filter's expectation for this sonar (its mount may differ from the true one).
         for (const robot::SonarMount& fm : filter_model.sonar.mounts) {
           if (fm.index != m.index) continue;
@@ -181,9 +198,8 @@ SonarAgreementResult MeasureSonarAgreement(const World& world,
           const uint8_t code = table->Lookup(static_cast<float>(fs.x), static_cast<float>(fs.y), table->HeadingBin(fs.theta));
           if (code <= localization::SonarRangeTable::kMaxRangeCode) t.longer_by_m = echo.range_m - code * step;
         }
-      } else {
-        t.neutral = 1;
       }
+      if (fragile_at(pose, m.index)) result.fragile.Add(t);
       bool holds_post = false;
       const ConeTarget target = finder.Look(sensor, sonar, &holds_post);
       result.all.Add(t);
@@ -191,12 +207,8 @@ SonarAgreementResult MeasureSonarAgreement(const World& world,
       ++patch_n[py * pw + px];
       if (wrong_fits) {
         AgreementTally w;
-        w.readings = 1;
-        w.evidence = mcl.ConsistencyAt(wrong, {obs}).evidence;
-        w.agree = std::abs(w.evidence - options.mcl.evidence_agree) < 1e-9;
-        w.silent = std::abs(w.evidence - options.mcl.evidence_silent) < 1e-9;
-        w.longer = std::abs(w.evidence - options.mcl.evidence_longer) < 1e-9;
-        w.neutral = 1 - w.agree - w.silent - w.longer;
+        classify(wrong, obs, &w);
+        if (fragile_at(wrong, m.index)) result.wrong_place_fragile.Add(w);
         result.wrong_place.Add(w);
       }
       (near ? result.near_posts : result.away_from_posts).Add(t);

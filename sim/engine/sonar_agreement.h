@@ -54,6 +54,8 @@ struct SonarAgreementResult {
   // The same readings at a wrong pose (wrong_offset_m away, where the robot fits): what the
   // detector must still tell apart.
   AgreementTally wrong_place;
+  // Readings whose expected echo is fragile (SonarRangeTable::Fragile), at the true and the wrong pose.
+  AgreementTally fragile, wrong_place_fragile;
   // Patches of patch_m with enough readings, how many have a mean evidence >= 0 (the CUSUM
   // would drift up there at the true pose), and the worst one.
   int patches = 0, patches_not_negative = 0;
