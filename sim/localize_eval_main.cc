@@ -136,6 +136,8 @@ int main(int argc, char** argv) {
   localization::SonarRangeTableOptions table_options;
   table_options.robust_echo_rays = static_cast<int>(flags.Int("robust-echo-rays", table_options.robust_echo_rays));
   mcl.evidence_fragile_weight = flags.Double("evidence-fragile-weight", mcl.evidence_fragile_weight);
+  mcl.evidence_fragile_silent = flags.Double("evidence-fragile-silent", mcl.evidence_fragile_silent);
+  mcl.evidence_fragile_longer = flags.Double("evidence-fragile-longer", mcl.evidence_fragile_longer);
   // --true-like WORLD:ROBOT: every robot has ROBOT's true wheels and mounts (fleet-sim's flag);
   // --filter-truth: the filter uses them (a calibrated robot), else the nominal model.
   const std::string true_like = flags.String("true-like", "");

@@ -368,7 +368,14 @@ ReadingAgreement SonarMcl::ConsistencyAt(const geometry::Pose2& pose, const std:
     const float sx = static_cast<float>(pose.x + c * m.x - s * m.y), sy = static_cast<float>(pose.y + s * m.x + c * m.y);
     const uint8_t code = table.Lookup(sx, sy, sb);
     // A fragile expected echo (a corner or post few rays see) missed is weak evidence.
-    const double against = table.Fragile(sx, sy, sb) ? options_.evidence_fragile_weight : 1.0;
+    const bool fragile = table.Fragile(sx, sy, sb);
+    const double w = options_.evidence_fragile_weight;
+    const double if_silent = !fragile ? options_.evidence_silent
+                             : options_.evidence_fragile_silent >= 0 ? options_.evidence_fragile_silent
+                                                                     : w * options_.evidence_silent;
+    const double if_longer = !fragile ? options_.evidence_longer
+                             : options_.evidence_fragile_longer >= 0 ? options_.evidence_fragile_longer
+                                                                     : w * options_.evidence_longer;
     const int z = likelihood_->ReadingCode(o.range_m, o.echo);
     const bool silent = z == likelihood_->no_echo_code();
     bool ok = false;
@@ -378,7 +385,7 @@ ReadingAgreement SonarMcl::ConsistencyAt(const geometry::Pose2& pose, const std:
       evidence += ok ? options_.evidence_agree : 0.0;
       shorter += !ok && z * step < options_.consistency_near_m;  // something unmapped close in front
     } else if (silent) {
-      evidence += against * options_.evidence_silent;
+      evidence += if_silent;
     } else {
       // A shorter reading is counted both ways (strict: disagrees, lenient: agrees).
       const double expected = code * step;
@@ -386,7 +393,7 @@ ReadingAgreement SonarMcl::ConsistencyAt(const geometry::Pose2& pose, const std:
            options_.consistency_tolerance_m + options_.consistency_tolerance_per_m * expected;
       // Leniently, only what is close in front: another robot or a person nearby.
       shorter += !ok && z * step < std::min(expected, options_.consistency_near_m);
-      evidence += ok ? options_.evidence_agree : z * step > expected ? against * options_.evidence_longer : 0.0;
+      evidence += ok ? options_.evidence_agree : z * step > expected ? if_longer : 0.0;
     }
     agree += ok;
     ++counted;

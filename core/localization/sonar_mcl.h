@@ -96,10 +96,12 @@ struct MclOptions {
   // the sonars must not make a robot lost. The sum starts over after each crossing; a
   // second crossing before the filter is localized again confirms the loss (the uniform
   // particles below). Any tight cloud is checked, so a wrong one is not localized either.
-  // <= 0: the share above decides. Off by default: at 20 it meets the 2 % floor before the
-  // kidnapping in the classroom and on Willow (README, *Localization results*), but in the
-  // aisles between the classroom's desks it makes correct robots lost, and 2 of 3 crowded
-  // agents reached no goal (multiprocess.agents_localize_and_reach_goals).
+  // <= 0: the share above decides. Off by default: at 20, counting fragile echoes
+  // (evidence_fragile_weight 1) it met the 2 % floor before the kidnapping in the classroom
+  // and on Willow, but in the aisles between the classroom's desks it made correct robots
+  // lost, and 1-2 of 3 crowded agents reached no goal (multiprocess.agents_localize_and_reach_goals).
+  // Without them (the default weight 0) no robot goes lost needlessly and that test passes
+  // with it (seeds 3, 5, 6), but the floor is missed again (docs/sonar-posts.md).
   double lost_evidence = -1.0;
   // With lost_evidence: a localized filter whose evidence crosses it stays localized and
   // only gets the lost_global_particles uniform particles (if its place is right they die
@@ -112,11 +114,20 @@ struct MclOptions {
   double evidence_min_motion_m = 0.04;  // travel (+ 0.2 m per rad of turning)
   // A silent or longer reading where the table's expected echo is fragile
   // (SonarRangeTable::Fragile: a desk top's corner, a post, a wall near the critical angle,
-  // seen facing by fewer than 3 of the cone's rays) counts this much of its weight. At the true pose in
-  // the classroom this took the mean evidence per reading near the desks from -0.036 to
-  // -0.15 and left no half-metre patch >= 0 (was 58 of 356); 1 m off it stays +0.38
-  // (was +0.57). sonar-agreement measures it (docs/sonar-posts.md).
+  // seen facing by fewer than 3 of the cone's rays) counts this much of its weight. Those
+  // are 22 % of the classroom's readings and 40 % of Willow's; at the true pose 12 % of them
+  // are silent and 13 % longer (1-2 % elsewhere). At 0 the mean evidence per reading near
+  // the classroom's desks went from -0.036 to -0.14 and no half-metre patch is >= 0 (was
+  // 58 of 356), 1 m off it is +0.41 (was +0.57): no needless loss in localize-eval, with
+  // or without wandering robots. The cost: the look-alike places the detector caught are
+  // caught by these readings too, so false confidence before the kidnapping goes back to
+  // the detector-off figures (classroom 4.6 %, Willow 11 %; 0.5: 4.6 % and 4.9 %, 1: 2.0 %
+  // and 2.0 % with 2 needless losses per 100 m in the classroom). docs/sonar-posts.md.
   double evidence_fragile_weight = 0.0;  // 1: counted like any other
+  // When >= 0, what a silent / longer reading at a fragile echo counts instead (replacing
+  // the weight above for that class).
+  double evidence_fragile_silent = -1.0;
+  double evidence_fragile_longer = -1.0;
   // When a localized filter found the readings no longer fit or agree (kMisfit or
   // kDisagree: kidnapped, or it was wrong) and they still do not for lost_confirm_updates
   // more updates (not a passing dip), it adds this many particles uniform over the free

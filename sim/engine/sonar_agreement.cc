@@ -129,6 +129,7 @@ SonarAgreementResult MeasureSonarAgreement(const World& world,
   // Classes come from a filter that counts every reading (fragile ones too); the evidence from `mcl`.
   localization::MclOptions counting_options = options.mcl;
   counting_options.evidence_fragile_weight = 1.0;
+  counting_options.evidence_fragile_silent = counting_options.evidence_fragile_longer = -1.0;
   const localization::SonarMcl counting(table, filter_model, counting_options, options.seed);
   auto classify = [&](const geometry::Pose2& at, const localization::SonarObservation& obs, AgreementTally* t) {
     const double c = counting.ConsistencyAt(at, {obs}).evidence;
@@ -176,8 +177,12 @@ SonarAgreementResult MeasureSonarAgreement(const World& world,
     ++result.poses;
     result.poses_near_posts += near;
     const double a = 2.0 * M_PI * u01(rng);
-    const geometry::Pose2 wrong(pose.x + options.wrong_offset_m * std::cos(a), pose.y + options.wrong_offset_m * std::sin(a),
-                                pose.theta);
+    const geometry::Pose2 wrong =
+        options.wrong_mirror_about
+            ? geometry::Pose2(2.0 * options.wrong_mirror_about->x() - pose.x, 2.0 * options.wrong_mirror_about->y() - pose.y,
+                              pose.theta + M_PI)
+            : geometry::Pose2(pose.x + options.wrong_offset_m * std::cos(a), pose.y + options.wrong_offset_m * std::sin(a),
+                              pose.theta);
     const Eigen::Vector2i wc = tg.WorldToCell(wrong.translation());
     // robot_cells() is in row order: where the robot fits.
     const bool wrong_fits = tg.Contains(wc) && std::binary_search(cells.begin(), cells.end(), tg.Index(wc.x(), wc.y()));

@@ -9,6 +9,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "core/localization/sonar_mcl.h"
@@ -28,7 +29,10 @@ struct SonarAgreementOptions {
   double near_post_m = 0.8;       // a pose this close to a post is "in the aisles"
   double patch_m = 0.5;           // the mean evidence is also mapped on patches this wide...
   int patch_min_readings = 200;   // ...that got at least this many readings
-  double wrong_offset_m = 1.0;    // the same readings judged at a pose this far off (random direction)
+  double wrong_offset_m = 1.0;    // the same readings judged at a pose this far off (random direction)...
+  // ...or, when set, at the pose turned by 180 deg about this point (a rectangular room's
+  // look-alike: the classroom's is its centre, 6, 4).
+  std::optional<Eigen::Vector2d> wrong_mirror_about;
   // The filter's mounts: the robot's nominal model (as localize-eval's default) or its true
   // one (a perfect calibration). The simulator always uses the true one.
   bool filter_uses_truth = true;
