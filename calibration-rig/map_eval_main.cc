@@ -1,4 +1,4 @@
-// map-eval [--worlds office,classroom] [--poses chain|truth] [--no-wall-refinement] [--seed S] [--spacing M] [--passes 1|2] [--out-dir DIR]
+// map-eval [--worlds office,classroom] [--poses chain|truth] [--no-wall-refinement] [--no-loop-closure] [--seed S] [--spacing M] [--passes 1|2] [--out-dir DIR]
 //          [--max-sim-s S] [--occupied L] [--free L] [--free-at-echo W] [--arc-half-thickness M]
 //          [--arc-on-free W] [--no-echo-clearing M]   (the mapper's options, for experiments)
 // Sonar mapping with known poses in simulation (issue 3 item 5): the laser reference robot
@@ -50,7 +50,7 @@ std::string Fmt(const char* format, double v) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  Flags flags(argc, argv, {"no-wall-refinement"});
+  Flags flags(argc, argv, {"no-wall-refinement", "no-loop-closure"});
   const auto worlds = Split(flags.String("worlds", "office,classroom"));
   const uint64_t seed = static_cast<uint64_t>(flags.Int("seed", 1));
   const double spacing = flags.Double("spacing", 1.5);
@@ -59,6 +59,7 @@ int main(int argc, char** argv) {
   const std::string model_name = flags.String("model", "reference");
   const std::string poses = flags.String("poses", "chain");
   const bool refine_on_walls = !flags.Bool("no-wall-refinement");
+  const bool loop_closure = !flags.Bool("no-loop-closure");
   const double max_sim_s = flags.Double("max-sim-s", sim::CoverageRunOptions().max_sim_time_s);
   mapping::SonarMapperOptions so;
   so.occupied_log_odds = flags.Double("occupied", so.occupied_log_odds);
@@ -106,7 +107,9 @@ int main(int argc, char** argv) {
       return 1;
     }
     rig::SlamReferenceStats rs;
-    cal_run->input.reference = rig::SlamReference(cal_run->input.scans, cal_run->odometry, {}, &rs);
+    rig::SlamReferenceOptions cal_options;
+    cal_options.loop_closure = loop_closure;
+    cal_run->input.reference = rig::SlamReference(cal_run->input.scans, cal_run->odometry, cal_options, &rs);
     const auto result = calibration::CalibrateRobot(cal_run->robot.nominal, {}, cal_run->input, {});
     const auto record = calibration::ToRecord(result, cal_run->robot.id, cal_run->robot.nominal.name,
                                               cal_run->input.reference.back().utime, "map-eval chain");
@@ -172,6 +175,7 @@ int main(int argc, char** argv) {
                  run.sonar.size(), run.laser.size());
     std::vector<geometry::StampedPose> slam_poses;
     double slam_ate_m = NAN, slam_cpu_s = 0.0;
+    int loop_closures = -1;  // -1: not the chain or --no-loop-closure
     if (chain) {
       // The calibrated odometry: the encoder ticks dead reckoned with the calibrated kinematics.
       std::vector<calibration::EncoderSample> ticks;
@@ -181,6 +185,7 @@ int main(int argc, char** argv) {
       for (size_t i = 0; i < odometry.size(); ++i) odometry[i].pose = dead_reckoned[i].pose;
       rig::SlamReferenceOptions ro;
       ro.refine_on_walls = refine_on_walls;
+      ro.loop_closure = loop_closure;
       rig::SlamReferenceStats rs;
       const std::clock_t c0 = std::clock();
       const auto slam = rig::SlamReference(run.laser, odometry, ro, &rs);
@@ -205,8 +210,11 @@ int main(int argc, char** argv) {
         }
       }
       slam_ate_m = n > 0 ? std::sqrt(se / n) : NAN;
-      std::fprintf(stderr, "%-10s laser SLAM: %d scans (%d degenerate, %d poor, %d failed), %d walls, %.1f s CPU, position RMSE vs truth %.3f m (from the start pose, no alignment)\n",
-                   name.c_str(), rs.scans, rs.degenerate, rs.poor, rs.failed, rs.walls.walls, slam_cpu_s, slam_ate_m);
+      std::fprintf(stderr, "%-10s laser SLAM: %d scans (%d degenerate, %d poor, %d failed), %d walls, %d loop closures (%d rejected, %d keyframes), %.1f s CPU, position RMSE vs truth %.3f m (from the start pose, no alignment)\n",
+                   name.c_str(), rs.scans, rs.degenerate, rs.poor, rs.failed, rs.walls.walls,
+                   rs.loop.closures_added - rs.loop.closures_rejected, rs.loop.closures_rejected, rs.loop.keyframes,
+                   slam_cpu_s, slam_ate_m);
+      loop_closures = rs.loop.closures_added - rs.loop.closures_rejected;
     }
     const mapping::Trajectory trajectory(chain ? slam_poses : run.truth);
     const grid::GridGeometry& geometry = world->map.geometry();
@@ -274,13 +282,14 @@ int main(int argc, char** argv) {
                   "%s\"%s\": {\"sonar_f1\": %.4f, \"laser_f1\": %.4f, \"free_agreement\": %.4f, "
                   "\"sonar_precision\": %.4f, \"sonar_recall\": %.4f, \"sonar_f1_one_pass\": %.4f, \"sonar_f1_line_of_sight\": %.4f, "
                   "\"laser_f1_laser_truth\": %.4f, \"laser_free_agreement\": %.4f, \"poses\": \"%s\", "
-                  "\"slam_position_rmse_m\": %s, \"slam_cpu_s\": %.1f, "
+                  "\"slam_position_rmse_m\": %s, \"slam_cpu_s\": %.1f, \"loop_closures\": %d, "
                   "\"route_m\": %.1f, \"sim_s\": %.1f, \"goals_reached\": %d, \"goals\": %d, \"sonar_scans\": %zu, "
                   "\"sonar_map_cpu_s\": %.2f, \"passes\": %d, \"calibration\": %s}",
                   json.size() > 1 ? ", " : "", name.c_str(), s->f1, l->f1, s->free_agreement, s->precision, s->recall,
                   s1->f1, ss->f1, ll->f1, l->free_agreement,
                   chain ? "laser SLAM + calibrated model (chain)" : "simulator truth",
-                  std::isfinite(slam_ate_m) ? Fmt("%.4f", slam_ate_m).c_str() : "null", slam_cpu_s, run.distance_m, run.sim_time_s, run.goals_reached, run.goals,
+                  std::isfinite(slam_ate_m) ? Fmt("%.4f", slam_ate_m).c_str() : "null", slam_cpu_s,
+                  chain && loop_closure ? loop_closures : -1, run.distance_m, run.sim_time_s, run.goals_reached, run.goals,
                   run.sonar.size(), map_s, passes, calibration_json.c_str());
     json += buf;
   }

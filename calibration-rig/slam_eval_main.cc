@@ -1,4 +1,4 @@
-// slam-eval [--data DIR] [--logs a,b,...] [--no-odometry]
+// slam-eval [--data DIR] [--logs a,b,...] [--no-odometry] [--no-loop-closure]
 // Runs the laser SLAM front end on the real corrected CARMEN logs (DIR/<name>-corrected.log.gz)
 // and prints ONE JSON object keyed by log name (scripts/eval slam-real).
 #include <cmath>
@@ -11,7 +11,7 @@
 
 int main(int argc, char** argv) {
   using namespace sonarfleet;
-  Flags flags(argc, argv, {"no-odometry", "no-search"});
+  Flags flags(argc, argv, {"no-odometry", "no-search", "no-loop-closure"});
   const std::string dir = flags.String("data", "../shared/data/carmen-corrected");
   const std::string logs = flags.String("logs", "intel,aces,freiburg-079,csail,freiburg-101");
   const bool no_odometry = flags.Bool("no-odometry");
@@ -38,6 +38,16 @@ int main(int argc, char** argv) {
   options.map.finest_resolution_m = flags.Double("resolution-m", options.map.finest_resolution_m);
   options.map.num_levels = static_cast<int>(flags.Int("levels", options.map.num_levels));
   options.max_range_m = flags.Double("max-range-m", options.max_range_m);
+  slam::LoopCloserOptions loop;  // the back end (core/slam/loop_closer.h); on unless --no-loop-closure
+  const bool loop_closure = !flags.Bool("no-loop-closure");
+  loop.min_score = flags.Double("loop-min-score", loop.min_score);
+  loop.loop_sigma_m = flags.Double("loop-sigma-m", loop.loop_sigma_m);
+  loop.loop_sigma_rad = flags.Double("loop-sigma-deg", loop.loop_sigma_rad * 180 / M_PI) * M_PI / 180;
+  loop.max_search_radius_m = flags.Double("loop-radius-m", loop.max_search_radius_m);
+  loop.max_search_window_m = flags.Double("loop-window-m", loop.max_search_window_m);
+  loop.min_travel_m = flags.Double("loop-min-travel-m", loop.min_travel_m);
+  loop.odometry_sigma_per_m = flags.Double("odometry-sigma-per-m", loop.odometry_sigma_per_m);
+  loop.max_front_end_variance_m2 = flags.Double("front-end-variance-cap", loop.max_front_end_variance_m2);
   if (flags.Bool("no-search")) options.matcher.search_linear_window_m = options.matcher.search_angular_window_rad = 0;
   if (const std::string e = flags.Errors(); !e.empty()) {
     std::fprintf(stderr, "slam-eval: %s\n", e.c_str());
@@ -51,7 +61,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "slam-eval: %s\n", scans.error().c_str());
       return 1;
     }
-    auto run = rig::RunSlam(*scans, options, !no_odometry, nullptr);
+    auto run = rig::RunSlam(*scans, options, !no_odometry, nullptr, loop_closure ? &loop : nullptr);
     if (!run) {
       std::fprintf(stderr, "slam-eval: %s: %s\n", name.c_str(), run.error().c_str());
       return 1;

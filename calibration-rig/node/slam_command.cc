@@ -15,8 +15,10 @@
 namespace sonarfleet::rig {
 
 Result<SlamRun> RunSlam(const std::vector<SlamInputScan>& scans, const slam::SlamFrontEndOptions& options,
-                        bool use_odometry, std::FILE* progress) {
+                        bool use_odometry, std::FILE* progress, const slam::LoopCloserOptions* loop_closure) {
   slam::SlamFrontEnd front_end(options);
+  std::optional<slam::LoopCloser> closer;
+  if (loop_closure != nullptr) closer.emplace(*loop_closure);
   SlamRun run;
   const size_t n = scans.size();
   for (size_t i = 0; i < n; ++i) {
@@ -25,7 +27,12 @@ Result<SlamRun> RunSlam(const std::vector<SlamInputScan>& scans, const slam::Sla
     auto up = front_end.AddScan(in.scan, use_odometry ? in.odometry : std::nullopt);
     const auto t1 = std::chrono::steady_clock::now();
     if (!up) return Result<SlamRun>::Failure("scan " + std::to_string(i) + ": " + up.error());
+    if (closer)
+      closer->AddScan(up->pose, up->covariance, front_end.ScanPoints(in.scan, nullptr), in.scan.mount.translation(),
+                      up->degenerate);
+    const auto t2 = std::chrono::steady_clock::now();
     run.ms_per_scan.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    run.loop_ms += std::chrono::duration<double, std::milli>(t2 - t1).count();
     run.timestamps_s.push_back(in.timestamp_s);
     run.poses.push_back(up->pose);
     run.num_fallback += up->used_fallback ? 1 : 0;
@@ -36,6 +43,12 @@ Result<SlamRun> RunSlam(const std::vector<SlamInputScan>& scans, const slam::Sla
   run.num_degenerate = front_end.num_degenerate();
   run.num_poor = front_end.num_poor();
   run.num_map_updates = front_end.num_map_updates();
+  if (closer) {
+    closer->Finish();
+    run.poses = closer->CorrectedPoses();
+    run.loop_closure = true;
+    run.loop = closer->stats();
+  }
   return run;
 }
 
@@ -77,7 +90,14 @@ std::string Num(double v, int digits = 4) {
 std::string RunJson(const SlamRun& run) {
   return "\"scans\": " + std::to_string(run.poses.size()) + ", \"degenerate\": " + std::to_string(run.num_degenerate) +
          ", \"poor\": " + std::to_string(run.num_poor) + ", \"fallback\": " + std::to_string(run.num_fallback) +
-         ", \"map_updates\": " + std::to_string(run.num_map_updates);
+         ", \"map_updates\": " + std::to_string(run.num_map_updates) +
+         (run.loop_closure ? ", \"loop_closures\": " + std::to_string(run.loop.closures_added - run.loop.closures_rejected) +
+                                 ", \"loop_rejected\": " + std::to_string(run.loop.closures_rejected) +
+                                 ", \"loop_candidates\": " + std::to_string(run.loop.candidates_tested) +
+                                 ", \"loop_verified\": " + std::to_string(run.loop.matches_verified) +
+                                 ", \"keyframes\": " + std::to_string(run.loop.keyframes) +
+                                 ", \"loop_s\": " + Num(run.loop_ms / 1000, 2)
+                           : std::string(", \"loop_closures\": null"));
 }
 
 }  // namespace
@@ -115,6 +135,7 @@ int RunRigSlam(Flags& flags, const std::string& log, const std::string& carmen, 
   const std::string start_text = flags.String("start", "0,0,0");
   SlamReferenceOptions options;
   options.refine_on_walls = !flags.Bool("no-wall-refinement");
+  options.loop_closure = !flags.Bool("no-loop-closure");
   std::string errors = flags.Errors();
   const auto start = ParseStart(start_text);
   if (errors.empty() && (log.empty() || !carmen.empty())) errors = "--rig needs --log IN.lcmlog (and no --carmen)";
@@ -144,12 +165,16 @@ int RunRigSlam(Flags& flags, const std::string& log, const std::string& carmen, 
   char json[512];
   std::snprintf(json, sizeof json,
                 "{\"scans\": %d, \"poses\": %zu, \"degenerate\": %d, \"poor\": %d, \"failed\": %d, \"walls\": %d, "
-                "\"wall_refinement\": %s, \"rejected_messages\": %lld, \"wall_s\": %.2f}",
+                "\"wall_refinement\": %s, \"loop_closure\": %s, \"loop_closures\": %d, \"loop_rejected\": %d, "
+                "\"keyframes\": %d, \"rejected_messages\": %lld, \"wall_s\": %.2f}",
                 st.scans, run->trajectory.size(), st.degenerate, st.poor, st.failed, st.walls.walls,
-                options.refine_on_walls ? "true" : "false", static_cast<long long>(run->rejected_messages), cpu_s);
+                options.refine_on_walls ? "true" : "false", options.loop_closure ? "true" : "false",
+                st.loop.closures_added - st.loop.closures_rejected, st.loop.closures_rejected, st.loop.keyframes, static_cast<long long>(run->rejected_messages), cpu_s);
   if (!WriteReport(report, json)) return 1;
-  std::fprintf(stderr, "slam: %zu poses from %d scans (%d degenerate, %d poor, %d failed), %d walls, %.1f s -> %s\n",
-               run->trajectory.size(), st.scans, st.degenerate, st.poor, st.failed, st.walls.walls, cpu_s,
+  std::fprintf(stderr,
+               "slam: %zu poses from %d scans (%d degenerate, %d poor, %d failed), %d walls, %d loop closures, %.1f s -> %s\n",
+               run->trajectory.size(), st.scans, st.degenerate, st.poor, st.failed, st.walls.walls,
+               st.loop.closures_added - st.loop.closures_rejected, cpu_s,
                trajectory.c_str());
   std::printf("%s\n", json);
   return 0;
@@ -158,15 +183,17 @@ int RunRigSlam(Flags& flags, const std::string& log, const std::string& carmen, 
 }  // namespace
 
 int RunSlamCommand(int argc, char** argv) {
-  Flags flags(argc, argv, {"no-odometry", "rig", "no-wall-refinement", "help"});
+  Flags flags(argc, argv, {"no-odometry", "rig", "no-wall-refinement", "no-loop-closure", "help"});
   if (flags.Bool("help")) {
     std::printf(
         "usage: calibration-rig slam --carmen IN | --log IN.lcmlog [--robot ID] --trajectory OUT\n"
-        "                            [--report FILE.json] [--no-odometry]\n"
+        "                            [--report FILE.json] [--no-odometry] [--no-loop-closure]\n"
         "       calibration-rig slam --rig --log IN.lcmlog [--robot ID] --trajectory OUT [--model NAME|PATH]\n"
         "                            [--calibration CAL.yaml] [--start X,Y,THETA_DEG] [--no-wall-refinement]\n"
-        "                            [--report FILE.json]\n"
-        "Laser SLAM front end over a recorded log. OUT: one line per scan, `timestamp x y theta`.\n"
+        "                            [--no-loop-closure] [--report FILE.json]\n"
+        "Laser SLAM over a recorded log: the front end, then the pose graph back end with loop\n"
+        "closures (off with --no-loop-closure; docs/loop-closure.md). OUT: one line per scan,\n"
+        "`timestamp x y theta`, the optimised poses.\n"
         "With --carmen the report scores the run against the log's corrected poses.\n"
         "--rig: the reference robot's own log (10 Hz scans, encoder ticks): the ticks dead reckoned\n"
         "with the model's wheels (calibrated with --calibration) are the prior, the trajectory is\n"
@@ -179,6 +206,7 @@ int RunSlamCommand(int argc, char** argv) {
   const std::string trajectory = flags.String("trajectory", ""), report = flags.String("report", "");
   const bool no_odometry = flags.Bool("no-odometry");
   const bool rig = flags.Bool("rig");
+  const bool loop_closure = !flags.Bool("no-loop-closure");
   if (rig) return RunRigSlam(flags, lcm_log, carmen, robot, trajectory, report);
   std::string errors = flags.Errors();
   if (errors.empty() && carmen.empty() == lcm_log.empty()) errors = "give exactly one of --carmen IN or --log IN";
@@ -194,7 +222,8 @@ int RunSlamCommand(int argc, char** argv) {
     return 1;
   }
   if (rejected > 0) std::fprintf(stderr, "slam: %d undecodable or malformed messages skipped\n", rejected);
-  auto run = RunSlam(*scans, slam::SlamFrontEndOptions(), !no_odometry, stderr);
+  const slam::LoopCloserOptions loop;
+  auto run = RunSlam(*scans, slam::SlamFrontEndOptions(), !no_odometry, stderr, loop_closure ? &loop : nullptr);
   if (!run) {
     std::fprintf(stderr, "calibration-rig slam: %s\n", run.error().c_str());
     return 1;

@@ -10,6 +10,7 @@
 
 #include "calibration-rig/node/slam_inputs.h"
 #include "core/common/result.h"
+#include "core/slam/loop_closer.h"
 #include "core/slam/slam_front_end.h"
 #include "core/slam/trajectory_metrics.h"
 
@@ -24,13 +25,17 @@ struct SlamRun {
   int num_poor = 0;
   int num_fallback = 0;
   int num_map_updates = 0;
+  bool loop_closure = false;
+  slam::LoopCloserStats loop;  // when loop_closure
+  double loop_ms = 0;          // wall time in the loop closer, all scans
 };
 
 // Runs every scan through a SlamFrontEnd; with use_odometry false the odometry is ignored.
-// Progress lines go to `progress` (nullptr: none). Fails on the front end's first error,
-// naming the scan.
+// With loop_closure (nullptr: off) the front end's poses go through a slam::LoopCloser and
+// the run's poses are the optimised ones. Progress lines go to `progress` (nullptr: none).
+// Fails on the front end's first error, naming the scan.
 Result<SlamRun> RunSlam(const std::vector<SlamInputScan>& scans, const slam::SlamFrontEndOptions& options,
-                        bool use_odometry, std::FILE* progress);
+                        bool use_odometry, std::FILE* progress, const slam::LoopCloserOptions* loop_closure = nullptr);
 
 struct SlamScores {
   slam::RelativePoseError rpe1, rpe5, rpe20;

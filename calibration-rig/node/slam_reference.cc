@@ -1,6 +1,7 @@
 #include "calibration-rig/node/slam_reference.h"
 
 #include <algorithm>
+#include <optional>
 
 #include "calibration-rig/node/calibrate_command.h"
 
@@ -19,6 +20,8 @@ std::vector<geometry::StampedPose> SlamReference(const std::vector<sensors::Lase
   std::vector<geometry::StampedPose> out;
   if (odometry.empty()) return out;
   slam::SlamFrontEnd slam(options.slam);
+  std::optional<slam::LoopCloser> closer;
+  if (options.loop_closure) closer.emplace(options.loop);
   size_t k = 0;  // odometry[k].utime <= scan time < odometry[k + 1].utime
   for (const auto& scan : scans) {
     if (scan.utime < odometry.front().utime) continue;
@@ -37,7 +40,16 @@ std::vector<geometry::StampedPose> SlamReference(const std::vector<sensors::Lase
     }
     stats->degenerate += u->degenerate;
     stats->poor += u->poor;
+    if (closer)
+      closer->AddScan(u->pose, u->covariance, slam.ScanPoints(scan, nullptr), scan.mount.translation(), u->degenerate);
     out.push_back({scan.utime, {u->pose.x, u->pose.y, geometry::NormalizeAngle(u->pose.theta)}});
+  }
+  if (closer) {
+    closer->Finish();
+    const std::vector<geometry::Pose2> corrected = closer->CorrectedPoses();
+    for (size_t i = 0; i < out.size(); ++i)
+      out[i].pose = {corrected[i].x, corrected[i].y, geometry::NormalizeAngle(corrected[i].theta)};
+    stats->loop = closer->stats();
   }
   if (options.refine_on_walls) out = calibration::RefineTrajectoryOnWalls(scans, out, options.walls, &stats->walls);
   return out;

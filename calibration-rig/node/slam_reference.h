@@ -9,6 +9,7 @@
 #include "core/calibration/encoder_track.h"
 #include "core/calibration/wall_refinement.h"
 #include "core/common/result.h"
+#include "core/slam/loop_closer.h"
 #include "core/slam/slam_front_end.h"
 #include "core/sensors/measurements.h"
 
@@ -26,11 +27,16 @@ struct SlamReferenceOptions {
   // walls brings that under 0.2 %.
   bool refine_on_walls = true;
   calibration::WallRefinementOptions walls;
+  // The pose graph back end (core/slam/loop_closer.h) between the front end and the wall
+  // refinement: the trajectory is the optimised one (`calibration-rig slam --no-loop-closure`).
+  bool loop_closure = true;
+  slam::LoopCloserOptions loop;
 };
 
 struct SlamReferenceStats {
   int scans = 0, degenerate = 0, poor = 0, failed = 0;
   calibration::WallRefinementStats walls;
+  slam::LoopCloserStats loop;  // zeros without loop closure
 };
 
 // `odometry` in time order; scans before the first odometry sample are skipped.
