@@ -69,6 +69,12 @@ int main(int argc, char** argv) {
   so.arc_weight_on_free = flags.Double("arc-on-free", so.arc_weight_on_free);
   so.max_occupied_range_m = flags.Double("max-occupied-range", so.max_occupied_range_m);
   so.no_echo_clearing_range_m = flags.Double("no-echo-clearing", so.no_echo_clearing_range_m);
+  slam::LoopCloserOptions loop_options = rig::RigLoopCloserOptions();  // the back end's knobs, for experiments
+  loop_options.min_score = flags.Double("loop-min-score", loop_options.min_score);
+  loop_options.min_overlap = flags.Double("loop-min-overlap", loop_options.min_overlap);
+  loop_options.loop_sigma_m = flags.Double("loop-sigma-m", loop_options.loop_sigma_m);
+  loop_options.max_search_radius_m = flags.Double("loop-radius-m", loop_options.max_search_radius_m);
+  loop_options.max_search_window_m = flags.Double("loop-window-m", loop_options.max_search_window_m);
   if (const std::string e = flags.Errors(); !e.empty()) {
     std::fprintf(stderr, "map-eval: %s\n", e.c_str());
     return 2;
@@ -186,6 +192,7 @@ int main(int argc, char** argv) {
       rig::SlamReferenceOptions ro;
       ro.refine_on_walls = refine_on_walls;
       ro.loop_closure = loop_closure;
+      ro.loop = loop_options;
       rig::SlamReferenceStats rs;
       const std::clock_t c0 = std::clock();
       const auto slam = rig::SlamReference(run.laser, odometry, ro, &rs);

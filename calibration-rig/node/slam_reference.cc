@@ -14,6 +14,15 @@ slam::SlamFrontEndOptions CalibrationSlamOptions() {
   return o;
 }
 
+slam::LoopCloserOptions RigLoopCloserOptions() {
+  slam::LoopCloserOptions o;
+  o.min_score = 0.7;
+  o.max_search_radius_m = 1.5;
+  o.max_search_window_m = 1.0;
+  o.loop_sigma_m = 0.1;
+  return o;
+}
+
 std::vector<geometry::StampedPose> SlamReference(const std::vector<sensors::LaserScan>& scans,
                                                   const std::vector<sensors::OdometryMeasurement>& odometry,
                                                   const SlamReferenceOptions& options, SlamReferenceStats* stats) {

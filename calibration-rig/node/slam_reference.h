@@ -21,6 +21,13 @@ namespace sonarfleet::rig {
 // Hector's: with the defaults the front end lost 1.2 m in the first 6 s (docs/calibration.md).
 slam::SlamFrontEndOptions CalibrationSlamOptions();
 
+// The back end's options for the rig's runs: stricter than the defaults (score 0.7 not 0.6,
+// search radius 1.5 m not 3, window 1 m not 1.5, loop sigma 0.1 m not 0.05). The rig's 4 m
+// laser sees little of the office at once, so a wide search finds look-alike desks and
+// corridors, and its 10 Hz odometry keeps the drift small: on the office survey these
+// gave a position RMSE of 0.181 m where the defaults gave 0.228 m (docs/loop-closure.md).
+slam::LoopCloserOptions RigLoopCloserOptions();
+
 struct SlamReferenceOptions {
   slam::SlamFrontEndOptions slam = CalibrationSlamOptions();
   // The grid matcher comes out 0.3-0.7 % too large on the 5 cm grid; the refinement on the
@@ -30,7 +37,7 @@ struct SlamReferenceOptions {
   // The pose graph back end (core/slam/loop_closer.h) between the front end and the wall
   // refinement: the trajectory is the optimised one (`calibration-rig slam --no-loop-closure`).
   bool loop_closure = true;
-  slam::LoopCloserOptions loop;
+  slam::LoopCloserOptions loop = RigLoopCloserOptions();
 };
 
 struct SlamReferenceStats {

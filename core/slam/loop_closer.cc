@@ -20,6 +20,9 @@ ScanMatcherOptions VerificationMatcher(const LoopCloserOptions& o) {
   m.prior_sigma_rad = 0.3;
   m.num_candidates = 3;
   m.min_points = o.min_points;
+  // The local map covers a few scans: endpoints beyond what they observed carry no
+  // information but would be pulled onto its edge (scan_matcher.h), biasing the closure.
+  m.observed_endpoints_only = true;
   return m;
 }
 
@@ -133,6 +136,9 @@ bool LoopCloser::SearchClosures(int k) {
       if (!keyframes_[i].points.empty()) local.Integrate(graph_.pose(i), keyframes_[i].ray_origin, keyframes_[i].points);
     const ScanMatch m = matcher.Match(local, cur.points, guess);
     if (m.degenerate || m.poor || m.score < options_.min_score || !m.pose.IsFinite()) continue;
+    int overlap = 0;
+    for (const auto& p : cur.points) overlap += local.level(std::min(1, local.num_levels() - 1)).ObservedAt(m.pose * p);
+    if (overlap < options_.min_overlap * static_cast<double>(cur.points.size())) continue;
     ++stats_.matches_verified;
     Verified v;
     v.keyframe = k;
@@ -177,11 +183,16 @@ bool LoopCloser::SearchClosures(int k) {
       recent_.push_back(v);
     }
   }
-  return (large_correction_ && k - last_optimised_keyframe_ >= options_.min_keyframes_between_optimisations) ||
-         closures_since_optimisation_ >= options_.optimise_every_closures;
+  const double gap = std::max<double>(options_.min_keyframes_between_optimisations,
+                                      options_.min_graph_fraction_between_optimisations * k);
+  return (large_correction_ || closures_since_optimisation_ >= options_.optimise_every_closures) &&
+         k - last_optimised_keyframe_ >= gap;
 }
 
-void LoopCloser::Finish() { OptimiseGraph(-1); }
+void LoopCloser::Finish() {
+  graph_.ReactivateLoops();  // rejections made on the way were judged on a partial graph
+  OptimiseGraph(-1);
+}
 
 void LoopCloser::OptimiseGraph(int max_iterations) {
   large_correction_ = false;

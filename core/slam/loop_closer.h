@@ -39,6 +39,9 @@ struct LoopCloserOptions {
   double max_search_window_m = 1.5;
   double search_angular_window_rad = 0.35;
   double min_score = 0.6;              // ScanMatch::score (mean map value at the endpoints)
+  // Fraction of the scan's endpoints, at the matched pose, on cells the local map observed:
+  // a scan from the far side of a wall or from a parallel corridor overlaps little.
+  double min_overlap = 0.7;
   int min_points = 60;
   // Consistency: the correction a match implies (matched pose * graph pose^-1) must be within
   // this of the identity (agreeing with the graph) or of another verified match's correction
@@ -60,7 +63,11 @@ struct LoopCloserOptions {
   double optimise_correction_m = 0.05;
   double optimise_correction_rad = 0.01;
   int optimise_every_closures = 50;
-  int min_keyframes_between_optimisations = 20;  // while corrections keep coming, batch them
+  // While corrections keep coming, batch them: at least this many keyframes, and this
+  // fraction of the graph, between optimisations (each costs about the graph's size, so
+  // the total stays near linear in it: the office survey has 4000 keyframes).
+  int min_keyframes_between_optimisations = 20;
+  double min_graph_fraction_between_optimisations = 0.1;
   int optimise_max_iterations = 10;              // per optimisation while driving (Finish: the graph's)
   PoseGraphOptions graph;
 };

@@ -159,6 +159,11 @@ int PoseGraph::Solve(int max_iterations, bool* converged) {
   return it;
 }
 
+void PoseGraph::ReactivateLoops() {
+  for (auto& e : edges_)
+    if (e.loop) e.active = true;
+}
+
 PoseGraphSummary PoseGraph::Optimize(int max_iterations) {
   if (max_iterations < 0) max_iterations = options_.max_iterations;
   PoseGraphSummary s;
@@ -168,21 +173,17 @@ PoseGraphSummary PoseGraph::Optimize(int max_iterations) {
     bool converged = false;
     s.iterations += Solve(max_iterations, &converged);
     s.converged = converged;
-    if (round >= options_.max_rejection_rounds) break;
-    // Switch off the worst loop edge above the gate (one at a time: one false closure
-    // also raises the chi2 of the good ones it pulls on).
-    int worst = -1;
-    double worst_chi2 = options_.loop_chi2_gate;
-    for (size_t i = 0; i < edges_.size(); ++i) {
-      if (!edges_[i].loop || !edges_[i].active) continue;
-      const double c = Chi2(edges_[i], poses_);
-      if (c > worst_chi2) {
-        worst_chi2 = c;
-        worst = static_cast<int>(i);
-      }
+    // The gate only judges a converged graph (an unconverged one blames good closures).
+    if (round >= options_.max_rejection_rounds || !converged) break;
+    // Switch off the loop edges above the gate. With the Cauchy kernel a false closure
+    // pulls little on the good ones, so they stay under it.
+    int rejected = 0;
+    for (auto& e : edges_) {
+      if (!e.loop || !e.active || Chi2(e, poses_) <= options_.loop_chi2_gate) continue;
+      e.active = false;
+      ++rejected;
     }
-    if (worst < 0) break;
-    edges_[worst].active = false;
+    if (rejected == 0) break;
   }
   for (const auto& e : edges_) {
     if (!e.loop) continue;

@@ -58,6 +58,9 @@ class PoseGraph {
   // Optimises in place; node 0 stays where it is. max_iterations < 0: the options'.
   PoseGraphSummary Optimize(int max_iterations = -1);
 
+  // Gives every switched-off loop edge another chance (before a final optimisation).
+  void ReactivateLoops();
+
   int num_nodes() const { return static_cast<int>(poses_.size()); }
   const std::vector<geometry::Pose2>& poses() const { return poses_; }
   const geometry::Pose2& pose(int i) const { return poses_[i]; }
