@@ -53,7 +53,7 @@ void LoopCloser::AddScan(const Pose2& pose, const Eigen::Matrix3d& covariance,
   if (key) {
     AddKeyframe(scan, pose, covariance, points, ray_origin);
     const int k = static_cast<int>(keyframes_.size()) - 1;
-    if (!degenerate && static_cast<int>(points.size()) >= options_.min_points && SearchClosures(k))
+    if (!degenerate && static_cast<int>(keyframes_.back().points.size()) >= options_.min_points && SearchClosures(k))
       OptimiseGraph(options_.optimise_max_iterations);
   }
   scan_keyframe_.push_back(static_cast<int>(keyframes_.size()) - 1);
@@ -64,7 +64,9 @@ void LoopCloser::AddKeyframe(int scan, const Pose2& pose, const Eigen::Matrix3d&
   Keyframe kf;
   kf.scan = scan;
   kf.front_end_pose = pose;
-  kf.points = points;
+  kf.points.reserve(points.size());
+  for (const auto& p : points)
+    if ((p - ray_origin).norm() <= options_.max_keyframe_range_m) kf.points.push_back(p);
   kf.ray_origin = ray_origin;
   kf.travelled_m = travelled_m_;
   if (keyframes_.empty()) {

@@ -34,6 +34,10 @@ struct LoopCloserOptions {
   double max_search_radius_m = 3.0;
   int max_candidates = 2;              // nearest first, at most one per neighbourhood
   int neighbourhood_keyframes = 5;     // the local map: keyframes c-N..c+N around candidate c
+  // Endpoints farther than this from the robot stay out of keyframes (local maps and
+  // matching): the CARMEN lasers reach 50-80 m and a local grid that large costs 10^7 cells
+  // per candidate (Intel: 139 s in the back end with all of them).
+  double max_keyframe_range_m = 20.0;
   // Verification: a correlative search as wide as the radius (capped), then Gauss-Newton.
   MultiResolutionGridOptions local_map;
   double max_search_window_m = 1.5;
