@@ -124,6 +124,7 @@ class FleetAgentNode {
   FleetAgentOptions options_;
   localization::SonarLocalizer localizer_;
   localization::MclState reported_state_ = localization::MclState::kUninitialized;
+  localization::AuditCounts reported_audits_;  // what the rival audits said, as last reported
   navigation::Navigator navigator_;
   Counters rejected_;
   bridge::Verifier directive_verifier_;

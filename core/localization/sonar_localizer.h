@@ -27,7 +27,7 @@ struct SonarLocalizerOptions {
   // confirmed again. Off: audit = false.
   bool audit = true;
   RivalAuditOptions audit_options;
-  double audit_confirm_margin = 4.0;
+  double audit_confirm_margin = 10.0;
   double audit_switch_margin = 20.0;
   double audit_period_m = 3.0;
   double audit_min_history_m = 1.5;
