@@ -25,15 +25,7 @@ sensors::SonarModelOptions Sonar() {
   return o;
 }
 
-// A 6 x 4 m walled room (the same after a half turn about its centre (3, 2)); with_box:
-// a 0.5 x 0.5 m box in one corner breaks that symmetry.
-grid::OccupancyGrid Room(bool with_box) {
-  grid::OccupancyGrid g = testing_support::WalledRoom(120, 80);
-  if (with_box)
-    for (int cy = 2; cy < 12; ++cy)
-      for (int cx = 96; cx < 106; ++cx) g.SetProbability(cx, cy, 0.99);
-  return g;
-}
+grid::OccupancyGrid Room(bool with_box) { return testing_support::TwinRoom(with_box); }
 
 // Readings the table itself predicts at `pose` (a sensor that sees exactly the map).
 std::vector<std::pair<int, double>> Readings(const SonarRangeTable& table, const geometry::Pose2& pose) {

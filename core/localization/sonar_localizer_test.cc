@@ -10,15 +10,7 @@
 namespace sonarfleet::localization {
 namespace {
 
-// A 6 x 4 m walled room, the same after a half turn about (3, 2); with_box: a 0.5 m box in
-// one corner tells the two halves apart.
-grid::OccupancyGrid Room(bool with_box) {
-  grid::OccupancyGrid g = testing_support::WalledRoom(120, 80);
-  if (with_box)
-    for (int cy = 2; cy < 12; ++cy)
-      for (int cx = 96; cx < 106; ++cx) g.SetProbability(cx, cy, 0.99);
-  return g;
-}
+grid::OccupancyGrid Room(bool with_box) { return testing_support::TwinRoom(with_box); }
 
 struct Drive {
   bool ever_localized = false;

@@ -39,6 +39,17 @@ inline grid::OccupancyGrid BoxedRoom(uint32_t seed, int wall_cells = 2) {
   return room;
 }
 
+// A 6 x 4 m walled room (120 x 80 cells of 5 cm, walls 10 cm), the same after a half turn
+// about (3, 2): every place has a twin. with_box: a 0.5 x 0.5 m box near the corner
+// (4.8-5.3, 0.1-0.6) tells the two halves apart.
+inline grid::OccupancyGrid TwinRoom(bool with_box) {
+  grid::OccupancyGrid g = WalledRoom(120, 80);
+  if (with_box)
+    for (int cy = 2; cy < 12; ++cy)
+      for (int cx = 96; cx < 106; ++cx) g.SetProbability(cx, cy, 0.99);
+  return g;
+}
+
 // Occupied everywhere but the free axis-aligned rectangles {x0, y0, x1, y1} (metres), a
 // w_m x h_m grid of 5 cm cells: rooms and corridors for traffic tests.
 struct FreeRect {
