@@ -2,9 +2,11 @@
 # multiprocess.fleet_classroom: the whole fleet in lockstep on the classroom world (ROBOTS
 # agents, fleet-server with an SQLite --db, TASKS seeded random free targets from fleetctl).
 # Every task must be done, with zero collisions (robot-robot or wall, from fleet-sim's summary)
-# and no task left unfinished at the sim-time bound. Issue 5 item 8's size is 8 robots and 40
-# tasks, each process on its own host namespace (--hosts); `scripts/eval
-# fleet-classroom` is the same run on one namespace.
+# and no task left unfinished at the sim-time bound. Goals reported reached while the robot was
+# truly elsewhere (goals_elsewhere: scored with the simulator's truth, fleet-render) are
+# printed, not yet required to be 0.
+# Issue 5 item 8's size is 8 robots and 40 tasks, each process on its own host namespace
+# (--hosts); `scripts/eval fleet-classroom` is the same run on one namespace.
 #   tests/fleet_classroom_test.sh BIN ROOT [ROBOTS TASKS [--hosts]]
 set -euo pipefail
 bin="$1"; root="$2"; robots="${3:-4}"; tasks="${4:-12}"; hosts=("${@:5}")
@@ -16,6 +18,8 @@ import json, sys
 r = json.loads(sys.argv[1])
 fails = [f"{k} = {r[k]}, want {v}" for k, v in
          [("tasks_known", r["tasks"]), ("tasks_done", r["tasks"]), ("collisions", 0), ("deadlocks", 0), ("unfinished", 0)] if r[k] != v]
+# Reported, not yet required (1 of 4 runs at b4b4ad7 had 2: README, *Fleet server*).
+if r["goals_elsewhere"] != 0: print(f"NOTE: goals_elsewhere = {r['goals_elsewhere']} (goals reported reached at a wrong place)")
 for f in fails: print("FAIL:", f)
 sys.exit(1 if fails else 0)
 PY

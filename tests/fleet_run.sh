@@ -3,7 +3,8 @@
 #                    [--hosts] [--victim ID] [--max-sim-s S] [--max-wall-s S] [--speed X] [--out DIR]
 #                    [--map MAP.yaml [--calibration CAL.yaml]] [--fleet-true-like WORLD:ROBOT]
 # The whole fleet as separate processes over real UDP multicast: fleet-sim in lockstep, one
-# Env FLEET_RUN_LOG_CHANNELS: lcm-logger channel regex for events.lcmlog (default SIM_EVENT|TASK_STATUS).
+# Env FLEET_RUN_LOG_CHANNELS: lcm-logger channel regex for events.lcmlog (default: SIM_EVENT,
+# TASK_STATUS, GROUND_TRUTH_* and STATUS_*, what fleet-render needs to score the run).
 # Env FLEET_RUN_AGENT_ARGS: extra fleet-agent flags (e.g. --no-calibration).
 # fleet-agent per robot, fleet-server with an SQLite --db, and T tasks at seeded random free
 # targets submitted by fleetctl. Without --hosts every process shares one private network
@@ -38,7 +39,8 @@
 #     core/bridge/process_support.h; the simulated bodies' channels are exempt).
 # Prints ONE JSON object on its last line: tasks, tasks_done, collisions, deadlocks (wait
 # cycles the server's traffic detected and broke: its "traffic deadlock" lines), unfinished
-# (tasks neither done nor failed when the run hit its bound), mean_task_s (first assignment
+# (tasks neither done nor failed when the run hit its bound), goals_elsewhere (goals reported
+# reached more than 0.5 m from the robot's true place; -1: not scored), mean_task_s (first assignment
 # to done, sim time), sim_s, ...
 # Exit 0 whether or not the fleet succeeded; the callers assert (tests/fleet_*_test.sh).
 set -euo pipefail
@@ -114,7 +116,7 @@ set +e  # from here on a failed step (a kill of a process that already died) is 
 db="$tmp/fleet.db"; q() { sqlite3 -cmd ".timeout 2000" "$db" "$1" 2>/dev/null || echo 0; }
 agent_map=(--map "$tmp/map.yaml"); server_map=(--map "$tmp/map.yaml")
 [ -z "$rig_map" ] || { agent_map=(); server_map=(); }  # both get the uploaded map from the server
-(on srv lcm-logger -q -c "${FLEET_RUN_LOG_CHANNELS:-SIM_EVENT|TASK_STATUS}" "$tmp/events.lcmlog") &
+(on srv lcm-logger -q -c "${FLEET_RUN_LOG_CHANNELS:-SIM_EVENT|TASK_STATUS|GROUND_TRUTH_.*|STATUS_.*}" "$tmp/events.lcmlog") &
 logger=$!; pids+=("$logger")
 read -r -a agent_args <<<"${FLEET_RUN_AGENT_ARGS:-}"
 agent_k=0
@@ -239,6 +241,10 @@ kinds="$(python3 "$root/tests/fleet_events.py" "$tmp/events.lcmlog" 2>"$tmp/coll
 wall_c="$(sed -n 's/.*"wall_collisions": \([0-9]*\).*/\1/p' <<<"$kinds")"
 robot_c="$(sed -n 's/.*"robot_collisions": \([0-9]*\).*/\1/p' <<<"$kinds")"
 deadlocks="$(grep -c "^fleet-server: traffic deadlock" "$tmp/fleet-server.log" || true)"
+# Goals an agent reported reached more than 0.5 m from where it truly was (a robot localized
+# at a look-alike place), scored with the simulator's truth by fleet-render.
+elsewhere="$("$bin/fleet-render" "$tmp/events.lcmlog" --world "$world" --out "$tmp/run.png" --json 2>>"$tmp/render.log" |
+  tail -n1 | python3 -c 'import json, sys; print(sum(r["goals_elsewhere"] for r in json.load(sys.stdin)["robots"].values()))' 2>>"$tmp/render.log" || echo -1)"
 victim_out=""; victim_task=""; done_by=""; silent=0; rejoined=0; after=0
 if [ -f "$tmp/fault.json" ] && grep -q victim "$tmp/fault.json"; then
   victim_out="$victim"
@@ -265,7 +271,7 @@ fi
   grep -h "traffic deadlock" "$tmp/fleet-server.log" | tail -4
   tail -3 "$tmp/fleet-server.log"; echo "== agents"; for f in "$tmp"/agent-*.log; do grep -v "^sonarfleet-drop" "$f" | tail -n1; done
   grep -h "^sonarfleet-drop" "$tmp"/*.log 2>/dev/null | head -12 || true; } >&2
-printf '{"world": "%s", "robots": %s, "tasks": %s, "tasks_known": %s, "tasks_done": %s, "tasks_failed": %s, "collisions": %s, "wall_collisions": %s, "robot_collisions": %s, "deadlocks": %s, "unfinished": %s, "mean_task_s": %s, "sim_s": %s, "wall_s": %s, "redispatches": %s, "fault": "%s", "victim": "%s", "victim_task": "%s", "victim_task_done_by": "%s", "seed": %s, "hosts": %s, "victim_silent_requeues": %s, "victim_rejoined": %s, "victim_done_after_restore": %s, "drop_processes": %s, "drop_received": %s, "drop_dropped": %s}\n' \
-  "$world" "$robots" "$tasks" "${known:-0}" "${done_n:-0}" "${failed:-0}" "$collisions" "${wall_c:--1}" "${robot_c:--1}" "${deadlocks:-0}" "$((tasks - ${done_n:-0} - ${failed:-0}))" \
+printf '{"world": "%s", "robots": %s, "tasks": %s, "tasks_known": %s, "tasks_done": %s, "tasks_failed": %s, "collisions": %s, "wall_collisions": %s, "robot_collisions": %s, "deadlocks": %s, "unfinished": %s, "goals_elsewhere": %s, "mean_task_s": %s, "sim_s": %s, "wall_s": %s, "redispatches": %s, "fault": "%s", "victim": "%s", "victim_task": "%s", "victim_task_done_by": "%s", "seed": %s, "hosts": %s, "victim_silent_requeues": %s, "victim_rejoined": %s, "victim_done_after_restore": %s, "drop_processes": %s, "drop_received": %s, "drop_dropped": %s}\n' \
+  "$world" "$robots" "$tasks" "${known:-0}" "${done_n:-0}" "${failed:-0}" "$collisions" "${wall_c:--1}" "${robot_c:--1}" "${deadlocks:-0}" "$((tasks - ${done_n:-0} - ${failed:-0}))" "${elsewhere:--1}" \
   "${mean:--1}" "${sim_s:--1}" "$(cat "$tmp/wall_s" 2>/dev/null || echo -1)" "${redispatch:-0}" "$fault" "$victim_out" "$victim_task" "$done_by" "$seed" \
   "$([ "$hosts" = 1 ] && echo true || echo false)" "${silent:-0}" "${rejoined:-0}" "${after:-0}" "$drop_procs" "$drop_r" "$drop_d"
