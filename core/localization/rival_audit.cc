@@ -74,11 +74,6 @@ double RivalAudit::ScoreRaysAt(const std::vector<Ray>& rays, const geometry::Pos
   return ll;
 }
 
-double RivalAudit::Score(const geometry::Pose2& pose, const SonarRangeTable& table,
-                         const SonarLikelihood& likelihood) const {
-  return ScoreRays(Rays(options_.history_m, likelihood), pose, table, likelihood);
-}
-
 geometry::Pose2 RivalAudit::Refine(const std::vector<Ray>& rays, geometry::Pose2 pose, double* score,
                                    const SonarRangeTable& table, const SonarLikelihood& likelihood) const {
   // Coordinate descent from coarse to fine steps: the likelihood is flat between table
@@ -185,12 +180,11 @@ RivalAuditResult RivalAudit::Audit(const geometry::Pose2& estimate, const SonarR
     if (it == buckets.end()) buckets.emplace(key, Scored{v, pose});
     else if (v > it->second.first) it->second = {v, pose};
   }
-  std::vector<std::pair<double, geometry::Pose2>> candidates;
+  std::vector<Scored> candidates;
   candidates.reserve(buckets.size());
   for (const auto& [key, value] : buckets) candidates.push_back(value);
   const size_t keep = std::min<size_t>(candidates.size(), static_cast<size_t>(std::max(0, options_.refine_candidates)));
-  std::partial_sort(candidates.begin(), candidates.begin() + keep, candidates.end(),
-                    [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::partial_sort(candidates.begin(), candidates.begin() + keep, candidates.end(), worse);  // best first
 
   // Refined on the whole history; the best few that are not the estimate's place are
   // polished like the estimate, and the rival is the best of them.

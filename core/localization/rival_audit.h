@@ -87,8 +87,6 @@ class RivalAudit {
   // map for the best other place.
   RivalAuditResult Audit(const geometry::Pose2& estimate, const SonarRangeTable& table,
                          const SonarLikelihood& likelihood) const;
-  // Log-likelihood of the history if the robot is at `pose` now (the last scan's pose).
-  double Score(const geometry::Pose2& pose, const SonarRangeTable& table, const SonarLikelihood& likelihood) const;
 
  private:
   struct Ray {
