@@ -7,11 +7,18 @@ function(sf_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wno-unused-parameter)
 endfunction()
 
-# sf_library(NAME <lib> DIRS <dir>... [DEPS <targets>...])
+# A library's sources are compiled in batches of 8 per translation unit (a unity build):
+# the headers (Eigen, OpenCV, the standard library) are parsed once per batch, which
+# takes minutes off a build from scratch. The price: file-local names (anonymous
+# namespaces) must be unique within a library. -DSONARFLEET_UNITY_BUILD=OFF compiles
+# file by file.
+option(SONARFLEET_UNITY_BUILD "Compile each library in batches of source files" ON)
+
+# sf_library(NAME <lib> DIRS <dir>... [DEPS <targets>...] [NO_UNITY])
 # Builds one static library from the non-test, non-main sources under DIRS and one
-# test executable per *_test.cc found there.
+# test executable per *_test.cc found there. NO_UNITY: file by file (see above).
 function(sf_library)
-  cmake_parse_arguments(A "" "NAME" "DIRS;DEPS;TEST_DEPS" ${ARGN})
+  cmake_parse_arguments(A "NO_UNITY" "NAME" "DIRS;DEPS;TEST_DEPS" ${ARGN})
   set(srcs)
   set(tests)
   foreach(dir ${A_DIRS})
@@ -28,6 +35,9 @@ function(sf_library)
   target_include_directories(${A_NAME} PUBLIC ${PROJECT_SOURCE_DIR})
   target_link_libraries(${A_NAME} PUBLIC ${A_DEPS})
   sf_warnings(${A_NAME})
+  if(SONARFLEET_UNITY_BUILD AND NOT A_NO_UNITY)
+    set_target_properties(${A_NAME} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+  endif()
   foreach(t ${tests})
     get_filename_component(tname ${t} NAME_WE)
     add_executable(${tname} ${t})
@@ -37,6 +47,9 @@ function(sf_library)
       SONARFLEET_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
       SONARFLEET_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
     sf_warnings(${tname})
+    # The code under test is the library's, built -O3; -O1 halves the build time of the
+    # test files themselves (GoogleTest's macros are slow to optimize). Last -O wins.
+    target_compile_options(${tname} PRIVATE -O1)
     gtest_discover_tests(${tname} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
   endforeach()
 endfunction()

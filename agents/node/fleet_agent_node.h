@@ -70,7 +70,7 @@ class FleetAgentNode {
   // True while SIM_CLOCK messages arrive (the main loop then leaves ticking to them).
   bool follows_sim_clock() const { return last_clock_utime_ >= 0; }
   const Counters& rejected() const { return rejected_; }
-  const localization::MclEstimate& estimate() const { return localizer_.estimate(); }
+  localization::MclEstimate estimate() const { return localizer_.estimate(); }
   const localization::SonarLocalizer& localizer() const { return localizer_; }
   navigation::NavState nav_state() const { return nav_state_; }
   int goals_reached() const { return goals_reached_; }

@@ -64,7 +64,7 @@ TrafficGraph::TrafficGraph(const planning::Costmap& costmap, const TrafficOption
       // node_clearance_m to the walls when there are any (a robot waiting at a node hard
       // against a wall could not turn out of it: its sonar avoidance stopped it for good).
       double best = INFINITY, best_clear = INFINITY;
-      Eigen::Vector2d best_p, best_clear_p;
+      Eigen::Vector2d best_p = centre, best_clear_p = centre;
       const Eigen::Vector2i c0 = g.WorldToCell(centre);
       const int r = static_cast<int>(std::ceil(0.5 * options.cell_m / g.resolution_m));
       for (int dy = -r; dy <= r; ++dy) {

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "core/grid/occupancy_percent.h"
+#include "core/io/number_text.h"
 #include "core/io/yaml_reader.h"
 
 namespace sonarfleet::io {
@@ -28,13 +29,6 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr char kVersionKey[] = "sonarfleet_format_version";
-
-// Shortest text that parses back to the same double, so geometry survives a save exactly.
-std::string FormatDouble(double v) {
-  std::array<char, 64> buf;
-  const auto r = std::to_chars(buf.data(), buf.data() + buf.size(), v);
-  return std::string(buf.data(), r.ptr);
-}
 
 // The parameters of one map's pixel -> percent rule.
 struct PixelRule {
@@ -153,7 +147,7 @@ void ReadNegate(const YAML::Node& node, bool* negate, YamlErrors* errors) {
 bool ReadThreshold(YamlMap* map, const std::string& key, double* value, YamlErrors* errors) {
   if (!map->Required(key, value)) return false;
   if (!(std::isfinite(*value) && *value >= 0.0 && *value <= 1.0)) {
-    errors->Add(key, "must be in [0, 1], got " + FormatDouble(*value));
+    errors->Add(key, "must be in [0, 1], got " + ShortestDouble(*value));
     return false;
   }
   return true;
@@ -195,7 +189,7 @@ Result<ParsedYaml> ParseYaml(const std::string& yaml_path) {
           parsed.geometry.resolution_m = resolution;
         } else {
           errors.Add("resolution", "must be a positive number of metres per pixel, got " +
-                                       FormatDouble(resolution));
+                                       ShortestDouble(resolution));
         }
       }
       const YAML::Node origin_node = map.Child("origin");
@@ -215,8 +209,8 @@ Result<ParsedYaml> ParseYaml(const std::string& yaml_path) {
       const bool free_ok = ReadThreshold(&map, "free_thresh", &meta.free_thresh, &errors);
       if (occupied_ok && free_ok && meta.free_thresh >= meta.occupied_thresh) {
         errors.Add("free_thresh", "must be below occupied_thresh (" +
-                                      FormatDouble(meta.free_thresh) +
-                                      " >= " + FormatDouble(meta.occupied_thresh) + ")");
+                                      ShortestDouble(meta.free_thresh) +
+                                      " >= " + ShortestDouble(meta.occupied_thresh) + ")");
       }
       std::string mode_name;
       if (map.Optional("mode", &mode_name) && !ParseMode(mode_name, &meta.mode)) {
@@ -298,7 +292,7 @@ Result<Pixel> ChoosePixel(int8_t target, const PixelRule& rule, bool allow_trans
     return Result<Pixel>::Failure(
         "no grey level loads with the state of " + std::to_string(target) + " % in " +
         RosMapModeName(rule.mode) + " mode with occupied_thresh " +
-        FormatDouble(rule.occupied_thresh) + ", free_thresh " + FormatDouble(rule.free_thresh));
+        ShortestDouble(rule.occupied_thresh) + ", free_thresh " + ShortestDouble(rule.free_thresh));
   }
   return best;
 }
@@ -320,7 +314,7 @@ Status SaveRosMapOrFail(const grid::OccupancyGrid& grid, const std::string& yaml
   if (!(std::isfinite(occ) && std::isfinite(fre) && occ >= 0.0 && occ <= 1.0 && fre >= 0.0 &&
         fre <= 1.0 && fre < occ)) {
     return fail("thresholds must satisfy 0 <= free_thresh < occupied_thresh <= 1, got " +
-                FormatDouble(fre) + " and " + FormatDouble(occ));
+                ShortestDouble(fre) + " and " + ShortestDouble(occ));
   }
   const bool png = options.format == RosMapImageFormat::kPng;
   if (options.mode == RosMapMode::kScale && !png) {
@@ -396,12 +390,12 @@ Status SaveRosMapOrFail(const grid::OccupancyGrid& grid, const std::string& yaml
   out << "# ROS map_server map written by sonarfleet\n"
       << "image: " << image_name.c_str() << "\n"
       << "mode: " << RosMapModeName(options.mode) << "\n"
-      << "resolution: " << FormatDouble(geometry.resolution_m) << "\n"
-      << "origin: [" << FormatDouble(o.x) << ", " << FormatDouble(o.y) << ", "
-      << FormatDouble(o.theta) << "]\n"
+      << "resolution: " << ShortestDouble(geometry.resolution_m) << "\n"
+      << "origin: [" << ShortestDouble(o.x) << ", " << ShortestDouble(o.y) << ", "
+      << ShortestDouble(o.theta) << "]\n"
       << "negate: 0\n"
-      << "occupied_thresh: " << FormatDouble(occ) << "\n"
-      << "free_thresh: " << FormatDouble(fre) << "\n"
+      << "occupied_thresh: " << ShortestDouble(occ) << "\n"
+      << "free_thresh: " << ShortestDouble(fre) << "\n"
       << kVersionKey << ": " << kRosMapFormatVersion << "\n";
   out.close();
   if (!out) return fail("write error");

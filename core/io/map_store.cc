@@ -14,7 +14,7 @@ namespace {
 
 using internal::Statement;
 
-constexpr const char* kSchema = R"sql(
+constexpr const char* kMapStoreSchema = R"sql(
 CREATE TABLE IF NOT EXISTS map_store_meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
 CREATE TABLE IF NOT EXISTS map_versions (
   version INTEGER PRIMARY KEY, stored_utime INTEGER, resolution REAL, origin_x REAL, origin_y REAL,
@@ -51,7 +51,7 @@ StoredMap MapFromRow(const Statement& q) {
 }  // namespace
 
 Result<std::unique_ptr<MapStore>> MapStore::Open(const std::string& path) {
-  auto db = internal::OpenStore(path, {"map store", "map_store_meta", kSchema, kMapStoreFormatVersion});
+  auto db = internal::OpenStore(path, {"map store", "map_store_meta", kMapStoreSchema, kMapStoreFormatVersion});
   if (!db) return Result<std::unique_ptr<MapStore>>::Failure(db.error());
   return std::unique_ptr<MapStore>(new MapStore(*db, path));
 }

@@ -15,6 +15,8 @@
 #include <string_view>
 #include <vector>
 
+#include "core/io/number_text.h"
+
 namespace sonarfleet::io {
 
 namespace {
@@ -82,12 +84,6 @@ KeyRange LeafSpan(const OcTree& tree, unsigned depth, int key) {
 
 KeyRange Intersect(const KeyRange& a, const KeyRange& b) {
   return {std::max(a.lo, b.lo), std::min(a.hi, b.hi)};
-}
-
-std::string FormatDouble(double v) {
-  std::array<char, 64> buf;
-  const auto r = std::to_chars(buf.data(), buf.data() + buf.size(), v);
-  return std::string(buf.data(), r.ptr);
 }
 
 // Walks OctoMap's binary node stream (two bytes per inner node, two bits per child:
@@ -343,7 +339,7 @@ Status WriteBt(const octomap::OcTree& tree, const std::string& path) {
         << "# (feel free to add / change comments, but leave the first line as it is!)\n#\n"
         << "id " << tree.getTreeType() << "\n"
         << "size " << tree.size() << "\n"
-        << "res " << FormatDouble(tree.getResolution()) << "\n"
+        << "res " << ShortestDouble(tree.getResolution()) << "\n"
         << "data\n";
     tree.writeBinaryData(out);
     out.close();

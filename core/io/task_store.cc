@@ -22,7 +22,7 @@ Result<TaskState> StateFromName(const std::string& name) {
   return Result<TaskState>::Failure("unknown task state '" + name + "'");
 }
 
-constexpr const char* kSchema = R"sql(
+constexpr const char* kTaskStoreSchema = R"sql(
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
 CREATE TABLE IF NOT EXISTS tasks (
   id TEXT PRIMARY KEY, priority INTEGER, x REAL, y REAL, theta REAL, tolerance_xy REAL,
@@ -35,7 +35,7 @@ CREATE TABLE IF NOT EXISTS events (
 }  // namespace
 
 Result<std::unique_ptr<TaskStore>> TaskStore::Open(const std::string& path) {
-  auto db = internal::OpenStore(path, {"task store", "meta", kSchema, kTaskStoreFormatVersion});
+  auto db = internal::OpenStore(path, {"task store", "meta", kTaskStoreSchema, kTaskStoreFormatVersion});
   if (!db) return Result<std::unique_ptr<TaskStore>>::Failure(db.error());
   return std::unique_ptr<TaskStore>(new TaskStore(*db, path));
 }

@@ -8,19 +8,9 @@
 #include <sstream>
 
 #include "core/common/split.h"
+#include "core/io/number_text.h"
 
 namespace sonarfleet::io {
-
-namespace {
-
-bool ParseNumber(const std::string& s, double* out) {
-  errno = 0;
-  char* end = nullptr;
-  *out = std::strtod(s.c_str(), &end);
-  return end != s.c_str() && *end == '\0' && errno == 0;
-}
-
-}  // namespace
 
 Result<std::vector<geometry::StampedPose>> ParseTrajectory(const std::string& text, const std::string& source) {
   using R = Result<std::vector<geometry::StampedPose>>;
@@ -39,7 +29,7 @@ Result<std::vector<geometry::StampedPose>> ParseTrajectory(const std::string& te
     double v[5] = {0, 0, 0, 0, 0};
     static const char* kNames[] = {"timestamp", "x", "y", "theta", "localized"};
     for (size_t k = 0; k < tokens.size(); ++k) {
-      if (!ParseNumber(tokens[k], &v[k])) return R::Failure(where + kNames[k] + " '" + tokens[k] + "' is not a number");
+      if (!ParseWholeDouble(tokens[k], &v[k])) return R::Failure(where + kNames[k] + " '" + tokens[k] + "' is not a number");
       if (!std::isfinite(v[k])) return R::Failure(where + kNames[k] + " is not finite");
     }
     if (v[0] < 0 || v[0] > 9.2e12) return R::Failure(where + "timestamp " + tokens[0] + " s is out of range");

@@ -7,6 +7,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/io/number_text.h"
+
 namespace sonarfleet::io {
 
 namespace {
@@ -30,15 +32,8 @@ std::string Trim(const std::string& s) {
   return s.substr(b, s.find_last_not_of(" \t") - b + 1);
 }
 
-// The whole field must be a number.
-bool ParseNumber(const std::string& field, double* value) {
-  const std::string s = Trim(field);
-  if (s.empty()) return false;
-  errno = 0;
-  char* end = nullptr;
-  *value = std::strtod(s.c_str(), &end);
-  return errno == 0 && end == s.c_str() + s.size();
-}
+// The whole field must be a number (spaces around it allowed).
+bool ParseField(const std::string& field, double* value) { return ParseWholeDouble(Trim(field), value); }
 
 UciMotion ParseMotion(const std::string& label) {
   for (UciMotion m : {UciMotion::kMoveForward, UciMotion::kSlightRightTurn, UciMotion::kSharpRightTurn,
@@ -82,12 +77,12 @@ Result<Rows> ParseUciSonarCsvText(const std::string& text, const std::string& so
                                    " comma-separated fields (24 ranges and a label), got " +
                                    std::to_string(fields.size()));
     double value = 0.0;
-    const bool header = first_content_line && !ParseNumber(fields[0], &value);
+    const bool header = first_content_line && !ParseField(fields[0], &value);
     first_content_line = false;
     if (header) continue;
     UciSonarRow row;
     for (int k = 0; k < kUciNumSonars; ++k) {
-      if (!ParseNumber(fields[k], &value))
+      if (!ParseField(fields[k], &value))
         return Result<Rows>::Failure(where + "field " + std::to_string(k + 1) + " (S" +
                                      std::to_string(k + 1) + ") is not a number: '" + fields[k] + "'");
       if (!std::isfinite(value) || value < 0.0)

@@ -1,6 +1,7 @@
 #include "core/localization/sonar_localizer.h"
 
 #include <cmath>
+#include <utility>
 
 namespace sonarfleet::localization {
 
@@ -68,22 +69,57 @@ bool SonarLocalizer::Update(int64_t utime) {
     const MclState now = mcl_.estimate().state;
     if (before == MclState::kLocalized && now != MclState::kLocalized) {
       audit_.Clear();  // lost (kidnapped?): the readings before may be of another place
+      need_confirm_ = false;
+      ++epoch_;
     } else if (now == MclState::kLocalized && before != MclState::kLocalized) {
-      RunAudit(true);
-    } else if (now == MclState::kLocalized && travel_since_audit_m_ >= options_.audit_period_m) {
-      RunAudit(false);
+      need_confirm_ = true;
+    }
+    if (pending_ && utime >= pending_->due_utime) FinishAudit();
+    if (!pending_ && mcl_.estimate().state == MclState::kLocalized) {
+      if (need_confirm_) StartAudit(true, utime);
+      else if (travel_since_audit_m_ >= options_.audit_period_m) StartAudit(false, utime);
     }
   }
   return true;
 }
 
-void SonarLocalizer::RunAudit(bool confirming) {
+void SonarLocalizer::StartAudit(bool confirming, int64_t utime) {
   travel_since_audit_m_ = 0.0;
-  if (audit_.history_m() < options_.audit_min_history_m) return;  // nothing to judge yet: as MCL says
-  last_audit_ = audit_.Audit(mcl_.estimate().pose, mcl_.table(), mcl_.likelihood());
-  if (!last_audit_.valid) return;
+  if (audit_.history_m() < options_.audit_min_history_m) {  // nothing to judge yet: as MCL says
+    need_confirm_ = false;
+    return;
+  }
+  const geometry::Pose2 estimate = mcl_.estimate().pose;
+  if (options_.audit_delay_s <= 0.0) {
+    ApplyAudit(audit_.Audit(estimate, mcl_.table(), mcl_.likelihood()), confirming, odom_pose_);
+    return;
+  }
+  PendingAudit p;
+  p.result = std::async(std::launch::async, [audit = audit_, estimate, table = mcl_.shared_table(),
+                                              likelihood = mcl_.shared_likelihood()] {
+    return audit.Audit(estimate, *table, *likelihood);
+  });
+  p.confirming = confirming;
+  p.due_utime = utime + static_cast<int64_t>(options_.audit_delay_s * 1e6);
+  p.odom = odom_pose_;
+  p.epoch = epoch_;
+  pending_ = std::move(p);
+}
+
+void SonarLocalizer::FinishAudit() {
+  const RivalAuditResult result = pending_->result.get();
+  const PendingAudit p = std::move(*pending_);
+  pending_.reset();
+  // Lost since it started: the filter forgot that place; a confirmation is asked anew.
+  if (p.epoch == epoch_) ApplyAudit(result, p.confirming, p.odom);
+}
+
+void SonarLocalizer::ApplyAudit(const RivalAuditResult& result, bool confirming, const geometry::Pose2& odom) {
+  last_audit_ = result;
+  if (confirming) need_confirm_ = false;
+  if (!result.valid) return;
   ++audit_counts_.audits;
-  const double margin = last_audit_.margin();
+  const double margin = result.margin();
   const bool doubt = confirming ? margin > -options_.audit_confirm_margin : margin > options_.audit_switch_margin;
   if (!doubt) {
     audit_counts_.confirmed += confirming;
@@ -91,10 +127,19 @@ void SonarLocalizer::RunAudit(bool confirming) {
   }
   (confirming ? audit_counts_.rejected : audit_counts_.switched)++;
   // A rival that fits better gets particles; one that fits about as well only delays the
-  // localization (particles there could make a right filter jump to the twin).
-  if (margin > 0.0)
-    mcl_.AddHypothesis(*last_audit_.rival, Eigen::Vector3d(0.1, 0.1, 0.05), options_.audit_hypothesis_particles);
+  // localization (particles there could make a right filter jump to the twin). The robot
+  // moved since the audit's pose: the rival moves with it.
+  if (margin > 0.0) {
+    const geometry::Pose2 rival = *result.rival * geometry::Between(odom, odom_pose_);
+    mcl_.AddHypothesis(rival, Eigen::Vector3d(0.1, 0.1, 0.05), options_.audit_hypothesis_particles);
+  }
   mcl_.Unconfirm();
+}
+
+MclEstimate SonarLocalizer::estimate() const {
+  MclEstimate e = mcl_.estimate();
+  if (need_confirm_ && e.state == MclState::kLocalized) e.state = MclState::kConverging;
+  return e;
 }
 
 }  // namespace sonarfleet::localization

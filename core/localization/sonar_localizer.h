@@ -4,6 +4,7 @@
 // standing still), and the rival audit (rival_audit.h) that confirms a localization.
 // Shared by fleet-agent, its offline replay and the simulation experiments, so they all
 // localize the same way.
+#include <future>
 #include <map>
 #include <memory>
 #include <optional>
@@ -32,6 +33,13 @@ struct SonarLocalizerOptions {
   double audit_period_m = 3.0;
   double audit_min_history_m = 1.5;
   int audit_hypothesis_particles = 2000;
+  // An audit takes a few hundred filter updates' time (bench/mcl_bench BM_RivalAudit), so
+  // it runs on a worker thread, on a copy of the history, while the filter goes on. Its
+  // verdict is applied at the first update at least audit_delay_s (sensor time) after it
+  // started, waiting for the worker if it is not done: the same data give the same
+  // verdicts at the same updates, however fast the computer. Meanwhile a localization to
+  // be confirmed is reported as converging. 0: the audit runs inside the update.
+  double audit_delay_s = 1.0;
 };
 
 // AMCL's update policy: due when the odometry moved update_min_travel_m or turned
@@ -62,7 +70,8 @@ class SonarLocalizer {
   void SetTable(std::shared_ptr<const SonarRangeTable> table);
   int SetMounts(const std::vector<robot::SonarMount>& mounts);
 
-  const MclEstimate& estimate() const { return mcl_.estimate(); }
+  // The filter's estimate; while a localization waits for its audit, kConverging.
+  MclEstimate estimate() const;
   const SonarMcl& mcl() const { return mcl_; }
   SonarMcl& mcl() { return mcl_; }
   const AuditCounts& audit_counts() const { return audit_counts_; }
@@ -70,7 +79,16 @@ class SonarLocalizer {
   const RivalAuditResult& last_audit() const { return last_audit_; }
 
  private:
-  void RunAudit(bool confirming);
+  struct PendingAudit {
+    std::future<RivalAuditResult> result;
+    bool confirming = false;
+    int64_t due_utime = 0;
+    geometry::Pose2 odom;  // the odometry pose of the estimate audited
+    uint64_t epoch = 0;
+  };
+  void StartAudit(bool confirming, int64_t utime);
+  void FinishAudit();
+  void ApplyAudit(const RivalAuditResult& result, bool confirming, const geometry::Pose2& odom);
 
   SonarLocalizerOptions options_;
   SonarMcl mcl_;
@@ -82,6 +100,9 @@ class SonarLocalizer {
   double travel_since_audit_m_ = 0.0;
   AuditCounts audit_counts_;
   RivalAuditResult last_audit_;
+  std::optional<PendingAudit> pending_;
+  bool need_confirm_ = false;  // localized, not confirmed by an audit yet
+  uint64_t epoch_ = 0;         // +1 when the history is dropped (lost): older verdicts are void
 };
 
 }  // namespace sonarfleet::localization

@@ -14,6 +14,8 @@ grid::OccupancyGrid Room(bool with_box) { return testing_support::TwinRoom(with_
 
 struct Drive {
   bool ever_localized = false;
+  int64_t first_filter_localized_utime = -1;  // the filter alone says localized
+  int64_t first_localized_utime = -1;         // the localizer says so
   geometry::Pose2 truth;
   MclEstimate last;
   AuditCounts audits;
@@ -21,11 +23,12 @@ struct Drive {
 
 // Drives back and forth along y = 1.03 between x = 1.52 and 4.52 (12 m), the readings
 // being what the range table predicts at the true pose; odometry is exact.
-Drive DriveBackAndForth(bool with_box, bool audit) {
+Drive DriveBackAndForth(bool with_box, bool audit, double audit_delay_s = 1.0) {
   const robot::RobotModel model = testing_support::EightSonarRing();
   auto table = std::make_shared<const SonarRangeTable>(Room(with_box), model.sonar.model);
   SonarLocalizerOptions o;
   o.audit = audit;
+  o.audit_delay_s = audit_delay_s;
   o.mcl.initial_particles = 30000;
   SonarLocalizer localizer(table, model, o, 7);
   Drive d;
@@ -53,7 +56,11 @@ Drive DriveBackAndForth(bool with_box, bool audit) {
       }
       localizer.OnSonar(scan);
       localizer.Update(utime);
-      d.ever_localized |= localizer.estimate().state == MclState::kLocalized;
+      const bool localized = localizer.estimate().state == MclState::kLocalized;
+      d.ever_localized |= localized;
+      if (localized && d.first_localized_utime < 0) d.first_localized_utime = utime;
+      if (localizer.mcl().estimate().state == MclState::kLocalized && d.first_filter_localized_utime < 0)
+        d.first_filter_localized_utime = utime;
     }
   }
   d.last = localizer.estimate();
@@ -67,18 +74,41 @@ TEST(SonarLocalizerAudit, WithoutTheAuditTheFilterIsLocalizedInARoomWithATwinPla
 }
 
 TEST(SonarLocalizerAudit, NeverLocalizedWhereTheMapHasATwinPlace) {
-  const Drive d = DriveBackAndForth(false, true);
-  EXPECT_FALSE(d.ever_localized);
-  EXPECT_GE(d.audits.rejected, 1);
-  EXPECT_EQ(d.audits.confirmed, 0);
+  for (const double delay_s : {0.0, 1.0}) {  // inside the update, on the worker thread
+    SCOPED_TRACE(delay_s);
+    const Drive d = DriveBackAndForth(false, true, delay_s);
+    EXPECT_FALSE(d.ever_localized);
+    EXPECT_GE(d.audits.rejected, 1);
+    EXPECT_EQ(d.audits.confirmed, 0);
+  }
+}
+
+TEST(SonarLocalizerAudit, ALocalizationWaitsForItsAuditOnTheWorker) {
+  const Drive d = DriveBackAndForth(true, true, 1.0);
+  ASSERT_GE(d.first_filter_localized_utime, 0);
+  ASSERT_GE(d.first_localized_utime, 0);
+  // Reported localized only once the verdict is in: at least the delay after the filter.
+  EXPECT_GE(d.first_localized_utime - d.first_filter_localized_utime, 1000000);
+}
+
+TEST(SonarLocalizerAudit, TheWorkerGivesTheSameRunEveryTime) {
+  const Drive a = DriveBackAndForth(true, true, 1.0);
+  const Drive b = DriveBackAndForth(true, true, 1.0);
+  EXPECT_EQ(a.first_localized_utime, b.first_localized_utime);
+  EXPECT_EQ(a.audits.audits, b.audits.audits);
+  EXPECT_EQ(a.last.pose.x, b.last.pose.x);
+  EXPECT_EQ(a.last.pose.theta, b.last.pose.theta);
 }
 
 TEST(SonarLocalizerAudit, LocalizedAtTheTruthOnceTheMapTellsThePlacesApart) {
-  const Drive d = DriveBackAndForth(true, true);
-  ASSERT_EQ(d.last.state, MclState::kLocalized);
-  EXPECT_NEAR(d.last.pose.x, d.truth.x, 0.2);
-  EXPECT_NEAR(d.last.pose.y, d.truth.y, 0.2);
-  EXPECT_GE(d.audits.confirmed, 1);
+  for (const double delay_s : {0.0, 1.0}) {
+    SCOPED_TRACE(delay_s);
+    const Drive d = DriveBackAndForth(true, true, delay_s);
+    ASSERT_EQ(d.last.state, MclState::kLocalized);
+    EXPECT_NEAR(d.last.pose.x, d.truth.x, 0.2);
+    EXPECT_NEAR(d.last.pose.y, d.truth.y, 0.2);
+    EXPECT_GE(d.audits.confirmed, 1);
+  }
 }
 
 }  // namespace

@@ -80,7 +80,7 @@ int SonarMcl::SetMounts(const std::vector<robot::SonarMount>& mounts) {
 void SonarMcl::SetTable(std::shared_ptr<const SonarRangeTable> table) {
   assert(table && !table->robot_cells().empty());
   table_ = std::move(table);
-  likelihood_ = std::make_unique<SonarLikelihood>(*table_, options_.likelihood);
+  likelihood_ = std::make_shared<const SonarLikelihood>(*table_, options_.likelihood);
   const int bins = table_->heading_bins();
   cos_.resize(bins);
   sin_.resize(bins);

@@ -230,6 +230,9 @@ class SonarMcl {
 
   const SonarRangeTable& table() const { return *table_; }
   const SonarLikelihood& likelihood() const { return *likelihood_; }
+  // Shared with work that outlives a SetTable (the background rival audit).
+  std::shared_ptr<const SonarRangeTable> shared_table() const { return table_; }
+  std::shared_ptr<const SonarLikelihood> shared_likelihood() const { return likelihood_; }
   const MclEstimate& estimate() const { return estimate_; }
   const std::vector<Particle>& particles() const { return particles_; }
   // Normalized weights of particles() (sum 1).
@@ -259,7 +262,7 @@ class SonarMcl {
   int KldCount() const;
 
   std::shared_ptr<const SonarRangeTable> table_;
-  std::unique_ptr<SonarLikelihood> likelihood_;
+  std::shared_ptr<const SonarLikelihood> likelihood_;
   MclOptions options_;
   std::vector<Mount> mounts_;  // by sonar index (-1 heading bin: unknown index)
   std::vector<float> cos_, sin_;            // per table heading bin

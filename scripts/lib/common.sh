@@ -5,7 +5,7 @@ BUILD="${SONARFLEET_BUILD_DIR:-$ROOT/build}"
 
 # Debian 12 packages the project builds, tests and runs with.
 SONARFLEET_DEBS=(
-  cmake g++ make pkg-config git
+  cmake g++ make ninja-build pkg-config git
   liblcm-dev liblcm-bin liblcm-java libglib2.0-dev
   libeigen3-dev libopencv-dev liboctomap-dev libyaml-cpp-dev zlib1g-dev libssl-dev libsqlite3-dev
   googletest libgtest-dev libgmock-dev libbenchmark-dev
@@ -28,13 +28,13 @@ ensure_debs() {
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 }
 
-# Configures once (Release), then builds incrementally with two jobs; the compiler's
+# Configures once (Release, Ninja), then builds incrementally with two jobs; the compiler's
 # output goes to build/build.log and its errors to the terminal when it fails.
 build_project() {
   mkdir -p "$BUILD"
   if [ ! -f "$BUILD/CMakeCache.txt" ]; then
     log "configuring $BUILD"
-    cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release >"$BUILD/configure.log" 2>&1 ||
+    cmake -S "$ROOT" -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release >"$BUILD/configure.log" 2>&1 ||
       { cat "$BUILD/configure.log" >&2; return 1; }
   fi
   log "building (log: $BUILD/build.log)"

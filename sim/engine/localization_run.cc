@@ -263,7 +263,7 @@ LocalizationRunResult RunLocalization(const World& world, std::shared_ptr<const 
     const int audits_before = localizer.audit_counts().audits;
     if (!localizer.Update(sim.utime())) continue;
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    const auto& est = mcl.estimate();
+    const localization::MclEstimate est = localizer.estimate();
     if (o.print_audits && localizer.audit_counts().audits != audits_before) {
       const auto& a = localizer.last_audit();
       std::fprintf(stderr, "  audit t=%.1f travel %.1f m: truth (%.2f, %.2f, %.0f) estimate (%.2f, %.2f, %.0f) %.1f", sim.utime() * 1e-6,
