@@ -27,6 +27,13 @@ include(UseJava)
 find_program(LCM_GEN lcm-gen REQUIRED)
 find_file(LCM_JAR lcm.jar PATHS /usr/share/java REQUIRED)
 
+# GNU gold links the ~140 executables (mostly tests) about 3x faster than the default ld.
+include(CheckLinkerFlag)
+check_linker_flag(CXX -fuse-ld=gold SONARFLEET_HAVE_GOLD)
+if(SONARFLEET_HAVE_GOLD)
+  add_link_options(-fuse-ld=gold)
+endif()
+
 include(GoogleTest)
 include(cmake/sonarfleet.cmake)
 enable_testing()

@@ -149,6 +149,7 @@ int main(int argc, char** argv) {
       return stop.load() ? 0 : 1;
     }
     options.map_version = got->payload.description.version;
+    options.maps_from_server = true;
     map_grid = std::move(got->grid);
   } else {
     auto map = io::LoadRosMap(map_path);

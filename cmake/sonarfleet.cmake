@@ -14,6 +14,22 @@ endfunction()
 # file by file.
 option(SONARFLEET_UNITY_BUILD "Compile each library in batches of source files" ON)
 
+# GoogleTest and the standard headers, precompiled once for all the test files (each test
+# target reuses it, so they must all be compiled with the same flags as this one).
+set(SF_TEST_DEFINITIONS
+  SONARFLEET_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SONARFLEET_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+add_library(sf_test_pch OBJECT ${CMAKE_CURRENT_LIST_DIR}/test_pch.cc)
+target_link_libraries(sf_test_pch PRIVATE GTest::gtest)
+target_compile_definitions(sf_test_pch PRIVATE ${SF_TEST_DEFINITIONS})
+# The code under test is the library's, built -O3; -O1 halves the build time of the test
+# files themselves (GoogleTest's macros are slow to optimize). The last -O wins.
+# -pthread (_REENTRANT) as LCM's compile flags give the tests that use it: the header is
+# only used where the macros match.
+target_compile_options(sf_test_pch PRIVATE -O1 -pthread -Winvalid-pch)
+sf_warnings(sf_test_pch)
+target_precompile_headers(sf_test_pch PRIVATE <gtest/gtest.h> <algorithm> <cmath> <map> <memory> <string> <vector>)
+
 # sf_library(NAME <lib> DIRS <dir>... [DEPS <targets>...] [NO_UNITY])
 # Builds one static library from the non-test, non-main sources under DIRS and one
 # test executable per *_test.cc found there. NO_UNITY: file by file (see above).
@@ -43,13 +59,10 @@ function(sf_library)
     add_executable(${tname} ${t})
     set_target_properties(${tname} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
     target_link_libraries(${tname} PRIVATE ${A_NAME} ${A_TEST_DEPS} GTest::gtest_main)
-    target_compile_definitions(${tname} PRIVATE
-      SONARFLEET_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-      SONARFLEET_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+    target_compile_definitions(${tname} PRIVATE ${SF_TEST_DEFINITIONS})
     sf_warnings(${tname})
-    # The code under test is the library's, built -O3; -O1 halves the build time of the
-    # test files themselves (GoogleTest's macros are slow to optimize). Last -O wins.
-    target_compile_options(${tname} PRIVATE -O1)
+    target_compile_options(${tname} PRIVATE -O1 -pthread -Winvalid-pch)
+    target_precompile_headers(${tname} REUSE_FROM sf_test_pch)
     gtest_discover_tests(${tname} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
   endforeach()
 endfunction()

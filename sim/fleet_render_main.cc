@@ -190,7 +190,8 @@ int main(int argc, char** argv) {
                static_cast<long long>(events), input.robots.size(), echoes, collisions, bad.ToString().c_str());
   if (json) {
     std::string j = "{\"duration_s\": " + std::to_string(tl.duration_s) + ", \"undecodable\": " +
-                    std::to_string(bad.Total()) + ", \"robots\": {";
+                    std::to_string(bad.Total()) + ", \"off_clock_events\": " + std::to_string(tl.off_clock_events) +
+                    ", \"robots\": {";
     for (size_t i = 0; i < tl.robots.size(); ++i) {
       const auto& r = tl.robots[i];
       char b[480];

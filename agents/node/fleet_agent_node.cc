@@ -524,6 +524,12 @@ void FleetAgentNode::PublishStatus(int64_t utime) {
     s.error_detail = "no valid directive for " + std::to_string((utime - last_directive_utime_) / 1000000) +
                      " s: holding position";
   }
+  if (options_.maps_from_server && s.error_code == robot_status_t::ERROR_NONE && directed_map_version_ > 0 &&
+      directed_map_version_ != options_.map_version) {
+    s.error_code = robot_status_t::ERROR_NO_MAP;
+    s.error_detail = "the directive names map version " + std::to_string(directed_map_version_) + ", running on " +
+                     std::to_string(options_.map_version) + " until it is fetched and verified";
+  }
   s.map_version = options_.map_version;
   s.calibration_utime = calibration_utime_;
   s.battery_fraction = -1.f;

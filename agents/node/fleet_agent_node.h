@@ -47,6 +47,10 @@ struct FleetAgentOptions {
   security::ReplayGuardOptions replay;
   bool allow_unsigned_directives = false;
   int64_t map_version = 0;  // reported in STATUS_<id>: the fleet server's version, 0 for a map file
+  // The map comes from the fleet server (a MapClient takes new versions by SetMap): while the
+  // directive names a version the agent does not run, STATUS_<id> says ERROR_NO_MAP (unless
+  // a worse error is to be told).
+  bool maps_from_server = false;
   // Safe stop: once a valid directive has been taken (a server is in charge), none valid for
   // this long (agent clock) holds the robot where it is, keeping its task, and reports
   // ERROR_SERVER_TIMEOUT until the next valid directive. 0 s: never (patrol without server).

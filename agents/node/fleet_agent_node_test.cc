@@ -159,6 +159,40 @@ TEST_F(FleetAgentNodeTest, ObeysOnlyFreshDirectivesSignedByTheServer) {
   EXPECT_EQ(node.rejected().Get("bad_signature"), 2);
 }
 
+TEST_F(FleetAgentNodeTest, SaysNoMapWhileTheDirectiveNamesAVersionItDoesNotRun) {
+  lcm::LCM lcm("memq://");
+  options_.maps_from_server = true;
+  options_.map_version = 1;
+  FleetAgentNode node(lcm, model_, map_, table_, options_);
+  Listener listener;
+  lcm.subscribe(ch::Status("r0"), &Listener::OnStatus, &listener);
+  auto drain = [&] {
+    while (lcm.handleTimeout(0) > 0) {
+    }
+  };
+  auto status_at = [&](int64_t utime) {
+    listener.status.clear();
+    node.Tick(utime);
+    drain();
+    return listener.status.empty() ? robot_status_t{} : listener.status.back();
+  };
+  EXPECT_EQ(status_at(1'000'000).error_code, robot_status_t::ERROR_NONE) << "no directive names a version yet";
+  auto d = Directive("r0", robot_directive_t::MODE_RUN, 2, 2, "");
+  d.map_version = 2;
+  d.utime = 1'050'000;
+  d = Signed(d);
+  lcm.publish(ch::Directive("r0"), &d);
+  drain();
+  const robot_status_t waiting = status_at(1'200'000);
+  EXPECT_EQ(waiting.error_code, robot_status_t::ERROR_NO_MAP);
+  EXPECT_NE(waiting.error_detail.find("map version 2, running on 1"), std::string::npos) << waiting.error_detail;
+  EXPECT_EQ(waiting.map_version, 1);
+  node.SetMap(map_, table_, 2);  // fetched
+  const robot_status_t taken = status_at(1'400'000);
+  EXPECT_EQ(taken.error_code, robot_status_t::ERROR_NONE) << taken.error_detail;
+  EXPECT_EQ(taken.map_version, 2);
+}
+
 TEST_F(FleetAgentNodeTest, AnswersEverySimClockTickOnceWithItsTime) {
   lcm::LCM lcm("memq://");
   FleetAgentNode node(lcm, model_, map_, table_, options_);

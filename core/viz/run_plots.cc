@@ -32,6 +32,9 @@ void RunTimelineBuilder::See(int64_t utime) {
 
 void RunTimelineBuilder::OnTruth(const std::string& robot, int64_t utime, const geometry::Pose2& pose) {
   See(utime);
+  if (!any_truth_ || utime < truth_first_) truth_first_ = utime;
+  if (!any_truth_ || utime > truth_last_) truth_last_ = utime;
+  any_truth_ = true;
   Robot& r = robots_[robot];
   r.have_truth = true;
   r.truth_utime = utime;
@@ -68,7 +71,32 @@ void RunTimelineBuilder::OnTask(const std::string& task_id, int64_t utime, int s
 
 RunTimeline RunTimelineBuilder::Build() const {
   RunTimeline out;
-  out.duration_s = any_ ? Seconds(last_, first_) : 0.0;
+  // With truth, the run is the truth's time span and what lies within a second of it.
+  constexpr int64_t kSlackUs = 1'000'000;
+  auto on_clock = [&](int64_t utime) {
+    return !any_truth_ || (utime >= truth_first_ - kSlackUs && utime <= truth_last_ + kSlackUs);
+  };
+  int64_t t0 = any_truth_ ? truth_first_ : first_;
+  int64_t t1 = any_truth_ ? truth_last_ : last_;
+  auto extend = [&](int64_t utime) {
+    if (!any_truth_ || !on_clock(utime)) return;
+    t0 = std::min(t0, utime);
+    t1 = std::max(t1, utime);
+  };
+  for (const auto& [id, r] : robots_) {
+    for (const auto& e : r.errors) extend(e.first);
+    for (const auto& e : r.sonar) extend(e.first);
+    for (const auto& e : r.nav) extend(e.first);
+    for (int64_t u : r.collisions) extend(u);
+  }
+  for (const auto& [task, changes] : tasks_)
+    for (const auto& c : changes) extend(c.first);
+  auto off_clock = [&](int64_t utime) {
+    const bool off = !on_clock(utime);
+    out.off_clock_events += off;
+    return off;
+  };
+  out.duration_s = any_ ? Seconds(t1, t0) : 0.0;
   // Bounded whatever the timestamps say: a log that mixes wall-clock and sim-time stamps
   // spans decades, and 1 s bins over that are gigabytes.
   out.sonar_bin_s = std::max(options_.sonar_bin_s, out.duration_s / kMaxSonarBins);
@@ -80,7 +108,8 @@ RunTimeline RunTimelineBuilder::Build() const {
     double sum = 0, sum_sq = 0, right_sq = 0;
     int n = 0, right = 0;
     for (const auto& [utime, e] : r.errors) {
-      s.errors.push_back({Seconds(utime, first_), e.first, e.second});
+      if (off_clock(utime)) continue;
+      s.errors.push_back({Seconds(utime, t0), e.first, e.second});
       if (!e.second) continue;
       sum += e.first;
       sum_sq += e.first * e.first;
@@ -100,7 +129,8 @@ RunTimeline RunTimelineBuilder::Build() const {
     s.sonar_no_echo.assign(bins, 0);
     int64_t readings = 0, no_echo = 0;
     for (const auto& [utime, c] : r.sonar) {
-      const int b = std::min(bins - 1, static_cast<int>(Seconds(utime, first_) / out.sonar_bin_s));
+      if (off_clock(utime)) continue;
+      const int b = std::min(bins - 1, static_cast<int>(Seconds(utime, t0) / out.sonar_bin_s));
       s.sonar_readings[b] += c.first;
       s.sonar_no_echo[b] += c.second;
       readings += c.first;
@@ -111,10 +141,12 @@ RunTimeline RunTimelineBuilder::Build() const {
     TimelineLane lane;
     lane.label = id;
     for (const auto& [utime, state] : r.nav) {
-      lane.changes.emplace_back(Seconds(utime, first_), state);
-      if (state == kNavArrived) lane.goals_s.push_back(Seconds(utime, first_));
+      if (off_clock(utime)) continue;
+      lane.changes.emplace_back(Seconds(utime, t0), state);
+      if (state == kNavArrived) lane.goals_s.push_back(Seconds(utime, t0));
     }
-    for (int64_t u : r.collisions) lane.collisions_s.push_back(Seconds(u, first_));
+    for (int64_t u : r.collisions)
+      if (!off_clock(u)) lane.collisions_s.push_back(Seconds(u, t0));
     s.goals = static_cast<int>(lane.goals_s.size());
     out.robots.push_back(std::move(s));
     out.lanes.push_back(std::move(lane));
@@ -123,7 +155,8 @@ RunTimeline RunTimelineBuilder::Build() const {
     TimelineLane lane;
     lane.label = "task " + task;
     lane.is_task = true;
-    for (const auto& [utime, state] : changes) lane.changes.emplace_back(Seconds(utime, first_), state);
+    for (const auto& [utime, state] : changes)
+      if (!off_clock(utime)) lane.changes.emplace_back(Seconds(utime, t0), state);
     out.lanes.push_back(std::move(lane));
   }
   return out;

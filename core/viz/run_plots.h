@@ -58,6 +58,9 @@ struct RunTimeline {
   double sonar_bin_s = 1.0;
   std::vector<RobotSeries> robots;  // by id
   std::vector<TimelineLane> lanes;  // one per robot (navigation), then one per task
+  // Events stamped off the simulator's clock, left out: processes that start before the
+  // simulator stamp their first messages with wall time until they hear SIM_CLOCK.
+  int off_clock_events = 0;
 };
 
 class RunTimelineBuilder {
@@ -69,7 +72,9 @@ class RunTimelineBuilder {
   void OnSonar(const std::string& robot, int64_t utime, int readings, int no_echo);
   void OnCollision(const std::string& robot, int64_t utime);
   void OnTask(const std::string& task_id, int64_t utime, int state);
-  // Times are seconds since the earliest utime given to any On*().
+  // Times are seconds since the earliest utime given to any On*(). With ground truth (a
+  // simulated run), only the events within a second of the truth's time span count: the
+  // others are left out (RunTimeline::off_clock_events).
   RunTimeline Build() const;
 
  private:
@@ -89,6 +94,8 @@ class RunTimelineBuilder {
   std::map<std::string, std::vector<std::pair<int64_t, int>>> tasks_;
   bool any_ = false;
   int64_t first_ = 0, last_ = 0;
+  bool any_truth_ = false;
+  int64_t truth_first_ = 0, truth_last_ = 0;
 };
 
 struct PlotOptions {

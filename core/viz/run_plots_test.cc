@@ -90,6 +90,25 @@ TEST(RunTimeline, MixedClocksDoNotBlowUpTheSonarBins) {
   EXPECT_NEAR(t.robots[0].no_echo_rate, 0.25, 1e-12);
 }
 
+TEST(RunTimeline, WithTruthTheRunIsTheSimulatorsTimeAndWallStampsAreLeftOut) {
+  RunTimelineBuilder b({});
+  constexpr int64_t kWall = 1'797'198'120'000'000;  // an agent's status before it heard SIM_CLOCK
+  b.OnStatus("r0", kWall, {0.0, 0.0}, false, 1);
+  b.OnTask("t1", kWall + 5'000'000, 1);
+  b.OnTruth("r0", kT0, geometry::Pose2(1.0, 1.0, 0.0));
+  b.OnStatus("r0", kT0 + 500'000, {1.0, 1.1}, true, 3);
+  b.OnTask("t1", kT0 + 1'000'000, 3);
+  b.OnTruth("r0", kT0 + 60'000'000, geometry::Pose2(2.0, 1.0, 0.0));
+  const RunTimeline t = b.Build();
+  EXPECT_NEAR(t.duration_s, 60.0, 1e-9);
+  EXPECT_EQ(t.off_clock_events, 2);
+  ASSERT_EQ(t.lanes.size(), 2u);
+  ASSERT_EQ(t.lanes[0].changes.size(), 1u);  // the robot's: following, at 0.5 s
+  EXPECT_NEAR(t.lanes[0].changes[0].first, 0.5, 1e-9);
+  ASSERT_EQ(t.lanes[1].changes.size(), 1u);  // the task's: active, at 1 s
+  EXPECT_NEAR(t.lanes[1].changes[0].first, 1.0, 1e-9);
+}
+
 TEST(RunPlots, CurvesAndLanesAreWhereTheNumbersSay) {
   RunTimelineBuilder b({});
   for (int i = 0; i <= 100; ++i) {  // 10 s; r0 constantly 0.4 m off, localized; 10 % no echo

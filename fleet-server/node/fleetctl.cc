@@ -15,6 +15,7 @@
 #include "core/bridge/auth.h"
 #include "core/bridge/channels.h"
 #include "core/bridge/decode.h"
+#include "core/bridge/fleet_clock.h"
 #include "core/bridge/process_support.h"
 #include "core/common/flags.h"
 #include "core/io/fleet_key_io.h"
@@ -34,15 +35,6 @@ bool Listen(lcm::LCM& lcm, double seconds, F&& stop_early) {
   }
   return true;
 }
-
-// The fleet's clock: sim time when a simulator runs (heard within 0.3 s), else wall time.
-struct FleetClock {
-  int64_t sim_utime = -1;
-  void OnClock(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
-    if (auto c = bridge::Decode<sim_clock_t>(rbuf, channel)) sim_utime = std::max(sim_utime, c->utime);
-  }
-  int64_t Now() const { return sim_utime >= 0 ? sim_utime : bridge::WallUtime(); }
-};
 
 struct Common {
   std::string url, key_file;
@@ -151,8 +143,8 @@ int FleetctlSubmit(int argc, char** argv) {
     std::fprintf(stderr, "fleetctl: cannot open LCM (url '%s')\n", url.c_str());
     return 1;
   }
-  FleetClock clock;
-  lcm.subscribe(ch::kSimClock, &FleetClock::OnClock, &clock);
+  bridge::SimOrWallClock clock;
+  lcm.subscribe(ch::kSimClock, &bridge::SimOrWallClock::OnClock, &clock);
   StatusWaiter waiter{t.task_id, {}};
   lcm.subscribe(ch::kTaskStatus, &StatusWaiter::On, &waiter);
   Listen(lcm, 0.3, [] { return false; });
@@ -201,8 +193,8 @@ int FleetctlTaskCommand(int argc, char** argv) {
   }
   lcm::LCM lcm(url);
   if (!lcm.good()) return 1;
-  FleetClock clock;
-  lcm.subscribe(ch::kSimClock, &FleetClock::OnClock, &clock);
+  bridge::SimOrWallClock clock;
+  lcm.subscribe(ch::kSimClock, &bridge::SimOrWallClock::OnClock, &clock);
   Listen(lcm, 0.3, [] { return false; });
   c.utime = clock.Now();
   bridge::Sign(&c, *key, bridge::WallUtime(), clock.Now());
