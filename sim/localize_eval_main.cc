@@ -135,6 +135,10 @@ int main(int argc, char** argv) {
   localizer.audit_switch_margin = flags.Double("audit-switch-margin", localizer.audit_switch_margin);
   localizer.audit_period_m = flags.Double("audit-period", localizer.audit_period_m);
   localizer.audit_options.history_m = flags.Double("audit-history", localizer.audit_options.history_m);
+  localizer.audit_delay_s = flags.Double("audit-delay", localizer.audit_delay_s);
+  localizer.audit_suspicion_evidence = flags.Double("audit-suspicion", localizer.audit_suspicion_evidence);
+  localizer.audit_suspicion_min_m = flags.Double("audit-suspicion-min", localizer.audit_suspicion_min_m);
+  localizer.audit_suspicion_margin = flags.Double("audit-suspicion-margin", localizer.audit_suspicion_margin);
   mcl.evidence_agree = flags.Double("evidence-agree", mcl.evidence_agree);
   mcl.evidence_silent = flags.Double("evidence-silent", mcl.evidence_silent);
   mcl.evidence_longer = flags.Double("evidence-longer", mcl.evidence_longer);

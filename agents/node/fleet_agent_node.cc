@@ -469,13 +469,17 @@ void FleetAgentNode::Tick(int64_t utime) {
 void FleetAgentNode::ReportLocalizationChange(int64_t utime) {
   const auto& e = localizer_.estimate();
   const localization::AuditCounts& audits = localizer_.audit_counts();
-  if (audits.rejected != reported_audits_.rejected || audits.switched != reported_audits_.switched) {
+  const bool switched = audits.switched != reported_audits_.switched ||
+                        audits.suspicion_switched != reported_audits_.suspicion_switched;
+  if (audits.rejected != reported_audits_.rejected || switched) {
     const auto& a = localizer_.last_audit();
     if (a.rival)
       std::fprintf(stderr, "fleet-agent %s: t=%.1f s %s: (%.2f, %.2f, %.0f deg) fits the last %.1f m of readings %s (by %.1f)\n",
                    options_.robot_id.c_str(), utime * 1e-6,
-                   audits.switched != reported_audits_.switched ? "localized, to be confirmed again"
-                                                                : "not localized yet",
+                   audits.suspicion_switched != reported_audits_.suspicion_switched
+                       ? "readings stopped fitting (kidnapped?), to be confirmed again"
+                   : switched ? "localized, to be confirmed again"
+                              : "not localized yet",
                    a.rival->x, a.rival->y, a.rival->theta * 180.0 / M_PI, a.history_m,
                    a.margin() > 0 ? "better than the estimate" : "about as well as the estimate", a.margin());
   }

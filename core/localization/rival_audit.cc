@@ -35,6 +35,12 @@ void RivalAudit::AddScan(const geometry::Pose2& odom_pose, const std::vector<std
   while (!scans_.empty() && travel_m_ - scans_.front().travel_m > options_.history_m) scans_.pop_front();
 }
 
+RivalAudit RivalAudit::Since(double span_m) const {
+  RivalAudit copy = *this;
+  while (!copy.scans_.empty() && travel_m_ - copy.scans_.front().travel_m > span_m) copy.scans_.pop_front();
+  return copy;
+}
+
 std::vector<RivalAudit::Ray> RivalAudit::Rays(double span_m, const SonarLikelihood& likelihood) const {
   std::vector<Ray> rays;
   for (const Scan& s : scans_) {

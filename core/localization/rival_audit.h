@@ -82,6 +82,10 @@ class RivalAudit {
   void SetMounts(std::vector<AuditMount> mounts) { mounts_ = std::move(mounts); }
   double history_m() const;
   int scans() const { return static_cast<int>(scans_.size()); }
+  // Travel counted since construction or Clear() (history_m() is the part kept).
+  double travel_m() const { return travel_m_; }
+  // A copy keeping only the scans of the last span_m of travel.
+  RivalAudit Since(double span_m) const;
 
   // Scores the history at `estimate` (the robot's pose now, in the map) and searches the
   // map for the best other place.

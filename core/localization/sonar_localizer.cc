@@ -74,35 +74,70 @@ bool SonarLocalizer::Update(int64_t utime) {
     } else if (now == MclState::kLocalized && before != MclState::kLocalized) {
       need_confirm_ = true;
     }
+    TrackSuspicion(delta);
     if (pending_ && utime >= pending_->due_utime) FinishAudit();
     if (!pending_ && mcl_.estimate().state == MclState::kLocalized) {
-      if (need_confirm_) StartAudit(true, utime);
-      else if (travel_since_audit_m_ >= options_.audit_period_m) StartAudit(false, utime);
+      if (need_confirm_) {
+        StartAudit(AuditKind::kConfirm, utime);
+      } else if (suspicious_ && audit_.travel_m() - suspicion_since_m_ >= options_.audit_suspicion_min_m) {
+        StartAudit(AuditKind::kSuspicion, utime);
+      } else if (travel_since_audit_m_ >= options_.audit_period_m) {
+        StartAudit(AuditKind::kPeriodic, utime);
+      }
     }
   }
   return true;
 }
 
-void SonarLocalizer::StartAudit(bool confirming, int64_t utime) {
-  travel_since_audit_m_ = 0.0;
-  if (audit_.history_m() < options_.audit_min_history_m) {  // nothing to judge yet: as MCL says
-    need_confirm_ = false;
+void SonarLocalizer::TrackSuspicion(const geometry::Pose2& delta) {
+  const bool watching = options_.audit_suspicion_evidence > 0.0 && !need_confirm_ &&
+                        mcl_.estimate().state == MclState::kLocalized;
+  if (!watching) {
+    suspicion_ = 0.0;
+    suspicion_since_m_ = audit_.travel_m();
+    suspicious_ = false;
     return;
   }
-  const geometry::Pose2 estimate = mcl_.estimate().pose;
-  if (options_.audit_delay_s <= 0.0) {
-    ApplyAudit(audit_.Audit(estimate, mcl_.table(), mcl_.likelihood()), confirming, odom_pose_);
-    return;
+  // A robot standing still repeats its readings: they count once.
+  if (std::hypot(delta.x, delta.y) + 0.2 * std::abs(geometry::NormalizeAngle(delta.theta)) < 0.01) return;
+  suspicion_ += mcl_.estimate().evidence;
+  if (suspicion_ <= 0.0) {
+    suspicion_ = 0.0;
+    suspicion_since_m_ = audit_.travel_m();
   }
+  if (suspicion_ > options_.audit_suspicion_evidence) suspicious_ = true;
+}
+
+void SonarLocalizer::StartAudit(AuditKind kind, int64_t utime) {
   PendingAudit p;
-  p.result = std::async(std::launch::async, [audit = audit_, estimate, table = mcl_.shared_table(),
+  p.kind = kind;
+  if (kind == AuditKind::kSuspicion) {
+    p.since_travel_m = suspicion_since_m_;
+    suspicious_ = false;
+    suspicion_ = 0.0;
+    suspicion_since_m_ = audit_.travel_m();
+    ++audit_counts_.suspicions;
+  } else {
+    travel_since_audit_m_ = 0.0;
+    if (audit_.history_m() < options_.audit_min_history_m) {  // nothing to judge yet: as MCL says
+      need_confirm_ = false;
+      return;
+    }
+  }
+  // A suspicion is judged on the readings since the misfit began only.
+  const RivalAudit audit = kind == AuditKind::kSuspicion ? audit_.Since(audit_.travel_m() - p.since_travel_m) : audit_;
+  const geometry::Pose2 estimate = mcl_.estimate().pose;
+  p.odom = odom_pose_;
+  p.epoch = epoch_;
+  if (options_.audit_delay_s <= 0.0) {
+    ApplyAudit(audit.Audit(estimate, mcl_.table(), mcl_.likelihood()), p);
+    return;
+  }
+  p.result = std::async(std::launch::async, [audit, estimate, table = mcl_.shared_table(),
                                               likelihood = mcl_.shared_likelihood()] {
     return audit.Audit(estimate, *table, *likelihood);
   });
-  p.confirming = confirming;
   p.due_utime = utime + static_cast<int64_t>(options_.audit_delay_s * 1e6);
-  p.odom = odom_pose_;
-  p.epoch = epoch_;
   pending_ = std::move(p);
 }
 
@@ -111,29 +146,38 @@ void SonarLocalizer::FinishAudit() {
   const PendingAudit p = std::move(*pending_);
   pending_.reset();
   // Lost since it started: the filter forgot that place; a confirmation is asked anew.
-  if (p.epoch == epoch_) ApplyAudit(result, p.confirming, p.odom);
+  if (p.epoch == epoch_) ApplyAudit(result, p);
 }
 
-void SonarLocalizer::ApplyAudit(const RivalAuditResult& result, bool confirming, const geometry::Pose2& odom) {
+void SonarLocalizer::ApplyAudit(const RivalAuditResult& result, const PendingAudit& audit) {
+  const bool confirming = audit.kind == AuditKind::kConfirm;
   last_audit_ = result;
   if (confirming) need_confirm_ = false;
   if (!result.valid) return;
   ++audit_counts_.audits;
   const double margin = result.margin();
-  const bool doubt = confirming ? margin > -options_.audit_confirm_margin : margin > options_.audit_switch_margin;
-  if (!doubt) {
+  const double doubt_above = confirming                             ? -options_.audit_confirm_margin
+                             : audit.kind == AuditKind::kSuspicion ? options_.audit_suspicion_margin
+                                                                    : options_.audit_switch_margin;
+  if (margin <= doubt_above) {
     audit_counts_.confirmed += confirming;
     return;
   }
-  (confirming ? audit_counts_.rejected : audit_counts_.switched)++;
+  switch (audit.kind) {
+    case AuditKind::kConfirm: ++audit_counts_.rejected; break;
+    case AuditKind::kPeriodic: ++audit_counts_.switched; break;
+    case AuditKind::kSuspicion: ++audit_counts_.suspicion_switched; break;
+  }
   // A rival that fits better gets particles; one that fits about as well only delays the
   // localization (particles there could make a right filter jump to the twin). The robot
   // moved since the audit's pose: the rival moves with it.
   if (margin > 0.0) {
-    const geometry::Pose2 rival = *result.rival * geometry::Between(odom, odom_pose_);
+    const geometry::Pose2 rival = *result.rival * geometry::Between(audit.odom, odom_pose_);
     mcl_.AddHypothesis(rival, Eigen::Vector3d(0.1, 0.1, 0.05), options_.audit_hypothesis_particles);
   }
   mcl_.Unconfirm();
+  // The readings before the misfit are of the place the robot was taken from.
+  if (audit.kind == AuditKind::kSuspicion) audit_ = audit_.Since(audit_.travel_m() - audit.since_travel_m);
 }
 
 MclEstimate SonarLocalizer::estimate() const {

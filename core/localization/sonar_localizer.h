@@ -40,6 +40,16 @@ struct SonarLocalizerOptions {
   // verdicts at the same updates, however fast the computer. Meanwhile a localization to
   // be confirmed is reported as converging. 0: the audit runs inside the update.
   double audit_delay_s = 1.0;
+  // Suspicion (a kidnapping): while localized, a CUSUM of the readings' evidence against
+  // the estimate (MclEstimate::evidence: longer and silent readings count, shorter ones do
+  // not) that crosses audit_suspicion_evidence starts an audit of the readings since the
+  // sum was last zero (where the misfit began), once they span audit_suspicion_min_m. A
+  // place that fits them better than the estimate by audit_suspicion_margin gets particles,
+  // the localization is to be confirmed again and the readings before the misfit are
+  // dropped. The audit judges, so a passing crowd only costs an audit. <= 0: off.
+  double audit_suspicion_evidence = 5.0;
+  double audit_suspicion_min_m = 0.5;
+  double audit_suspicion_margin = 15.0;
 };
 
 // AMCL's update policy: due when the odometry moved update_min_travel_m or turned
@@ -53,6 +63,8 @@ struct AuditCounts {
   int confirmed = 0;  // localized after the audit
   int rejected = 0;   // a look-alike place fit about as well: not localized yet
   int switched = 0;   // while localized, another place fit clearly better
+  int suspicions = 0;           // audits started by the evidence against the estimate
+  int suspicion_switched = 0;   // ...that found a place fitting the recent readings better
 };
 
 class SonarLocalizer {
@@ -79,16 +91,19 @@ class SonarLocalizer {
   const RivalAuditResult& last_audit() const { return last_audit_; }
 
  private:
+  enum class AuditKind { kConfirm, kPeriodic, kSuspicion };
   struct PendingAudit {
     std::future<RivalAuditResult> result;
-    bool confirming = false;
+    AuditKind kind = AuditKind::kPeriodic;
+    double since_travel_m = 0.0;  // kSuspicion: RivalAudit::travel_m() where the misfit began
     int64_t due_utime = 0;
     geometry::Pose2 odom;  // the odometry pose of the estimate audited
     uint64_t epoch = 0;
   };
-  void StartAudit(bool confirming, int64_t utime);
+  void StartAudit(AuditKind kind, int64_t utime);
   void FinishAudit();
-  void ApplyAudit(const RivalAuditResult& result, bool confirming, const geometry::Pose2& odom);
+  void ApplyAudit(const RivalAuditResult& result, const PendingAudit& audit);
+  void TrackSuspicion(const geometry::Pose2& delta);
 
   SonarLocalizerOptions options_;
   SonarMcl mcl_;
@@ -103,6 +118,9 @@ class SonarLocalizer {
   std::optional<PendingAudit> pending_;
   bool need_confirm_ = false;  // localized, not confirmed by an audit yet
   uint64_t epoch_ = 0;         // +1 when the history is dropped (lost): older verdicts are void
+  double suspicion_ = 0.0;          // CUSUM of the evidence against the estimate
+  double suspicion_since_m_ = 0.0;  // audit_.travel_m() when it was last zero
+  bool suspicious_ = false;         // crossed: an audit is due once enough readings came
 };
 
 }  // namespace sonarfleet::localization

@@ -19,29 +19,56 @@ struct Drive {
   geometry::Pose2 truth;
   MclEstimate last;
   AuditCounts audits;
+  double travel_m = 0.0;
+  double kidnap_travel_m = -1.0;
+  double travel_to_doubt_m = -1.0;  // after the kidnapping, until first not localized
+  int wrong_after_kidnap = 0;       // updates localized more than 1 m from the truth after it
+};
+
+struct DriveOptions {
+  bool with_box = true;
+  bool audit = true;
+  double audit_delay_s = 1.0;
+  double suspicion = 5.0;  // SonarLocalizerOptions::audit_suspicion_evidence
+  int legs = 4;
+  int kidnap_step = -1;  // from this step on, the robot is truly 1.8 m further in +y
 };
 
 // Drives back and forth along y = 1.03 between x = 1.52 and 4.52 (12 m), the readings
 // being what the range table predicts at the true pose; odometry is exact.
-Drive DriveBackAndForth(bool with_box, bool audit, double audit_delay_s = 1.0) {
-  const robot::RobotModel model = testing_support::EightSonarRing();
-  auto table = std::make_shared<const SonarRangeTable>(Room(with_box), model.sonar.model);
-  SonarLocalizerOptions o;
+DriveOptions With(bool with_box, bool audit, double audit_delay_s) {
+  DriveOptions o;
+  o.with_box = with_box;
   o.audit = audit;
   o.audit_delay_s = audit_delay_s;
+  return o;
+}
+
+Drive DriveBackAndForth(const DriveOptions& options) {
+  const robot::RobotModel model = testing_support::EightSonarRing();
+  auto table = std::make_shared<const SonarRangeTable>(Room(options.with_box), model.sonar.model);
+  SonarLocalizerOptions o;
+  o.audit = options.audit;
+  o.audit_delay_s = options.audit_delay_s;
+  o.audit_suspicion_evidence = options.suspicion;
   o.mcl.initial_particles = 30000;
   SonarLocalizer localizer(table, model, o, 7);
   Drive d;
   int64_t utime = 0;
-  for (int leg = 0; leg < 4; ++leg) {
+  int step = 0;
+  for (int leg = 0; leg < options.legs; ++leg) {
     const double dir = leg % 2 == 0 ? 1.0 : -1.0;
-    for (int k = 0; k <= 60; ++k) {
+    for (int k = 0; k <= 60; ++k, ++step) {
       const double x = dir > 0 ? 1.52 + 0.05 * k : 4.52 - 0.05 * k;
-      d.truth = {x, 1.03, dir > 0 ? 0.0 : M_PI};
+      const geometry::Pose2 path{x, 1.03, dir > 0 ? 0.0 : M_PI};
+      if (k > 0) d.travel_m += 0.05;
+      const bool kidnapped = options.kidnap_step >= 0 && step >= options.kidnap_step;
+      if (kidnapped && d.kidnap_travel_m < 0) d.kidnap_travel_m = d.travel_m;
+      d.truth = kidnapped ? geometry::Pose2{x, 2.83, path.theta} : path;
       utime += 200000;
       sensors::OdometryMeasurement odom;
       odom.utime = utime;
-      odom.pose = d.truth;
+      odom.pose = path;  // odometry knows nothing of the kidnapping
       localizer.OnOdometry(odom);
       sensors::SonarScan scan;
       scan.utime = utime;
@@ -57,6 +84,11 @@ Drive DriveBackAndForth(bool with_box, bool audit, double audit_delay_s = 1.0) {
       localizer.OnSonar(scan);
       localizer.Update(utime);
       const bool localized = localizer.estimate().state == MclState::kLocalized;
+      if (d.kidnap_travel_m >= 0 && !localized && d.travel_to_doubt_m < 0)
+        d.travel_to_doubt_m = d.travel_m - d.kidnap_travel_m;
+      if (d.kidnap_travel_m >= 0 && localized &&
+          (localizer.estimate().pose.translation() - d.truth.translation()).norm() > 1.0)
+        ++d.wrong_after_kidnap;
       d.ever_localized |= localized;
       if (localized && d.first_localized_utime < 0) d.first_localized_utime = utime;
       if (localizer.mcl().estimate().state == MclState::kLocalized && d.first_filter_localized_utime < 0)
@@ -70,13 +102,13 @@ Drive DriveBackAndForth(bool with_box, bool audit, double audit_delay_s = 1.0) {
 
 TEST(SonarLocalizerAudit, WithoutTheAuditTheFilterIsLocalizedInARoomWithATwinPlace) {
   // The premise of the next test: the filter alone commits to one of the two places.
-  EXPECT_TRUE(DriveBackAndForth(false, false).ever_localized);
+  EXPECT_TRUE(DriveBackAndForth(With(false, false, 1.0)).ever_localized);
 }
 
 TEST(SonarLocalizerAudit, NeverLocalizedWhereTheMapHasATwinPlace) {
   for (const double delay_s : {0.0, 1.0}) {  // inside the update, on the worker thread
     SCOPED_TRACE(delay_s);
-    const Drive d = DriveBackAndForth(false, true, delay_s);
+    const Drive d = DriveBackAndForth(With(false, true, delay_s));
     EXPECT_FALSE(d.ever_localized);
     EXPECT_GE(d.audits.rejected, 1);
     EXPECT_EQ(d.audits.confirmed, 0);
@@ -84,7 +116,7 @@ TEST(SonarLocalizerAudit, NeverLocalizedWhereTheMapHasATwinPlace) {
 }
 
 TEST(SonarLocalizerAudit, ALocalizationWaitsForItsAuditOnTheWorker) {
-  const Drive d = DriveBackAndForth(true, true, 1.0);
+  const Drive d = DriveBackAndForth(DriveOptions{});
   ASSERT_GE(d.first_filter_localized_utime, 0);
   ASSERT_GE(d.first_localized_utime, 0);
   // Reported localized only once the verdict is in: at least the delay after the filter.
@@ -92,8 +124,8 @@ TEST(SonarLocalizerAudit, ALocalizationWaitsForItsAuditOnTheWorker) {
 }
 
 TEST(SonarLocalizerAudit, TheWorkerGivesTheSameRunEveryTime) {
-  const Drive a = DriveBackAndForth(true, true, 1.0);
-  const Drive b = DriveBackAndForth(true, true, 1.0);
+  const Drive a = DriveBackAndForth(DriveOptions{});
+  const Drive b = DriveBackAndForth(DriveOptions{});
   EXPECT_EQ(a.first_localized_utime, b.first_localized_utime);
   EXPECT_EQ(a.audits.audits, b.audits.audits);
   EXPECT_EQ(a.last.pose.x, b.last.pose.x);
@@ -103,12 +135,26 @@ TEST(SonarLocalizerAudit, TheWorkerGivesTheSameRunEveryTime) {
 TEST(SonarLocalizerAudit, LocalizedAtTheTruthOnceTheMapTellsThePlacesApart) {
   for (const double delay_s : {0.0, 1.0}) {
     SCOPED_TRACE(delay_s);
-    const Drive d = DriveBackAndForth(true, true, delay_s);
+    const Drive d = DriveBackAndForth(With(true, true, delay_s));
     ASSERT_EQ(d.last.state, MclState::kLocalized);
     EXPECT_NEAR(d.last.pose.x, d.truth.x, 0.2);
     EXPECT_NEAR(d.last.pose.y, d.truth.y, 0.2);
     EXPECT_GE(d.audits.confirmed, 1);
   }
+}
+
+TEST(SonarLocalizerAudit, AKidnappingIsDoubtedOnSuspicionAndTheOldPlaceNotTakenAgain) {
+  DriveOptions o;
+  o.legs = 6;
+  o.kidnap_step = 4 * 61 + 10;  // localized by then (the test above); 0.5 m into leg 5
+  const Drive d = DriveBackAndForth(o);
+  ASSERT_GE(d.kidnap_travel_m, 0.0);
+  ASSERT_GE(d.travel_to_doubt_m, 0.0) << "still localized at the old place";
+  EXPECT_LE(d.travel_to_doubt_m, 0.8);  // 0.5 m of readings, the audit 1 s later (without: 1.05 m)
+  EXPECT_GE(d.audits.suspicion_switched, 1);
+  // Never localized at the old place again (the new one has a half-turn twin: the box is
+  // out of sight there, so the localization stays held back).
+  EXPECT_LE(d.wrong_after_kidnap, 20);  // the first metre at most, one update per 5 cm
 }
 
 }  // namespace

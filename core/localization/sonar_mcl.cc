@@ -284,6 +284,7 @@ void SonarMcl::FinishCorrection(float max_lw, double w_avg,
   UpdateEstimate();
   const ReadingAgreement agreement = consistency ? consistency(estimate_.pose) : ReadingAgreement{};
   estimate_.consistency = agreement.strict;
+  estimate_.evidence = agreement.evidence;
   consistency_ewma_ += options_.consistency_alpha * (agreement.strict - consistency_ewma_);
   lenient_consistency_ewma_ += options_.consistency_alpha * (agreement.lenient - lenient_consistency_ewma_);
   const double lost_below = options_.lost_min_consistency >= 0.0

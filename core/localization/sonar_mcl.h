@@ -157,6 +157,7 @@ struct MclEstimate {
   int num_particles = 0;
   double injection_fraction = 0.0;  // last update's random injection
   double consistency = 1.0;  // share of the last update's readings that agree with `pose` (shorter ones disagree)
+  double evidence = 0.0;     // the last update's readings' ReadingAgreement::evidence at `pose`
   MclLostReason lost_reason = MclLostReason::kNone;  // the last localized -> lost transition
 };
 
