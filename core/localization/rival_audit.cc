@@ -6,13 +6,9 @@
 #include <map>
 #include <tuple>
 
+#include "core/localization/travel.h"
+
 namespace sonarfleet::localization {
-
-namespace {
-
-double Travel(const geometry::Pose2& d) { return std::hypot(d.x, d.y) + 0.2 * std::abs(geometry::NormalizeAngle(d.theta)); }
-
-}  // namespace
 
 RivalAudit::RivalAudit(const RivalAuditOptions& options, std::vector<AuditMount> mounts)
     : options_(options), mounts_(std::move(mounts)) {}
@@ -26,7 +22,7 @@ void RivalAudit::Clear() {
 double RivalAudit::history_m() const { return scans_.empty() ? 0.0 : travel_m_ - scans_.front().travel_m; }
 
 void RivalAudit::AddScan(const geometry::Pose2& odom_pose, const std::vector<std::pair<int, double>>& readings_m) {
-  if (has_last_) travel_m_ += Travel(geometry::Between(last_odom_, odom_pose));
+  if (has_last_) travel_m_ += FilterTravel(geometry::Between(last_odom_, odom_pose));
   last_odom_ = odom_pose;
   has_last_ = true;
   if (readings_m.empty()) return;

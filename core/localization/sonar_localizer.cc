@@ -3,6 +3,8 @@
 #include <cmath>
 #include <utility>
 
+#include "core/localization/travel.h"
+
 namespace sonarfleet::localization {
 
 namespace {
@@ -65,7 +67,7 @@ bool SonarLocalizer::Update(int64_t utime) {
     readings.reserve(obs.size());
     for (const auto& o : obs) readings.emplace_back(o.index, o.echo ? o.range_m : -1.0);
     audit_.AddScan(odom_pose_, readings);
-    travel_since_audit_m_ += std::hypot(delta.x, delta.y) + 0.2 * std::abs(geometry::NormalizeAngle(delta.theta));
+    travel_since_audit_m_ += FilterTravel(delta);
     const MclState now = mcl_.estimate().state;
     if (before == MclState::kLocalized && now != MclState::kLocalized) {
       audit_.Clear();  // lost (kidnapped?): the readings before may be of another place
@@ -99,7 +101,7 @@ void SonarLocalizer::TrackSuspicion(const geometry::Pose2& delta) {
     return;
   }
   // A robot standing still repeats its readings: they count once.
-  if (std::hypot(delta.x, delta.y) + 0.2 * std::abs(geometry::NormalizeAngle(delta.theta)) < 0.01) return;
+  if (FilterTravel(delta) < 0.01) return;
   suspicion_ += mcl_.estimate().evidence;
   if (suspicion_ <= 0.0) {
     suspicion_ = 0.0;

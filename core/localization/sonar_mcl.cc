@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 
+#include "core/localization/travel.h"
+
 namespace sonarfleet::localization {
 
 namespace {
@@ -171,7 +173,7 @@ void SonarMcl::ResetConfirmation() {
 void SonarMcl::Predict(const geometry::Pose2& d) {
   // Odometry model (Probabilistic Robotics table 5.6) on the delta: rot1, trans, rot2.
   const double trans = std::hypot(d.x, d.y);
-  const double motion = trans + 0.2 * std::abs(geometry::NormalizeAngle(d.theta));
+  const double motion = FilterTravel(d);
   if (tight_) tight_travel_m_ += motion;
   evidence_motion_m_ += motion;
   const double rot1 = trans < 1e-4 ? 0.0 : std::atan2(d.y, d.x);
