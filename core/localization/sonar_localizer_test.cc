@@ -34,8 +34,6 @@ struct DriveOptions {
   int kidnap_step = -1;  // from this step on, the robot is truly 1.8 m further in +y
 };
 
-// Drives back and forth along y = 1.03 between x = 1.52 and 4.52 (12 m), the readings
-// being what the range table predicts at the true pose; odometry is exact.
 DriveOptions With(bool with_box, bool audit, double audit_delay_s) {
   DriveOptions o;
   o.with_box = with_box;
@@ -44,6 +42,9 @@ DriveOptions With(bool with_box, bool audit, double audit_delay_s) {
   return o;
 }
 
+// Drives back and forth along y = 1.03 between x = 1.52 and 4.52 (12 m per 4 legs), the
+// readings being what the range table predicts at the true pose; odometry is exact (and
+// after options.kidnap_step it still follows the path the robot was taken off).
 Drive DriveBackAndForth(const DriveOptions& options) {
   const robot::RobotModel model = testing_support::EightSonarRing();
   auto table = std::make_shared<const SonarRangeTable>(Room(options.with_box), model.sonar.model);
