@@ -89,7 +89,7 @@ bool WriteSamples(const std::string& path, const std::vector<sim::LocalizationSa
 }  // namespace
 
 int main(int argc, char** argv) {
-  Flags flags(argc, argv, {"no-kidnap", "wander", "compare-laser", "filter-truth", "evidence-scatter-only", "no-rival-audit", "print-audits"});
+  Flags flags(argc, argv, {"no-kidnap", "wander", "compare-laser", "filter-truth", "evidence-scatter-only", "no-rival-audit", "print-audits", "no-suspicion-doubt"});
   const auto worlds = Split(flags.String("worlds", "classroom,office,willow"));
   const int runs = static_cast<int>(flags.Int("runs", 20));
   const uint64_t seed = static_cast<uint64_t>(flags.Int("seed", 1));
@@ -133,15 +133,19 @@ int main(int argc, char** argv) {
   localizer.audit = !flags.Bool("no-rival-audit");
   localizer.audit_confirm_margin = flags.Double("audit-confirm-margin", localizer.audit_confirm_margin);
   localizer.audit_switch_margin = flags.Double("audit-switch-margin", localizer.audit_switch_margin);
+  localizer.audit_second_opinion_below =
+      flags.Double("audit-second-opinion-below", localizer.audit_second_opinion_below);
   localizer.audit_period_m = flags.Double("audit-period", localizer.audit_period_m);
   localizer.audit_options.history_m = flags.Double("audit-history", localizer.audit_options.history_m);
   localizer.audit_delay_s = flags.Double("audit-delay", localizer.audit_delay_s);
   localizer.audit_suspicion_evidence = flags.Double("audit-suspicion", localizer.audit_suspicion_evidence);
   localizer.audit_suspicion_min_m = flags.Double("audit-suspicion-min", localizer.audit_suspicion_min_m);
   localizer.audit_suspicion_margin = flags.Double("audit-suspicion-margin", localizer.audit_suspicion_margin);
+  localizer.audit_suspicion_doubts = !flags.Bool("no-suspicion-doubt");
   mcl.evidence_agree = flags.Double("evidence-agree", mcl.evidence_agree);
   mcl.evidence_silent = flags.Double("evidence-silent", mcl.evidence_silent);
   mcl.evidence_longer = flags.Double("evidence-longer", mcl.evidence_longer);
+  mcl.evidence_shorter = flags.Double("evidence-shorter", mcl.evidence_shorter);
   const std::string map_path = flags.String("map", "");
   localization::SonarRangeTableOptions table_options;
   table_options.robust_echo_rays = static_cast<int>(flags.Int("robust-echo-rays", table_options.robust_echo_rays));
@@ -225,6 +229,8 @@ int main(int argc, char** argv) {
       o.seed = seed + k;
       o.kidnap = kidnap;
       o.kidnap_after_m = kidnap_after_m;
+      // Longer tracking before the kidnapping: as much travel left for the recovery.
+      o.max_travel_m += std::max(0.0, kidnap_after_m - sim::LocalizationRunOptions{}.kidnap_after_m);
       o.localizer = localizer;
       o.filter_uses_truth = filter_truth;
       o.goal_directed = !wander;

@@ -488,11 +488,12 @@ void FleetAgentNode::ReportLocalizationChange(int64_t utime) {
   const localization::MclState was = reported_state_;
   reported_state_ = e.state;
   if (was != localization::MclState::kLocalized && e.state != localization::MclState::kLocalized) return;
+  const char* why = e.state == localization::MclState::kLost ? localization::MclLostReasonName(e.lost_reason)
+                    : localizer_.in_doubt() ? "in doubt, the readings stopped fitting (kidnapped?): auditing"
+                                            : "";
   std::fprintf(stderr, "fleet-agent %s: t=%.1f s %s (was %s) at (%.2f, %.2f, %.0f deg)%s%s\n",
                options_.robot_id.c_str(), utime * 1e-6, localization::MclStateName(e.state),
-               localization::MclStateName(was), e.pose.x, e.pose.y, e.pose.theta * 180.0 / M_PI,
-               e.state == localization::MclState::kLost ? ": " : "",
-               e.state == localization::MclState::kLost ? localization::MclLostReasonName(e.lost_reason) : "");
+               localization::MclStateName(was), e.pose.x, e.pose.y, e.pose.theta * 180.0 / M_PI, *why ? ": " : "", why);
 }
 
 void FleetAgentNode::PublishDrive(int64_t utime) {

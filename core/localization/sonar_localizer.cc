@@ -76,13 +76,18 @@ bool SonarLocalizer::Update(int64_t utime) {
     } else if (now == MclState::kLocalized && before != MclState::kLocalized) {
       need_confirm_ = true;
     }
+    now_utime_ = utime;
     TrackSuspicion(delta);
+    ExpireDoubt();
     if (pending_ && utime >= pending_->due_utime) FinishAudit();
     if (!pending_ && mcl_.estimate().state == MclState::kLocalized) {
       if (need_confirm_) {
         StartAudit(AuditKind::kConfirm, utime);
       } else if (suspicious_ && audit_.travel_m() - suspicion_since_m_ >= options_.audit_suspicion_min_m) {
         StartAudit(AuditKind::kSuspicion, utime);
+      } else if (second_opinion_since_m_ >= 0.0 &&
+                 audit_.travel_m() - second_opinion_since_m_ >= options_.audit_second_opinion_m) {
+        StartAudit(AuditKind::kSecondOpinion, utime);
       } else if (travel_since_audit_m_ >= options_.audit_period_m) {
         StartAudit(AuditKind::kPeriodic, utime);
       }
@@ -95,9 +100,8 @@ void SonarLocalizer::TrackSuspicion(const geometry::Pose2& delta) {
   const bool watching = options_.audit_suspicion_evidence > 0.0 && !need_confirm_ &&
                         mcl_.estimate().state == MclState::kLocalized;
   if (!watching) {
-    suspicion_ = 0.0;
-    suspicion_since_m_ = audit_.travel_m();
-    suspicious_ = false;
+    ClearSuspicion();
+    second_opinion_since_m_ = -1.0;
     return;
   }
   // A robot standing still repeats its readings: they count once.
@@ -107,7 +111,32 @@ void SonarLocalizer::TrackSuspicion(const geometry::Pose2& delta) {
     suspicion_ = 0.0;
     suspicion_since_m_ = audit_.travel_m();
   }
-  if (suspicion_ > options_.audit_suspicion_evidence) suspicious_ = true;
+  if (suspicion_ > options_.audit_suspicion_evidence && !suspicious_) {
+    suspicious_ = true;
+    suspicious_utime_ = now_utime_;
+  }
+}
+
+void SonarLocalizer::ExpireDoubt() {
+  // A robot that stands still (an idle fleet robot waits until it is localized) brings no
+  // newer readings to judge by: after a while, as MCL says.
+  const auto expired = [&](int64_t since) {
+    return options_.audit_doubt_timeout_s > 0.0 && now_utime_ - since > options_.audit_doubt_timeout_s * 1e6;
+  };
+  if (suspicious_ && expired(suspicious_utime_)) {
+    ClearSuspicion();
+    ++audit_counts_.doubts_expired;
+  }
+  if (second_opinion_since_m_ >= 0.0 && expired(second_opinion_utime_)) {
+    second_opinion_since_m_ = -1.0;
+    ++audit_counts_.doubts_expired;
+  }
+}
+
+void SonarLocalizer::ClearSuspicion() {
+  suspicion_ = 0.0;
+  suspicion_since_m_ = audit_.travel_m();
+  suspicious_ = false;
 }
 
 void SonarLocalizer::StartAudit(AuditKind kind, int64_t utime) {
@@ -115,10 +144,11 @@ void SonarLocalizer::StartAudit(AuditKind kind, int64_t utime) {
   p.kind = kind;
   if (kind == AuditKind::kSuspicion) {
     p.since_travel_m = suspicion_since_m_;
-    suspicious_ = false;
-    suspicion_ = 0.0;
-    suspicion_since_m_ = audit_.travel_m();
+    ClearSuspicion();
     ++audit_counts_.suspicions;
+  } else if (kind == AuditKind::kSecondOpinion) {
+    p.since_travel_m = second_opinion_since_m_;
+    second_opinion_since_m_ = -1.0;
   } else {
     travel_since_audit_m_ = 0.0;
     if (audit_.history_m() < options_.audit_min_history_m) {  // nothing to judge yet: as MCL says
@@ -126,11 +156,14 @@ void SonarLocalizer::StartAudit(AuditKind kind, int64_t utime) {
       return;
     }
   }
-  // A suspicion is judged on the readings since the misfit began only.
-  const RivalAudit audit = kind == AuditKind::kSuspicion ? audit_.Since(audit_.travel_m() - p.since_travel_m) : audit_;
+  // A suspicion is judged on the readings since the misfit began only, a second opinion on
+  // those since the audit it doubts.
+  const bool recent = kind == AuditKind::kSuspicion || kind == AuditKind::kSecondOpinion;
+  const RivalAudit audit = recent ? audit_.Since(audit_.travel_m() - p.since_travel_m) : audit_;
   const geometry::Pose2 estimate = mcl_.estimate().pose;
   p.odom = odom_pose_;
   p.epoch = epoch_;
+  p.start_travel_m = audit_.travel_m();
   if (options_.audit_delay_s <= 0.0) {
     ApplyAudit(audit.Audit(estimate, mcl_.table(), mcl_.likelihood()), p);
     return;
@@ -158,17 +191,35 @@ void SonarLocalizer::ApplyAudit(const RivalAuditResult& result, const PendingAud
   if (!result.valid) return;
   ++audit_counts_.audits;
   const double margin = result.margin();
-  const double doubt_above = confirming                             ? -options_.audit_confirm_margin
-                             : audit.kind == AuditKind::kSuspicion ? options_.audit_suspicion_margin
-                                                                    : options_.audit_switch_margin;
-  if (margin <= doubt_above) {
+  const bool recent = audit.kind == AuditKind::kSuspicion || audit.kind == AuditKind::kSecondOpinion;
+  const double doubt_above = confirming ? -options_.audit_confirm_margin
+                             : recent   ? options_.audit_suspicion_margin
+                                        : options_.audit_switch_margin;
+  if (audit.kind == AuditKind::kPeriodic && margin > doubt_above && margin < options_.audit_second_opinion_below) {
+    second_opinion_since_m_ = audit.start_travel_m;  // in doubt until the newer readings judge
+    second_opinion_utime_ = now_utime_;
+    first_rival_ = *result.rival;
+    first_rival_odom_ = audit.odom;
+    ++audit_counts_.second_opinions;
+    return;
+  }
+  // The second opinion must name the first one's place (moved with the robot since): a
+  // different look-alike each time is chance, not a place.
+  const bool same_rival = audit.kind != AuditKind::kSecondOpinion || !result.rival ||
+                          SamePlace(first_rival_ * geometry::Between(first_rival_odom_, audit.odom), *result.rival);
+  if (margin <= doubt_above || !same_rival) {
     audit_counts_.confirmed += confirming;
+    // Cleared: the misfit is judged, the sum starts over (a doubt is not raised again by
+    // what came in while the audit ran).
+    if (audit.kind == AuditKind::kSuspicion) ClearSuspicion();
+    audit_counts_.second_opinion_cleared += audit.kind == AuditKind::kSecondOpinion;
     return;
   }
   switch (audit.kind) {
     case AuditKind::kConfirm: ++audit_counts_.rejected; break;
     case AuditKind::kPeriodic: ++audit_counts_.switched; break;
     case AuditKind::kSuspicion: ++audit_counts_.suspicion_switched; break;
+    case AuditKind::kSecondOpinion: ++audit_counts_.switched; break;
   }
   // A rival that fits better gets particles; one that fits about as well only delays the
   // localization (particles there could make a right filter jump to the twin). The robot
@@ -179,12 +230,24 @@ void SonarLocalizer::ApplyAudit(const RivalAuditResult& result, const PendingAud
   }
   mcl_.Unconfirm();
   // The readings before the misfit are of the place the robot was taken from.
-  if (audit.kind == AuditKind::kSuspicion) audit_ = audit_.Since(audit_.travel_m() - audit.since_travel_m);
+  if (recent) audit_ = audit_.Since(audit_.travel_m() - audit.since_travel_m);
+}
+
+bool SonarLocalizer::SamePlace(const geometry::Pose2& a, const geometry::Pose2& b) const {
+  return (a.translation() - b.translation()).norm() <= options_.audit_options.rival_min_distance_m &&
+         std::abs(geometry::NormalizeAngle(a.theta - b.theta)) <= options_.audit_options.rival_min_angle_rad;
+}
+
+bool SonarLocalizer::in_doubt() const {
+  return options_.audit_suspicion_doubts &&
+         (suspicious_ || second_opinion_since_m_ >= 0.0 ||
+          (pending_ && pending_->epoch == epoch_ &&
+           (pending_->kind == AuditKind::kSuspicion || pending_->kind == AuditKind::kSecondOpinion)));
 }
 
 MclEstimate SonarLocalizer::estimate() const {
   MclEstimate e = mcl_.estimate();
-  if (need_confirm_ && e.state == MclState::kLocalized) e.state = MclState::kConverging;
+  if ((need_confirm_ || in_doubt()) && e.state == MclState::kLocalized) e.state = MclState::kConverging;
   return e;
 }
 

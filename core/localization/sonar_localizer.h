@@ -30,6 +30,17 @@ struct SonarLocalizerOptions {
   RivalAuditOptions audit_options;
   double audit_confirm_margin = 10.0;
   double audit_switch_margin = 20.0;
+  // A rival winning a periodic audit by less than audit_second_opinion_below gets particles
+  // only if it also wins a second opinion: such a win can be chance (a twin corridor, the
+  // room's half-turn twin), and particles at a twin can carry a right filter off (a
+  // kidnapping wins by hundreds). The second opinion is an audit of the readings since the
+  // first began, once they span audit_second_opinion_m, with the suspicion's margin; it must
+  // name the same place. In doubt until then. <= audit_switch_margin: particles at once.
+  double audit_second_opinion_below = 60.0;
+  double audit_second_opinion_m = 1.0;
+  // A doubt (suspicion or second opinion) whose audit has not started this long (sensor
+  // time) after it was raised, for lack of motion, is dropped: as MCL says. <= 0: never.
+  double audit_doubt_timeout_s = 5.0;
   double audit_period_m = 3.0;
   double audit_min_history_m = 1.5;
   int audit_hypothesis_particles = 2000;
@@ -50,6 +61,10 @@ struct SonarLocalizerOptions {
   double audit_suspicion_evidence = 5.0;
   double audit_suspicion_min_m = 0.5;
   double audit_suspicion_margin = 15.0;
+  // From the crossing until its audit's verdict, the localization is in doubt and reported
+  // as converging (a kidnapped robot stops claiming its old place at once); a verdict for
+  // the estimate makes it localized again. false: reported as localized meanwhile.
+  bool audit_suspicion_doubts = true;
 };
 
 // AMCL's update policy: due when the odometry moved update_min_travel_m or turned
@@ -65,6 +80,9 @@ struct AuditCounts {
   int switched = 0;   // while localized, another place fit clearly better
   int suspicions = 0;           // audits started by the evidence against the estimate
   int suspicion_switched = 0;   // ...that found a place fitting the recent readings better
+  int second_opinions = 0;      // periodic audits a rival won, judged again on newer readings...
+  int second_opinion_cleared = 0;  // ...where the estimate fit them (no particles; `switched` else)
+  int doubts_expired = 0;          // dropped unjudged: the robot did not move (audit_doubt_timeout_s)
 };
 
 class SonarLocalizer {
@@ -82,8 +100,10 @@ class SonarLocalizer {
   void SetTable(std::shared_ptr<const SonarRangeTable> table);
   int SetMounts(const std::vector<robot::SonarMount>& mounts);
 
-  // The filter's estimate; while a localization waits for its audit, kConverging.
+  // The filter's estimate; while a localization waits for its audit or is in doubt
+  // (audit_suspicion_doubts), kConverging.
   MclEstimate estimate() const;
+  bool in_doubt() const;
   const SonarMcl& mcl() const { return mcl_; }
   SonarMcl& mcl() { return mcl_; }
   const AuditCounts& audit_counts() const { return audit_counts_; }
@@ -91,11 +111,12 @@ class SonarLocalizer {
   const RivalAuditResult& last_audit() const { return last_audit_; }
 
  private:
-  enum class AuditKind { kConfirm, kPeriodic, kSuspicion };
+  enum class AuditKind { kConfirm, kPeriodic, kSuspicion, kSecondOpinion };
   struct PendingAudit {
     std::future<RivalAuditResult> result;
     AuditKind kind = AuditKind::kPeriodic;
     double since_travel_m = 0.0;  // kSuspicion: RivalAudit::travel_m() where the misfit began
+    double start_travel_m = 0.0;  // RivalAudit::travel_m() when it started
     int64_t due_utime = 0;
     geometry::Pose2 odom;  // the odometry pose of the estimate audited
     uint64_t epoch = 0;
@@ -104,6 +125,9 @@ class SonarLocalizer {
   void FinishAudit();
   void ApplyAudit(const RivalAuditResult& result, const PendingAudit& audit);
   void TrackSuspicion(const geometry::Pose2& delta);
+  void ClearSuspicion();
+  void ExpireDoubt();
+  bool SamePlace(const geometry::Pose2& a, const geometry::Pose2& b) const;
 
   SonarLocalizerOptions options_;
   SonarMcl mcl_;
@@ -121,6 +145,11 @@ class SonarLocalizer {
   double suspicion_ = 0.0;          // CUSUM of the evidence against the estimate
   double suspicion_since_m_ = 0.0;  // audit_.travel_m() when it was last zero
   bool suspicious_ = false;         // crossed: an audit is due once enough readings came
+  double second_opinion_since_m_ = -1.0;  // >= 0: a periodic audit's rival to be judged again
+  geometry::Pose2 first_rival_, first_rival_odom_;  // that rival, and the odometry pose it was for
+  int64_t now_utime_ = 0;            // the update's time
+  int64_t suspicious_utime_ = 0;     // when suspicious_ was raised
+  int64_t second_opinion_utime_ = 0;  // when the second opinion was asked
 };
 
 }  // namespace sonarfleet::localization

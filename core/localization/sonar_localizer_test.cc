@@ -19,10 +19,12 @@ struct Drive {
   geometry::Pose2 truth;
   MclEstimate last;
   AuditCounts audits;
+  bool localized_when_standing_ends = false;
   double travel_m = 0.0;
   double kidnap_travel_m = -1.0;
   double travel_to_doubt_m = -1.0;  // after the kidnapping, until first not localized
   int wrong_after_kidnap = 0;       // updates localized more than 1 m from the truth after it
+  int doubted_updates = 0;          // updates not localized once it had been
 };
 
 struct DriveOptions {
@@ -30,8 +32,16 @@ struct DriveOptions {
   bool audit = true;
   double audit_delay_s = 1.0;
   double suspicion = 5.0;  // SonarLocalizerOptions::audit_suspicion_evidence
+  bool doubts = true;      // SonarLocalizerOptions::audit_suspicion_doubts
+  double switch_margin = SonarLocalizerOptions{}.audit_switch_margin;
+  double second_opinion_below = SonarLocalizerOptions{}.audit_second_opinion_below;
+  double doubt_timeout_s = SonarLocalizerOptions{}.audit_doubt_timeout_s;
   int legs = 4;
   int kidnap_step = -1;  // from this step on, the robot is truly 1.8 m further in +y
+  int silent_step = -1;  // from this step on, for silent_steps, the even sonars hear no echo
+  int silent_steps = 0;
+  int stand_step = -1;  // from this step on, for stand_steps, the robot stands still
+  int stand_steps = 0;
 };
 
 DriveOptions With(bool with_box, bool audit, double audit_delay_s) {
@@ -52,17 +62,24 @@ Drive DriveBackAndForth(const DriveOptions& options) {
   o.audit = options.audit;
   o.audit_delay_s = options.audit_delay_s;
   o.audit_suspicion_evidence = options.suspicion;
+  o.audit_suspicion_doubts = options.doubts;
+  o.audit_switch_margin = options.switch_margin;
+  o.audit_second_opinion_below = options.second_opinion_below;
+  o.audit_doubt_timeout_s = options.doubt_timeout_s;
   o.mcl.initial_particles = 30000;
   SonarLocalizer localizer(table, model, o, 7);
   Drive d;
   int64_t utime = 0;
   int step = 0;
+  bool repeat = false;  // the last step stood still: this one is at the same place
   for (int leg = 0; leg < options.legs; ++leg) {
     const double dir = leg % 2 == 0 ? 1.0 : -1.0;
     for (int k = 0; k <= 60; ++k, ++step) {
+      const bool standing = options.stand_step >= 0 && step >= options.stand_step &&
+                            step < options.stand_step + options.stand_steps;
       const double x = dir > 0 ? 1.52 + 0.05 * k : 4.52 - 0.05 * k;
       const geometry::Pose2 path{x, 1.03, dir > 0 ? 0.0 : M_PI};
-      if (k > 0) d.travel_m += 0.05;
+      if (k > 0 && !repeat) d.travel_m += 0.05;
       const bool kidnapped = options.kidnap_step >= 0 && step >= options.kidnap_step;
       if (kidnapped && d.kidnap_travel_m < 0) d.kidnap_travel_m = d.travel_m;
       d.truth = kidnapped ? geometry::Pose2{x, 2.83, path.theta} : path;
@@ -73,12 +90,15 @@ Drive DriveBackAndForth(const DriveOptions& options) {
       localizer.OnOdometry(odom);
       sensors::SonarScan scan;
       scan.utime = utime;
+      const bool deaf = options.silent_step >= 0 && step >= options.silent_step &&
+                        step < options.silent_step + options.silent_steps;
       for (const auto& m : model.sonar.mounts) {
         const geometry::Pose2 s = d.truth * m.pose;
         const uint8_t code = table->Lookup(static_cast<float>(s.x), static_cast<float>(s.y), table->HeadingBin(s.theta));
         sensors::SonarMeasurement r;
         r.index = m.index;
-        r.status = code <= SonarRangeTable::kMaxRangeCode ? sensors::SonarStatus::kValid : sensors::SonarStatus::kNoEcho;
+        r.status = code <= SonarRangeTable::kMaxRangeCode && !(deaf && m.index % 2 == 0) ? sensors::SonarStatus::kValid
+                                                                                     : sensors::SonarStatus::kNoEcho;
         r.range_m = r.status == sensors::SonarStatus::kValid ? table->CodeToRange(code) : 0.0;
         scan.readings.push_back(r);
       }
@@ -90,10 +110,15 @@ Drive DriveBackAndForth(const DriveOptions& options) {
       if (d.kidnap_travel_m >= 0 && localized &&
           (localizer.estimate().pose.translation() - d.truth.translation()).norm() > 1.0)
         ++d.wrong_after_kidnap;
+      d.doubted_updates += d.ever_localized && !localized;
       d.ever_localized |= localized;
       if (localized && d.first_localized_utime < 0) d.first_localized_utime = utime;
       if (localizer.mcl().estimate().state == MclState::kLocalized && d.first_filter_localized_utime < 0)
         d.first_filter_localized_utime = utime;
+      if (options.stand_step >= 0 && step == options.stand_step + options.stand_steps - 1)
+        d.localized_when_standing_ends = localized;
+      repeat = standing;
+      if (standing) --k;
     }
   }
   d.last = localizer.estimate();
@@ -144,11 +169,16 @@ TEST(SonarLocalizerAudit, LocalizedAtTheTruthOnceTheMapTellsThePlacesApart) {
   }
 }
 
-TEST(SonarLocalizerAudit, AKidnappingIsDoubtedOnSuspicionAndTheOldPlaceNotTakenAgain) {
+DriveOptions Kidnapped(bool doubts) {
   DriveOptions o;
   o.legs = 6;
   o.kidnap_step = 4 * 61 + 10;  // localized by then (the test above); 0.5 m into leg 5
-  const Drive d = DriveBackAndForth(o);
+  o.doubts = doubts;
+  return o;
+}
+
+TEST(SonarLocalizerAudit, AKidnappingIsAuditedOnSuspicionAndTheOldPlaceNotTakenAgain) {
+  const Drive d = DriveBackAndForth(Kidnapped(false));  // localized until the audit's verdict
   ASSERT_GE(d.kidnap_travel_m, 0.0);
   ASSERT_GE(d.travel_to_doubt_m, 0.0) << "still localized at the old place";
   EXPECT_LE(d.travel_to_doubt_m, 0.8);  // 0.5 m of readings, the audit 1 s later (without: 1.05 m)
@@ -156,6 +186,82 @@ TEST(SonarLocalizerAudit, AKidnappingIsDoubtedOnSuspicionAndTheOldPlaceNotTakenA
   // Never localized at the old place again (the new one has a half-turn twin: the box is
   // out of sight there, so the localization stays held back).
   EXPECT_LE(d.wrong_after_kidnap, 20);  // the first metre at most, one update per 5 cm
+}
+
+TEST(SonarLocalizerAudit, ASuspicionIsReportedAtOnceAndTheAuditStillJudges) {
+  const Drive audited = DriveBackAndForth(Kidnapped(false));
+  const Drive d = DriveBackAndForth(Kidnapped(true));
+  ASSERT_GE(d.travel_to_doubt_m, 0.0) << "still localized at the old place";
+  // In doubt from the crossing on, not from the verdict: the audit alone takes 0.7 m.
+  EXPECT_LE(d.travel_to_doubt_m, 0.2);
+  EXPECT_LT(d.travel_to_doubt_m, audited.travel_to_doubt_m - 0.3);
+  EXPECT_LE(d.wrong_after_kidnap, 4);
+  EXPECT_GE(d.audits.suspicion_switched, 1);
+}
+
+// No kidnapping: four sonars deaf (someone's hands over them) for `steps` of 5 cm, from
+// where Kidnapped() would carry the robot off.
+DriveOptions DeafFor(int steps) {
+  DriveOptions o = Kidnapped(true);
+  o.kidnap_step = -1;
+  o.silent_step = 4 * 61 + 10;
+  o.silent_steps = steps;
+  return o;
+}
+
+void ExpectLocalizedAtTheTruth(const Drive& d) {
+  ASSERT_EQ(d.last.state, MclState::kLocalized);
+  EXPECT_NEAR(d.last.pose.x, d.truth.x, 0.2);
+  EXPECT_NEAR(d.last.pose.y, d.truth.y, 0.2);
+}
+
+TEST(SonarLocalizerAudit, ADoubtTheAuditRejectsLeavesTheLocalization) {
+  // Deaf for a metre: the right place is doubted, the audit finds no better one, and it is
+  // localized again.
+  DriveOptions o = DeafFor(20);
+  const Drive d = DriveBackAndForth(o);
+  EXPECT_GE(d.audits.suspicions, 1);
+  EXPECT_EQ(d.audits.suspicion_switched, 0);
+  EXPECT_GE(d.doubted_updates, 1);
+  EXPECT_LE(d.doubted_updates, 40);  // the deaf metre and the audit's second
+  o.doubts = false;
+  EXPECT_EQ(DriveBackAndForth(o).doubted_updates, 0);
+  ExpectLocalizedAtTheTruth(d);
+}
+
+TEST(SonarLocalizerAudit, APeriodicAuditsRivalGetsParticlesOnlyIfTheNewerReadingsNameItToo) {
+  // Every periodic audit's rival "wins" (switch margin far below any margin): with a second
+  // opinion the newer readings judge, find the estimate right, and it stays localized;
+  // without, each win gives the rival particles and revokes the localization.
+  DriveOptions o;
+  o.legs = 6;
+  o.switch_margin = -1e6;
+  o.second_opinion_below = 1e9;
+  const Drive d = DriveBackAndForth(o);
+  EXPECT_GE(d.audits.second_opinions, 1);
+  EXPECT_GE(d.audits.second_opinion_cleared, 1);
+  EXPECT_EQ(d.audits.switched, 0);
+  ExpectLocalizedAtTheTruth(d);
+  o.second_opinion_below = -1e9;  // no second opinion
+  const Drive at_once = DriveBackAndForth(o);
+  EXPECT_EQ(at_once.audits.second_opinions, 0);
+  EXPECT_GE(at_once.audits.switched, 1);
+}
+
+TEST(SonarLocalizerAudit, ADoubtOfARobotThatStandsStillIsDroppedAfterAWhile) {
+  // Deaf for the last 0.4 m before the robot stops: in doubt, with no newer readings to
+  // judge by. After audit_doubt_timeout_s (5 s, 25 steps) it is localized again, and it
+  // stays so once it moves on.
+  DriveOptions o = DeafFor(8);
+  o.stand_step = o.silent_step + 8;
+  o.stand_steps = 40;  // 8 s
+  const Drive d = DriveBackAndForth(o);
+  EXPECT_GE(d.audits.doubts_expired, 1);
+  EXPECT_GE(d.doubted_updates, 1);
+  EXPECT_TRUE(d.localized_when_standing_ends);
+  ExpectLocalizedAtTheTruth(d);
+  o.doubt_timeout_s = 0.0;  // never dropped: still in doubt when it moves on
+  EXPECT_FALSE(DriveBackAndForth(o).localized_when_standing_ends);
 }
 
 }  // namespace

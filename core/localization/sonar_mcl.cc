@@ -414,8 +414,12 @@ ReadingAgreement SonarMcl::ConsistencyAt(const geometry::Pose2& pose, const std:
       ok = std::abs(z * step - expected) <=
            options_.consistency_tolerance_m + options_.consistency_tolerance_per_m * expected;
       // Leniently, only what is close in front: another robot or a person nearby.
-      shorter += !ok && z * step < std::min(expected, options_.consistency_near_m);
-      evidence += ok ? options_.evidence_agree : z * step > expected ? if_longer : 0.0;
+      const bool near = z * step < std::min(expected, options_.consistency_near_m);
+      shorter += !ok && near;
+      evidence += ok                    ? options_.evidence_agree
+                  : z * step > expected ? if_longer
+                  : near                ? 0.0
+                                        : options_.evidence_shorter;
     }
     agree += ok;
     ++counted;
