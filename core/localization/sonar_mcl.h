@@ -112,9 +112,10 @@ struct MclOptions {
   double evidence_silent = 1.0;   // ln(0.11 / 0.04): no echo from a surface facing the cone
   double evidence_longer = 1.6;   // ln(0.12 / 0.025): an echo from behind the mapped surface
   // An echo short of the mapped surface and farther than consistency_near_m (closer, it is
-  // most likely a person or a robot: no evidence). Chosen on the office (localize-eval
-  // --evidence-shorter: 0.3 and 1.0 tried), checked on the classroom with robots about.
-  double evidence_shorter = 0.6;
+  // most likely a person or a robot). 0.6 cut the office's false confidence from 2.9 to 1.7 %
+  // (localize-eval --evidence-shorter 0.6), but robots queueing 1-2 m apart in the corridor
+  // test then doubted each other and jammed (2 failures in 5 runs): off by default.
+  double evidence_shorter = 0.0;
   double evidence_min_motion_m = 0.04;  // travel (+ 0.2 m per rad of turning)
   // A silent or longer reading where the table's expected echo is fragile
   // (SonarRangeTable::Fragile: a desk top's corner, a post, a wall near the critical angle,
