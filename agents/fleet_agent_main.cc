@@ -56,7 +56,8 @@ bool ParsePatrol(const std::string& text, std::vector<navigation::Goal>* goals) 
 }  // namespace
 
 int main(int argc, char** argv) {
-  Flags flags(argc, argv, {"help", "allow-unsigned", "no-calibration", "evidence-scatter-only", "no-rival-audit"});
+  Flags flags(argc, argv, {"help", "allow-unsigned", "no-calibration", "evidence-scatter-only", "no-rival-audit",
+                             "no-peers"});
   if (flags.Has("help")) {
     std::printf("usage: fleet-agent --robot ID [--map MAP.yaml|server] [--model NAME] [--seed S] [--url URL]\n"
                 "                   [--patrol \"x,y;x,y\"] [--patrol-random N] [--robots-dir DIR]\n"
@@ -74,8 +75,13 @@ int main(int argc, char** argv) {
                 "    a localized robot then only gets uniform particles (MclOptions::evidence_scatter_only).\n"
                 "  --no-rival-audit: localized without checking the map for a look-alike place\n"
                 "    (SonarLocalizerOptions::audit; to measure the difference).\n"
+                "  --evidence-shorter E: what an echo far short of the map counts against the estimate\n"
+                "    (MclOptions::evidence_shorter, default %.1f; 0: nothing).\n"
+                "  --no-peers: do not hear the other robots' STATUS_<id> (their places then do not explain\n"
+                "    echoes off them; FleetAgentOptions::hear_peers, to measure the difference).\n"
                 "       fleet-agent --replay LOG --robot ID --map MAP.yaml --trajectory OUT [--model NAME] [--seed S]\n",
-                agents::FleetAgentOptions().localizer.mcl.lost_evidence);
+                agents::FleetAgentOptions().localizer.mcl.lost_evidence,
+                agents::FleetAgentOptions().localizer.mcl.evidence_shorter);
     return 0;
   }
   agents::FleetAgentOptions options;
@@ -98,6 +104,8 @@ int main(int argc, char** argv) {
   options.localizer.mcl.lost_evidence = flags.Double("lost-evidence", options.localizer.mcl.lost_evidence);
   options.localizer.mcl.evidence_scatter_only = flags.Bool("evidence-scatter-only");
   options.localizer.audit = !flags.Bool("no-rival-audit");
+  options.localizer.mcl.evidence_shorter = flags.Double("evidence-shorter", options.localizer.mcl.evidence_shorter);
+  options.hear_peers = !flags.Bool("no-peers");
   if (const std::string e = flags.Errors(); !e.empty()) {
     std::fprintf(stderr, "fleet-agent: %s\n", e.c_str());
     return 2;
@@ -109,6 +117,10 @@ int main(int argc, char** argv) {
       return 1;
     }
     options.fleet_keys = std::move(*keys);
+  }
+  if (!(options.localizer.mcl.evidence_shorter >= 0.0 && options.localizer.mcl.evidence_shorter <= 10.0)) {
+    std::fprintf(stderr, "fleet-agent: --evidence-shorter must be within 0..10\n");
+    return 2;
   }
   if (!IsValidRobotId(options.robot_id)) {
     std::fprintf(stderr, "fleet-agent: --robot ID ([A-Za-z0-9-]{1,32}) is required\n");

@@ -101,6 +101,8 @@ int main(int argc, char** argv) {
   const bool wander = flags.Bool("wander");
   // --bystanders N: N more robots wander in the world (unmapped obstacles in front of the sonars).
   const int bystanders = static_cast<int>(flags.Int("bystanders", 0));
+  // --bystanders-known: the filter hears where they are (as a fleet robot hears its peers).
+  const bool bystanders_known = flags.Bool("bystanders-known");
   const bool print_audits = flags.Bool("print-audits");  // each rival audit, with the truth
   // The laser comparison: the reference robot's laser (config/robots/reference.yaml) on
   // the same runs, through the same filter with a likelihood field (extra laser_* keys).
@@ -235,6 +237,7 @@ int main(int argc, char** argv) {
       o.filter_uses_truth = filter_truth;
       o.goal_directed = !wander;
       o.bystanders = bystanders;
+      o.bystanders_known = bystanders_known;
       o.print_audits = print_audits;
       o.laser_field = field;
       if (laser) o.laser = *laser;

@@ -95,6 +95,37 @@ FleetAgentNode::FleetAgentNode(lcm::LCM& lcm, const robot::RobotModel& model, co
   lcm_.subscribe(ch::Directive(options_.robot_id), &FleetAgentNode::OnDirective, this);
   if (options_.apply_served_calibration)
     lcm_.subscribe(ch::Calibration(options_.robot_id), &FleetAgentNode::OnCalibration, this);
+  if (options_.hear_peers) lcm_.subscribe(ch::RobotRegex(ch::kind::kStatus), &FleetAgentNode::OnPeerStatus, this);
+}
+
+void FleetAgentNode::OnPeerStatus(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  try {
+    const auto id = ch::RobotIdFromChannel(ch::kind::kStatus, channel);
+    if (id && *id == options_.robot_id) return;  // our own
+    auto s = bridge::Decode<robot_status_t>(rbuf, channel);
+    if (!s || !id || s->robot_id != *id) {
+      rejected_.Increment("peer_status_malformed");
+      return;
+    }
+    if (!std::isfinite(s->pose.x_m) || !std::isfinite(s->pose.y_m)) {
+      rejected_.Increment("peer_status_nan");
+      return;
+    }
+    if (s->localization_state != robot_status_t::LOC_LOCALIZED) {
+      peers_.erase(*id);  // where it thinks it is may be anywhere
+      return;
+    }
+    peers_[*id] = {{s->pose.x_m, s->pose.y_m}, last_tick_utime_};
+  } catch (const std::exception& e) {
+    rejected_.Increment("exception");
+  }
+}
+
+std::vector<localization::KnownRobot> FleetAgentNode::KnownPeers(int64_t utime) const {
+  std::vector<localization::KnownRobot> known;
+  for (const auto& [id, p] : peers_)
+    if ((utime - p.heard_utime) * 1e-6 <= options_.peer_timeout_s) known.push_back({p.position, model_.radius_m});
+  return known;
 }
 
 void FleetAgentNode::OnOdometry(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
@@ -426,6 +457,7 @@ void FleetAgentNode::StartNextPatrolGoal() {
 void FleetAgentNode::Tick(int64_t utime) {
   const double dt = last_tick_utime_ < 0 ? options_.control_period_s : (utime - last_tick_utime_) * 1e-6;
   last_tick_utime_ = utime;
+  if (options_.hear_peers) localizer_.SetKnownRobots(KnownPeers(utime));
   localizer_.Update(utime);
   ReportLocalizationChange(utime);
   if (!server_timeout_ && options_.directive_timeout_s > 0 && last_directive_utime_ >= 0 &&

@@ -61,6 +61,11 @@ struct FleetAgentOptions {
   // false: CALIBRATION_<id> is not listened to (the nominal model stays unless
   // ApplyCalibration is called): fleet-agent --no-calibration, to measure what it buys.
   bool apply_served_calibration = true;
+  // The other robots' STATUS_<id> are heard: where a localized one is (heard within
+  // peer_timeout_s of agent clock), an echo off it is not evidence against this robot's
+  // own localization (SonarLocalizer::SetKnownRobots). Their footprint is taken as ours.
+  bool hear_peers = true;
+  double peer_timeout_s = 1.0;
 };
 
 class FleetAgentNode {
@@ -107,6 +112,8 @@ class FleetAgentNode {
   void OnClock(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void OnDirective(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void OnCalibration(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void OnPeerStatus(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  std::vector<localization::KnownRobot> KnownPeers(int64_t utime) const;
   // The driver's wheels turn by the nominal model: the twist that makes them turn as the
   // calibrated model needs for `twist`.
   kinematics::Twist ForDriver(const kinematics::Twist& twist) const;
@@ -168,6 +175,11 @@ class FleetAgentNode {
   std::vector<Eigen::Vector2d> applied_route_;  // the whole route when last applied
   size_t applied_allowed_ = 0;                  // how many of it were allowed then
   bool route_applied_ = false;
+  struct Peer {
+    Eigen::Vector2d position;
+    int64_t heard_utime;  // agent clock
+  };
+  std::map<std::string, Peer> peers_;  // localized other robots, by id
   size_t patrol_index_ = 0;
   int goals_reached_ = 0;
   int64_t next_status_utime_ = 0, next_particles_utime_ = 0;

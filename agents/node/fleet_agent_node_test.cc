@@ -121,6 +121,52 @@ TEST_F(FleetAgentNodeTest, BadInputIsCountedAndReportedNeverFatal) {
   EXPECT_TRUE(std::isfinite(listener.drive.back().v_mps));
 }
 
+// The other robots' status tells where they are: an echo off a localized one is no
+// evidence against our own place. Stale, unlocalized and broken reports tell nothing.
+TEST_F(FleetAgentNodeTest, HearsWhereTheOtherLocalizedRobotsAre) {
+  lcm::LCM lcm("memq://");
+  ASSERT_TRUE(lcm.good());
+  FleetAgentNode node(lcm, model_, map_, table_, options_);
+  const auto status = [&](const std::string& id, double x, int8_t loc) {
+    robot_status_t s{};
+    s.robot_id = id;
+    s.pose.x_m = x;
+    s.pose.y_m = 2.0;
+    s.localization_state = loc;
+    lcm.publish(ch::Status(id), &s);
+  };
+  const auto known = [&] { return node.localizer().mcl().known_robots(); };
+  node.Tick(1 * kS);
+  status("r1", 3.0, robot_status_t::LOC_LOCALIZED);
+  status("r2", 4.0, robot_status_t::LOC_CONVERGING);
+  status("r3", std::nan(""), robot_status_t::LOC_LOCALIZED);
+  const uint8_t garbage[5] = {1, 2, 3, 4, 5};
+  lcm.publish(ch::Status("r4"), garbage, sizeof(garbage));
+  while (lcm.handleTimeout(0) > 0) {
+  }
+  node.Tick(1 * kS + 100'000);  // also publishes our own STATUS_r0, which is not a peer
+  while (lcm.handleTimeout(0) > 0) {
+  }
+  node.Tick(1 * kS + 200'000);
+  ASSERT_EQ(known().size(), 1u);
+  EXPECT_DOUBLE_EQ(known()[0].position.x(), 3.0);
+  EXPECT_DOUBLE_EQ(known()[0].radius_m, model_.radius_m);
+  EXPECT_EQ(node.rejected().Get("peer_status_malformed"), 1);
+  EXPECT_EQ(node.rejected().Get("peer_status_nan"), 1);
+  status("r1", 3.0, robot_status_t::LOC_LOST);
+  while (lcm.handleTimeout(0) > 0) {
+  }
+  node.Tick(1 * kS + 300'000);
+  EXPECT_TRUE(known().empty()) << "a robot that says it is lost is nowhere known";
+  status("r2", 4.0, robot_status_t::LOC_LOCALIZED);
+  while (lcm.handleTimeout(0) > 0) {
+  }
+  node.Tick(1 * kS + 400'000);
+  EXPECT_EQ(known().size(), 1u);
+  node.Tick(3 * kS);
+  EXPECT_TRUE(known().empty()) << "not heard for over a second";
+}
+
 // Anyone on the classroom network can publish on DIRECTIVE_r0: only fresh directives
 // signed with the server's key move the robot.
 TEST_F(FleetAgentNodeTest, ObeysOnlyFreshDirectivesSignedByTheServer) {

@@ -124,8 +124,9 @@ struct AvoidanceRequest {
   bool remember_echoes = false;
 };
 
-// The occupied cells of `map` within radius_m of the robot, as cell centres in the base
-// frame (the surface is up to half a cell nearer; the go-around's clearance covers it).
+// The occupied cells of `map` within radius_m of the robot, each as its point nearest the
+// robot, in the base frame. (Cell centres were up to 3.5 cm beyond the surface at 5 cm
+// cells: a robot going around another one in the classroom brushed a desk leg.)
 std::vector<Eigen::Vector2d> MapObstaclesNear(const grid::OccupancyGrid& map, const geometry::Pose2& pose_map,
                                               double radius_m);
 

@@ -336,11 +336,15 @@ TEST(SonarAvoidanceTest, MapObstaclesNearAreOccupiedCellsInTheBaseFrame) {
   grid::OccupancyGrid map(g);
   for (int cy = 0; cy < g.height; ++cy)
     for (int cx = 0; cx < g.width; ++cx) map.SetProbability(cx, cy, 0.01);
-  map.SetProbability(25, 20, 0.99);  // centre (2.55, 2.05)
+  map.SetProbability(25, 20, 0.99);  // covers x 2.5..2.6, y 2.0..2.1
   map.SetProbability(39, 39, 0.99);  // far away
   const auto pts = MapObstaclesNear(map, {2.05, 2.05, M_PI / 2}, 1.0);
   ASSERT_EQ(pts.size(), 1u);
-  EXPECT_NEAR((pts[0] - Eigen::Vector2d(0.0, -0.5)).norm(), 0.0, 1e-9) << "0.5 m to the right";
+  EXPECT_NEAR((pts[0] - Eigen::Vector2d(0.0, -0.45)).norm(), 0.0, 1e-9) << "its near side, 0.45 m to the right";
+  // Seen diagonally, the nearest corner.
+  const auto diagonal = MapObstaclesNear(map, {2.0, 1.5, 0.0}, 1.0);
+  ASSERT_EQ(diagonal.size(), 1u);
+  EXPECT_NEAR((diagonal[0] - Eigen::Vector2d(0.5, 0.5)).norm(), 0.0, 1e-9);
 }
 
 TEST(SonarAvoidanceTest, AGoAroundKeepsClearOfTheMapsObstacles) {

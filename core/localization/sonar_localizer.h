@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <utility>
 
 #include "core/localization/rival_audit.h"
 #include "core/localization/sonar_mcl.h"
@@ -99,6 +100,8 @@ class SonarLocalizer {
   // A new map / new sonar mounts (the robot's calibration): the particles are kept.
   void SetTable(std::shared_ptr<const SonarRangeTable> table);
   int SetMounts(const std::vector<robot::SonarMount>& mounts);
+  // Where the other robots are (SonarMcl::SetKnownRobots), for the next updates.
+  void SetKnownRobots(std::vector<KnownRobot> robots) { mcl_.SetKnownRobots(std::move(robots)); }
 
   // The filter's estimate; while a localization waits for its audit or is in doubt
   // (audit_suspicion_doubts), kConverging.

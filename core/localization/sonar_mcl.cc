@@ -56,7 +56,8 @@ SonarMcl::SonarMcl(std::shared_ptr<const SonarRangeTable> table, const robot::Ro
     : options_(options), rng_(seed) {
   int max_index = 0;
   for (const auto& m : model.sonar.mounts) max_index = std::max(max_index, m.index);
-  mounts_.assign(max_index + 1, Mount{0.f, 0.f, -1});
+  mounts_.assign(max_index + 1, Mount{0.f, 0.f, 0.f, -1});
+  sonar_half_angle_rad_ = model.sonar.model.half_angle_rad;
   SetTable(std::move(table));
   SetMounts(model.sonar.mounts);
   fine_cos_.resize(kFineBins);
@@ -73,7 +74,8 @@ int SonarMcl::SetMounts(const std::vector<robot::SonarMount>& mounts) {
   int taken = 0;
   for (const auto& m : mounts) {
     if (m.index < 0 || m.index >= static_cast<int>(mounts_.size())) continue;
-    mounts_[m.index] = {static_cast<float>(m.pose.x), static_cast<float>(m.pose.y), table_->HeadingBin(m.pose.theta)};
+    mounts_[m.index] = {static_cast<float>(m.pose.x), static_cast<float>(m.pose.y), static_cast<float>(m.pose.theta),
+                        table_->HeadingBin(m.pose.theta)};
     ++taken;
   }
   return taken;
@@ -400,12 +402,18 @@ ReadingAgreement SonarMcl::ConsistencyAt(const geometry::Pose2& pose, const std:
                                                                      : w * options_.evidence_longer;
     const int z = likelihood_->ReadingCode(o.range_m, o.echo);
     const bool silent = z == likelihood_->no_echo_code();
+    // An echo that may come off a known robot is explained like one close in front.
+    const auto off_known_robot = [&] {
+      return !known_robots_.empty() &&
+             EchoFromKnownRobot(geometry::Pose2(sx, sy, pose.theta + m.theta), sonar_half_angle_rad_, z * step,
+                                known_robots_, options_.known_robot_tolerance_m);
+    };
     bool ok = false;
     if (code > SonarRangeTable::kMaxRangeCode) {
       // Nothing facing the cone: silence, a late echo off a grazed surface, or something close.
       ok = silent || code == SonarRangeTable::kGrazingOnly || z * step < 1.0;
       evidence += ok ? options_.evidence_agree : 0.0;
-      shorter += !ok && z * step < options_.consistency_near_m;  // something unmapped close in front
+      shorter += !ok && (z * step < options_.consistency_near_m || off_known_robot());  // something unmapped in front
     } else if (silent) {
       evidence += if_silent;
     } else {
@@ -414,7 +422,8 @@ ReadingAgreement SonarMcl::ConsistencyAt(const geometry::Pose2& pose, const std:
       ok = std::abs(z * step - expected) <=
            options_.consistency_tolerance_m + options_.consistency_tolerance_per_m * expected;
       // Leniently, only what is close in front: another robot or a person nearby.
-      const bool near = z * step < std::min(expected, options_.consistency_near_m);
+      const bool near = z * step < std::min(expected, options_.consistency_near_m) ||
+                        (!ok && z * step < expected && off_known_robot());
       shorter += !ok && near;
       evidence += ok                    ? options_.evidence_agree
                   : z * step > expected ? if_longer

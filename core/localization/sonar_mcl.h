@@ -11,10 +11,12 @@
 #include <limits>
 #include <functional>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "core/geometry/pose2.h"
 #include "core/localization/fast_random.h"
+#include "core/localization/known_robots.h"
 #include "core/localization/sonar_likelihood.h"
 #include "core/localization/sonar_range_table.h"
 #include "core/robot/robot_model.h"
@@ -112,10 +114,13 @@ struct MclOptions {
   double evidence_silent = 1.0;   // ln(0.11 / 0.04): no echo from a surface facing the cone
   double evidence_longer = 1.6;   // ln(0.12 / 0.025): an echo from behind the mapped surface
   // An echo short of the mapped surface and farther than consistency_near_m (closer, it is
-  // most likely a person or a robot). 0.6 cut the office's false confidence from 2.9 to 1.7 %
-  // (localize-eval --evidence-shorter 0.6), but robots queueing 1-2 m apart in the corridor
-  // test then doubted each other and jammed (2 failures in 5 runs): off by default.
-  double evidence_shorter = 0.0;
+  // most likely a person or a robot), unless it may come off a known robot (SetKnownRobots).
+  // 0.6 cut the office's false confidence from 2.9 to 1.7 % (localize-eval
+  // --evidence-shorter 0.6). Without the other robots' places, robots queueing 1-2 m apart
+  // in the corridor test doubted each other and jammed (2 failures in 5 runs).
+  double evidence_shorter = 0.6;
+  // An echo within this of a known robot's near side (or of its centre) may be off it.
+  double known_robot_tolerance_m = 0.3;
   double evidence_min_motion_m = 0.04;  // travel (+ 0.2 m per rad of turning)
   // A silent or longer reading where the table's expected echo is fragile
   // (SonarRangeTable::Fragile: a desk top's corner, a post, a wall near the critical angle,
@@ -227,6 +232,11 @@ class SonarMcl {
   // New sonar mounts (e.g. a robot's calibration): the particles are kept. Mounts of an
   // index the filter was not built with are ignored (returns how many were taken).
   int SetMounts(const std::vector<robot::SonarMount>& mounts);
+  // Where the other robots are now (map frame; e.g. the fleet's localized robots): an echo
+  // that may come off one is not counted against the estimate (evidence_shorter). Kept
+  // until the next call.
+  void SetKnownRobots(std::vector<KnownRobot> robots) { known_robots_ = std::move(robots); }
+  const std::vector<KnownRobot>& known_robots() const { return known_robots_; }
 
   // A place the filter must keep telling apart from its estimate (RivalAudit): `count`
   // particles around `pose`, weighted like the best ones (capped at max_particles in all).
@@ -250,7 +260,7 @@ class SonarMcl {
 
  private:
   struct Mount {
-    float x, y;
+    float x, y, theta;
     int heading_bin;
   };
   Particle RandomParticle();
@@ -271,6 +281,8 @@ class SonarMcl {
   std::shared_ptr<const SonarLikelihood> likelihood_;
   MclOptions options_;
   std::vector<Mount> mounts_;  // by sonar index (-1 heading bin: unknown index)
+  double sonar_half_angle_rad_ = 0.0;
+  std::vector<KnownRobot> known_robots_;
   std::vector<float> cos_, sin_;            // per table heading bin
   std::vector<float> fine_cos_, fine_sin_;  // 4096 bins: motion and estimates
   std::vector<double> weights_;

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 
@@ -195,6 +196,31 @@ TEST_F(SonarMclTest, ReadingsAgreeWithTheMapAtTheTruePoseOnly) {
   // the truth; 1.1 m off, the walls are elsewhere for most of the 8 cones.
   EXPECT_GT(at_truth, 0.85);
   EXPECT_LT(off, 0.6);
+}
+
+// An echo far short of the mapped wall is evidence against the place (evidence_shorter),
+// unless another robot whose place is known may have sent it.
+TEST_F(SonarMclTest, AFarShorterEchoOffAKnownRobotIsNoEvidence) {
+  SonarMcl mcl(table_, model_, MclOptions{}, 5);
+  std::mt19937_64 rng(5);
+  const geometry::Pose2 truth(6.0, 1.5, 0.0);  // the front sonar faces the east wall 1.8 m away
+  const auto front = std::min_element(model_.sonar.mounts.begin(), model_.sonar.mounts.end(),
+                                      [](const auto& a, const auto& b) { return std::abs(a.pose.theta) < std::abs(b.pose.theta); });
+  const geometry::Pose2 sensor = truth * front->pose;
+  auto obs = Observe(scene_, model_, truth, rng);
+  const double clear = mcl.ConsistencyAt(truth, obs).evidence;
+  for (auto& o : obs)
+    if (o.index == front->index) o = {o.index, 1.1, true};  // a robot 1.25 m ahead, between the sonar and the wall
+  const double blocked = mcl.ConsistencyAt(truth, obs).evidence;
+  EXPECT_NEAR(blocked - clear, MclOptions{}.evidence_shorter - MclOptions{}.evidence_agree, 1e-9)
+      << "unknown, it counts against the place";
+  mcl.SetKnownRobots({{(sensor * geometry::Pose2(1.25, 0.1, 0.0)).translation(), 0.15}});
+  EXPECT_NEAR(mcl.ConsistencyAt(truth, obs).evidence - clear, -MclOptions{}.evidence_agree, 1e-9)
+      << "known, it counts for nothing";
+  mcl.SetKnownRobots({{(truth * geometry::Pose2(-1.25, 0.0, 0.0)).translation(), 0.15}});
+  EXPECT_NEAR(mcl.ConsistencyAt(truth, obs).evidence, blocked, 1e-9) << "a robot behind explains nothing in front";
+  mcl.SetKnownRobots({});
+  EXPECT_NEAR(mcl.ConsistencyAt(truth, obs).evidence, blocked, 1e-9);
 }
 
 // A tight cloud in the wrong place (what a symmetric building or a kidnapping leaves)

@@ -261,6 +261,11 @@ LocalizationRunResult RunLocalization(const World& world, std::shared_ptr<const 
     if (sonar_done) continue;
     const auto t0 = std::chrono::steady_clock::now();
     const int audits_before = localizer.audit_counts().audits;
+    if (o.bystanders_known && o.bystanders > 0) {
+      std::vector<localization::KnownRobot> known;
+      for (int b = 1; b <= o.bystanders; ++b) known.push_back({sim.state(b).pose.translation(), robot.nominal.radius_m});
+      localizer.SetKnownRobots(std::move(known));
+    }
     if (!localizer.Update(sim.utime())) continue;
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     const localization::MclEstimate est = localizer.estimate();

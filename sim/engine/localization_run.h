@@ -21,6 +21,9 @@ struct LocalizationRunOptions {
   // Other robots of the same model wandering on their sonars (control::Wander) from random
   // free starts: unmapped moving obstacles in front of the sonars, as in a classroom fleet.
   int bystanders = 0;
+  // The filter is told where the bystanders are (SonarLocalizer::SetKnownRobots), as a
+  // fleet robot hears its peers' poses.
+  bool bystanders_known = false;
   bool random_start = true;           // start anywhere the robot fits (seeded), not at the world's start
   // How the robot moves, independently of the filter under test: true = to random goals
   // through the building (a navigator fed with the TRUE pose), false = sonar wandering.
