@@ -89,7 +89,8 @@ bool WriteSamples(const std::string& path, const std::vector<sim::LocalizationSa
 }  // namespace
 
 int main(int argc, char** argv) {
-  Flags flags(argc, argv, {"no-kidnap", "wander", "compare-laser", "filter-truth", "evidence-scatter-only", "no-rival-audit", "print-audits", "no-suspicion-doubt"});
+  Flags flags(argc, argv, {"no-kidnap", "wander", "compare-laser", "filter-truth", "evidence-scatter-only", "no-rival-audit", "print-audits", "no-suspicion-doubt",
+                           "bystanders-known"});
   const auto worlds = Split(flags.String("worlds", "classroom,office,willow"));
   const int runs = static_cast<int>(flags.Int("runs", 20));
   const uint64_t seed = static_cast<uint64_t>(flags.Int("seed", 1));
