@@ -79,10 +79,11 @@ struct Tally {
 bool WriteSamples(const std::string& path, const std::vector<sim::LocalizationSample>& samples) {
   std::FILE* f = std::fopen(path.c_str(), "w");
   if (!f) return false;
-  std::fprintf(f, "t_s,travel_m,x,y,theta,est_x,est_y,est_theta,state\n");
+  std::fprintf(f, "t_s,travel_m,x,y,theta,est_x,est_y,est_theta,state,particles,lost_reason,evidence\n");
   for (const auto& s : samples)
-    std::fprintf(f, "%.3f,%.3f,%.3f,%.3f,%.4f,%.3f,%.3f,%.4f,%s\n", s.t_s, s.travel_m, s.truth.x, s.truth.y,
-                 s.truth.theta, s.estimate.x, s.estimate.y, s.estimate.theta, localization::MclStateName(s.state));
+    std::fprintf(f, "%.3f,%.3f,%.3f,%.3f,%.4f,%.3f,%.3f,%.4f,%s,%d,%s,%.3f\n", s.t_s, s.travel_m, s.truth.x, s.truth.y,
+                 s.truth.theta, s.estimate.x, s.estimate.y, s.estimate.theta, localization::MclStateName(s.state),
+                 s.particles, localization::MclLostReasonName(s.lost_reason), s.evidence);
   return std::fclose(f) == 0;
 }
 
@@ -149,6 +150,9 @@ int main(int argc, char** argv) {
   mcl.evidence_silent = flags.Double("evidence-silent", mcl.evidence_silent);
   mcl.evidence_longer = flags.Double("evidence-longer", mcl.evidence_longer);
   mcl.evidence_shorter = flags.Double("evidence-shorter", mcl.evidence_shorter);
+  mcl.localized_injection_std_xy_m = flags.Double("localized-injection-std-m", mcl.localized_injection_std_xy_m);
+  mcl.localized_injection_std_theta_rad =
+      flags.Double("localized-injection-std-rad", mcl.localized_injection_std_theta_rad);
   const std::string map_path = flags.String("map", "");
   localization::SonarRangeTableOptions table_options;
   table_options.robust_echo_rays = static_cast<int>(flags.Int("robust-echo-rays", table_options.robust_echo_rays));

@@ -15,6 +15,13 @@ std::vector<AuditMount> AuditMounts(const std::vector<robot::SonarMount>& mounts
   return out;
 }
 
+// Random particles near the estimate only when the audit searches the map.
+MclOptions FilterOptions(const SonarLocalizerOptions& o) {
+  MclOptions m = o.mcl;
+  if (!o.audit) m.localized_injection_std_xy_m = 0.0;
+  return m;
+}
+
 }  // namespace
 
 bool UpdateDue(const SonarLocalizerOptions& o, const geometry::Pose2& delta, int64_t utime,
@@ -26,7 +33,7 @@ bool UpdateDue(const SonarLocalizerOptions& o, const geometry::Pose2& delta, int
 SonarLocalizer::SonarLocalizer(std::shared_ptr<const SonarRangeTable> table, const robot::RobotModel& model,
                                const SonarLocalizerOptions& options, uint64_t seed)
     : options_(options),
-      mcl_(std::move(table), model, options.mcl, seed),
+      mcl_(std::move(table), model, FilterOptions(options), seed),
       audit_(options.audit_options, AuditMounts(model.sonar.mounts)) {
   mcl_.InitializeUniform(options_.mcl.initial_particles);
 }
@@ -58,6 +65,9 @@ bool SonarLocalizer::Update(int64_t utime) {
   for (const auto& [index, o] : fresh_) obs.push_back(o);
   fresh_.clear();
   const MclState before = mcl_.estimate().state;
+  // Suspected of being the wrong place (kidnapped?): random particles from the whole map
+  // again, as the audit searches it.
+  mcl_.AllowInjectionNearEstimate(!(suspicious_ || (pending_ && pending_->kind == AuditKind::kSuspicion)));
   mcl_.Predict(delta);
   mcl_.Correct(obs);
   odom_at_update_ = odom_pose_;

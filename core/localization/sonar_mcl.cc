@@ -499,7 +499,19 @@ void SonarMcl::Resample(double injection_fraction) {
     target += step;
   }
   fresh_begin_ = scratch_.size();
-  for (int k = 0; k < injected; ++k) scratch_.push_back(RandomParticle());
+  const bool local = options_.localized_injection_std_xy_m > 0.0 && injection_near_allowed_ &&
+                     estimate_.state == MclState::kLocalized;
+  const geometry::Pose2& at = estimate_.pose;
+  for (int k = 0; k < injected; ++k) {
+    if (!local) {
+      scratch_.push_back(RandomParticle());
+      continue;
+    }
+    scratch_.push_back({static_cast<float>(at.x + options_.localized_injection_std_xy_m * rng_.Normal()),
+                        static_cast<float>(at.y + options_.localized_injection_std_xy_m * rng_.Normal()),
+                        WrapAngle(static_cast<float>(at.theta + options_.localized_injection_std_theta_rad * rng_.Normal())),
+                        0.f});
+  }
   particles_.swap(scratch_);
 }
 

@@ -44,6 +44,12 @@ struct MclOptions {
   double alpha_slow = 0.002;
   double alpha_fast = 0.1;
   double max_injection_fraction = 0.25;
+  // While localized, injected particles are drawn around the estimate with these standard
+  // deviations instead of uniformly (0: uniformly, always), unless the caller doubts the
+  // place (AllowInjectionNearEstimate). Only for a caller that searches the whole map
+  // itself: SonarLocalizer with its rival audit (SonarLocalizerOptions sets 0.3 m, 0.3 rad).
+  double localized_injection_std_xy_m = 0.0;
+  double localized_injection_std_theta_rad = 0.3;
   // w_slow / w_fast average the fit likelihood of this many readings (the update's mean
   // log-likelihood times this): the larger, the more a slightly worse-fitting place looks
   // like a kidnapping. At 8 a robot tracking correctly over 30 m in the classroom went
@@ -237,6 +243,9 @@ class SonarMcl {
   // until the next call.
   void SetKnownRobots(std::vector<KnownRobot> robots) { known_robots_ = std::move(robots); }
   const std::vector<KnownRobot>& known_robots() const { return known_robots_; }
+  // false: random particles are drawn uniformly even while localized (the caller doubts
+  // the place, e.g. SonarLocalizer's suspicion); see localized_injection_std_xy_m.
+  void AllowInjectionNearEstimate(bool allowed) { injection_near_allowed_ = allowed; }
 
   // A place the filter must keep telling apart from its estimate (RivalAudit): `count`
   // particles around `pose`, weighted like the best ones (capped at max_particles in all).
@@ -283,6 +292,7 @@ class SonarMcl {
   std::vector<Mount> mounts_;  // by sonar index (-1 heading bin: unknown index)
   double sonar_half_angle_rad_ = 0.0;
   std::vector<KnownRobot> known_robots_;
+  bool injection_near_allowed_ = true;
   std::vector<float> cos_, sin_;            // per table heading bin
   std::vector<float> fine_cos_, fine_sin_;  // 4096 bins: motion and estimates
   std::vector<double> weights_;

@@ -140,6 +140,33 @@ TEST_F(SonarMclTest, TrackingFromAKnownPoseStaysAccurate) {
   EXPECT_LT(o.err_xy, 0.15);
 }
 
+// A localized filter whose readings stop fitting for a moment gets random particles; with
+// localized_injection_std_xy_m they are drawn around the estimate, not over the whole map.
+TEST_F(SonarMclTest, WhileLocalizedInjectedParticlesCanBeKeptNearTheEstimate) {
+  const auto far_after_a_surprise = [&](double std_xy, bool allowed) {
+    MclOptions o;
+    o.localized_injection_std_xy_m = std_xy;
+    SonarMcl mcl(table_, model_, o, 7);
+    mcl.AllowInjectionNearEstimate(allowed);
+    mcl.InitializeGaussian({1.2, 1.2, 0.0}, {0.1, 0.1, 0.05}, 2000);
+    DriveLoop(mcl, 7, 80);  // localized along the L's long side
+    EXPECT_EQ(mcl.estimate().state, MclState::kLocalized);
+    std::mt19937_64 rng(3);
+    for (int k = 0; k < 5; ++k) {  // readings of another place
+      mcl.Predict({0.0, 0.0, 0.0});
+      mcl.Correct(Observe(scene_, model_, {6.0, 2.0, 1.5 + 0.1 * k}, rng));
+    }
+    EXPECT_GT(mcl.estimate().injection_fraction, 0.0);
+    int far = 0;
+    for (const auto& p : mcl.particles())
+      far += std::hypot(p.x - mcl.estimate().pose.x, p.y - mcl.estimate().pose.y) > 1.5;
+    return far;
+  };
+  EXPECT_GT(far_after_a_surprise(0.0, true), 10) << "uniform injection: all over the room";
+  EXPECT_EQ(far_after_a_surprise(0.3, true), 0) << "5 standard deviations";
+  EXPECT_GT(far_after_a_surprise(0.3, false), 10) << "the caller doubts the place: uniform again";
+}
+
 TEST_F(SonarMclTest, KeepsAConvergedCloudWhenANewMapVersionArrives) {
   SonarMcl mcl(table_, model_, MclOptions{}, 9);
   mcl.InitializeGaussian({1.2, 1.2, 0.0}, {0.05, 0.05, 0.02}, 2000);

@@ -60,6 +60,8 @@ struct LocalizationSample {
   geometry::Pose2 truth, estimate;
   localization::MclState state;
   int particles;
+  localization::MclLostReason lost_reason;  // the filter's last localized -> lost transition
+  double evidence;                          // the readings' evidence against the estimate (MclEstimate)
 };
 
 // How one filter did on a run.
