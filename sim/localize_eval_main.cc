@@ -79,11 +79,11 @@ struct Tally {
 bool WriteSamples(const std::string& path, const std::vector<sim::LocalizationSample>& samples) {
   std::FILE* f = std::fopen(path.c_str(), "w");
   if (!f) return false;
-  std::fprintf(f, "t_s,travel_m,x,y,theta,est_x,est_y,est_theta,state,particles,lost_reason,evidence\n");
+  std::fprintf(f, "t_s,travel_m,x,y,theta,est_x,est_y,est_theta,state,particles,lost_reason,evidence,injection\n");
   for (const auto& s : samples)
-    std::fprintf(f, "%.3f,%.3f,%.3f,%.3f,%.4f,%.3f,%.3f,%.4f,%s,%d,%s,%.3f\n", s.t_s, s.travel_m, s.truth.x, s.truth.y,
+    std::fprintf(f, "%.3f,%.3f,%.3f,%.3f,%.4f,%.3f,%.3f,%.4f,%s,%d,%s,%.3f,%.3f\n", s.t_s, s.travel_m, s.truth.x, s.truth.y,
                  s.truth.theta, s.estimate.x, s.estimate.y, s.estimate.theta, localization::MclStateName(s.state),
-                 s.particles, localization::MclLostReasonName(s.lost_reason), s.evidence);
+                 s.particles, localization::MclLostReasonName(s.lost_reason), s.evidence, s.injection);
   return std::fclose(f) == 0;
 }
 
@@ -91,7 +91,7 @@ bool WriteSamples(const std::string& path, const std::vector<sim::LocalizationSa
 
 int main(int argc, char** argv) {
   Flags flags(argc, argv, {"no-kidnap", "wander", "compare-laser", "filter-truth", "evidence-scatter-only", "no-rival-audit", "print-audits", "no-suspicion-doubt",
-                           "bystanders-known"});
+                           "bystanders-known", "misfit-without-evidence"});
   const auto worlds = Split(flags.String("worlds", "classroom,office,willow"));
   const int runs = static_cast<int>(flags.Int("runs", 20));
   const uint64_t seed = static_cast<uint64_t>(flags.Int("seed", 1));
@@ -150,6 +150,7 @@ int main(int argc, char** argv) {
   mcl.evidence_silent = flags.Double("evidence-silent", mcl.evidence_silent);
   mcl.evidence_longer = flags.Double("evidence-longer", mcl.evidence_longer);
   mcl.evidence_shorter = flags.Double("evidence-shorter", mcl.evidence_shorter);
+  mcl.misfit_needs_evidence = !flags.Bool("misfit-without-evidence");
   mcl.localized_injection_std_xy_m = flags.Double("localized-injection-std-m", mcl.localized_injection_std_xy_m);
   mcl.localized_injection_std_theta_rad =
       flags.Double("localized-injection-std-rad", mcl.localized_injection_std_theta_rad);

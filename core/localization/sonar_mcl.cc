@@ -164,6 +164,7 @@ void SonarMcl::Unconfirm() {
 void SonarMcl::ResetConfirmation() {
   w_slow_ = w_fast_ = 0.0;
   localized_streak_ = misfit_streak_ = disagree_streak_ = 0;
+  misfit_evidence_ = 0.0;
   rejected_once_ = false;
   tight_ = false;
   tight_travel_m_ = 0.0;
@@ -334,7 +335,9 @@ void SonarMcl::FinishCorrection(float max_lw, double w_avg,
   // The readings stopped fitting the cloud (w_fast << w_slow): whatever its spread,
   // the filter no longer knows where it is.
   misfit_streak_ = injection > options_.lost_injection_fraction ? misfit_streak_ + 1 : 0;
-  if (misfit_streak_ >= options_.lost_injection_updates) {
+  misfit_evidence_ = misfit_streak_ > 0 ? misfit_evidence_ + agreement.evidence : 0.0;
+  const bool misfit_is_evidence = !options_.misfit_needs_evidence || misfit_evidence_ > 0.0;
+  if (misfit_streak_ >= options_.lost_injection_updates && misfit_is_evidence) {
     localized_streak_ = 0;
     if (estimate_.state == MclState::kLocalized) BecomeLost(MclLostReason::kMisfit);
   }

@@ -70,6 +70,12 @@ struct MclOptions {
   double lost_std_xy_m = 0.6;  // localized until the cloud spreads beyond this...
   double lost_injection_fraction = 0.05;  // ...or the readings stop fitting (kidnapped)...
   int lost_injection_updates = 25;        // ...for this many updates in a row (not one passing robot)
+  // ...and the readings' evidence (ConsistencyAt) summed over those updates says the
+  // estimate is the wrong place (> 0). A place where the map fits a little worse than usual
+  // (near desks) keeps augmented MCL injecting for a while; at the right place the readings
+  // still agree with the map there (classroom seed 7 of localize-track: -1.3 per update
+  // while 15-25 % was injected, and the filter went lost). false: the injection alone.
+  bool misfit_needs_evidence = true;
   // ...or the map disagrees with the readings at the estimate: localized needs the
   // running share of agreeing readings (ConsistencyAt, averaged with weight
   // consistency_alpha) at or above localized_min_consistency, and it is lost below that
@@ -307,6 +313,7 @@ class SonarMcl {
   bool tight_ = false;           // the last update's cloud was tight (localized_std_*)
   double tight_travel_m_ = 0.0;  // travel while the cloud stayed tight (localized_min_travel_m)
   int misfit_streak_ = 0;
+  double misfit_evidence_ = 0.0;  // ReadingAgreement::evidence summed over the misfit streak
   int disagree_streak_ = 0;  // updates not localized with the readings disagreeing (lost_min_consistency)
   bool scatter_armed_ = false;  // lost since localized, lost_global_particles not added yet
   size_t fresh_begin_ = SIZE_MAX;  // particles from here on were injected at random by the last resampling

@@ -167,6 +167,29 @@ TEST_F(SonarMclTest, WhileLocalizedInjectedParticlesCanBeKeptNearTheEstimate) {
   EXPECT_GT(far_after_a_surprise(0.3, false), 10) << "the caller doubts the place: uniform again";
 }
 
+// Augmented MCL keeps injecting where the map fits a little worse than usual (the L's
+// notch); that alone does not make a filter at the right place lost, unless the readings'
+// evidence says it is the wrong place (misfit_needs_evidence).
+TEST_F(SonarMclTest, InjectingAtTheRightPlaceIsNoMisfitLossWhileTheReadingsAgree) {
+  const auto needless_misfits = [&](bool needs_evidence) {
+    MclOptions o;
+    o.misfit_needs_evidence = needs_evidence;
+    SonarMcl mcl(table_, model_, o, 7);
+    mcl.InitializeGaussian({1.2, 1.2, 0.0}, {0.1, 0.1, 0.05}, 2000);
+    int losses = 0;
+    MclState was = MclState::kUninitialized;
+    DriveLoop(mcl, 7, 300, [&](const geometry::Pose2& truth) {
+      const auto& e = mcl.estimate();
+      losses += was == MclState::kLocalized && e.state == MclState::kLost && e.lost_reason == MclLostReason::kMisfit &&
+                (e.pose.translation() - truth.translation()).norm() < 0.3;
+      was = e.state;
+    });
+    return losses;
+  };
+  EXPECT_GE(needless_misfits(false), 1) << "the injection alone";
+  EXPECT_EQ(needless_misfits(true), 0);
+}
+
 TEST_F(SonarMclTest, KeepsAConvergedCloudWhenANewMapVersionArrives) {
   SonarMcl mcl(table_, model_, MclOptions{}, 9);
   mcl.InitializeGaussian({1.2, 1.2, 0.0}, {0.05, 0.05, 0.02}, 2000);

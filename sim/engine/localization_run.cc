@@ -280,7 +280,8 @@ LocalizationRunResult RunLocalization(const World& world, std::shared_ptr<const 
       std::fprintf(stderr, " -> %s\n", localization::MclStateName(est.state));
     }
     r.samples.push_back(
-        {sim.utime() * 1e-6, travel, truth, est.pose, est.state, est.num_particles, est.lost_reason, est.evidence});
+        {sim.utime() * 1e-6, travel, truth, est.pose, est.state, est.num_particles, est.lost_reason, est.evidence,
+         est.injection_fraction});
     if (sonar.Add(truth, est, travel, ms) != Scorer::Event::kNone) r.snapshots.emplace_back(travel, mcl.particles());
   }
   sonar.Finish();

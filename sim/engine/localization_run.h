@@ -62,6 +62,7 @@ struct LocalizationSample {
   int particles;
   localization::MclLostReason lost_reason;  // the filter's last localized -> lost transition
   double evidence;                          // the readings' evidence against the estimate (MclEstimate)
+  double injection;                         // the fraction of random particles the update drew
 };
 
 // How one filter did on a run.
