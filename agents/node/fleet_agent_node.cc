@@ -17,6 +17,7 @@
 #include "core/bridge/channels.h"
 #include "core/bridge/decode.h"
 #include "core/bridge/sensor_conversions.h"
+#include "core/kinematics/velocity_limits.h"
 
 namespace sonarfleet::agents {
 
@@ -227,11 +228,16 @@ void FleetAgentNode::OnDirective(const lcm::ReceiveBuffer* rbuf, const std::stri
       rejected_.Increment(security::AuthVerdictCounter(v));
       return;
     }
+    if (!std::isfinite(d->max_v_mps)) {
+      rejected_.Increment("nan");
+      return;
+    }
     if (!TakeRoute(*d)) {
       rejected_.Increment("bad_waypoints");
       return;
     }
     last_directive_utime_ = last_tick_utime_;
+    speed_cap_mps_ = d->max_v_mps > 0.0 ? d->max_v_mps : 0.0;
     if (d->map_version > 0) directed_map_version_ = d->map_version;
     if (server_timeout_) {  // the server is back: its directive decides again
       server_timeout_ = false;
@@ -470,6 +476,11 @@ void FleetAgentNode::Tick(int64_t utime) {
   const navigation::NavOutput out =
       navigator_.Step(utime, localizer_.estimate(), measured_twist_, std::clamp(dt, 0.001, 0.5));
   command_ = stopped_ ? kinematics::Twist{} : out.twist;
+  if (speed_cap_mps_ > 0.0 && std::abs(command_.v_mps) > speed_cap_mps_) {
+    // The directive's cap (traffic), slowing down within the robot's own deceleration.
+    command_ = kinematics::LimitTwist(model_.limits, measured_twist_,
+                                      kinematics::CapForwardSpeed(command_, speed_cap_mps_), std::clamp(dt, 0.001, 0.5));
+  }
   nav_state_ = out.state;
   if (out.state == NavState::kArrived && !task_id_.empty()) {
     ++goals_reached_;

@@ -81,6 +81,7 @@ class FleetAgentNode {
   const Counters& rejected() const { return rejected_; }
   localization::MclEstimate estimate() const { return localizer_.estimate(); }
   const localization::SonarLocalizer& localizer() const { return localizer_; }
+  double speed_cap_mps() const { return speed_cap_mps_; }  // the directive's, 0 = none
   navigation::NavState nav_state() const { return nav_state_; }
   int goals_reached() const { return goals_reached_; }
   // A newer map version (agents/node/map_client.h): the localizer keeps its particles
@@ -162,6 +163,7 @@ class FleetAgentNode {
   int64_t last_directive_utime_ = -1;  // agent clock when the last valid directive arrived
   bool server_timeout_ = false;        // holding for lack of directives (see directive_timeout_s)
   kinematics::Twist command_;
+  double speed_cap_mps_ = 0.0;  // robot_directive_t::max_v_mps of the newest directive, 0 = none
   navigation::NavState nav_state_ = navigation::NavState::kIdle;
   int8_t error_code_ = 1;  // robot_status_t::ERROR_NONE
   std::string error_detail_;

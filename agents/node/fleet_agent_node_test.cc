@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <lcm/lcm-cpp.hpp>
 #include <sonarfleet/drive_command_t.hpp>
@@ -101,6 +102,10 @@ TEST_F(FleetAgentNodeTest, BadInputIsCountedAndReportedNeverFatal) {
   lcm.publish(ch::Directive("r0"), &outside);  // goal outside the map
   auto bad_mode = Signed(Directive("r0", 42, 1, 1, "t3"));
   lcm.publish(ch::Directive("r0"), &bad_mode);
+  auto nan_cap = Directive("r0", robot_directive_t::MODE_RUN, 1, 1, "t4");
+  nan_cap.max_v_mps = std::nan("");
+  nan_cap = Signed(nan_cap);
+  lcm.publish(ch::Directive("r0"), &nan_cap);
   while (lcm.handleTimeout(0) > 0) {
   }
   node.Tick(1'000'000);
@@ -110,6 +115,7 @@ TEST_F(FleetAgentNodeTest, BadInputIsCountedAndReportedNeverFatal) {
   EXPECT_EQ(node.rejected().Get("robot_id_mismatch"), 1);
   EXPECT_EQ(node.rejected().Get("invalid_goal"), 2);
   EXPECT_EQ(node.rejected().Get("bad_mode"), 1);
+  EXPECT_EQ(node.rejected().Get("nan"), 1) << "a NaN speed cap";
   ASSERT_FALSE(listener.status.empty());
   const robot_status_t& s = listener.status.back();
   EXPECT_EQ(s.error_code, robot_status_t::ERROR_GOAL_OUTSIDE_MAP) << s.error_detail;
@@ -165,6 +171,38 @@ TEST_F(FleetAgentNodeTest, HearsWhereTheOtherLocalizedRobotsAre) {
   EXPECT_EQ(known().size(), 1u);
   node.Tick(3 * kS);
   EXPECT_TRUE(known().empty()) << "not heard for over a second";
+}
+
+// robot_directive_t::max_v_mps caps the forward speed (traffic); NaN is rejected.
+TEST_F(FleetAgentNodeTest, KeepsToTheDirectivesSpeedCap) {
+  const auto fastest = [&](double cap) {
+    lcm::LCM lcm("memq://");
+    FleetAgentNode node(lcm, model_, map_, table_, options_);
+    Listener listener;
+    lcm.subscribe(ch::Drive("r0"), &Listener::OnDrive, &listener);
+    node.Tick(1 * kS);
+    auto d = Directive("r0", robot_directive_t::MODE_RUN, 5.0, 3.0, "t1");
+    d.max_v_mps = cap;
+    d.utime = 1 * kS;
+    d = Signed(d);
+    lcm.publish(ch::Directive("r0"), &d);
+    double v = 0.0;
+    for (int64_t t = 1 * kS + 50'000; t <= 6 * kS; t += 50'000) {
+      while (lcm.handleTimeout(0) > 0) {
+      }
+      node.Tick(t);
+    }
+    while (lcm.handleTimeout(0) > 0) {
+    }
+    EXPECT_DOUBLE_EQ(node.speed_cap_mps(), std::max(0.0, cap));
+    for (const auto& m : listener.drive)
+      if (m.utime > 1 * kS) v = std::max(v, std::abs(m.v_mps));  // after the directive
+    return v;
+  };
+  // Not localized, it explores to localize; with no sonar data yet it creeps (0.05 m/s).
+  EXPECT_GT(fastest(0.0), 0.04) << "at its own speed";
+  EXPECT_LE(fastest(0.02), 0.02 + 1e-9);
+  EXPECT_GT(fastest(-1.0), 0.04) << "<= 0: no cap";
 }
 
 // Anyone on the classroom network can publish on DIRECTIVE_r0: only fresh directives

@@ -15,4 +15,8 @@ struct MotionLimits {
 // limits (targets are clamped to the speed limits first).
 Twist LimitTwist(const MotionLimits& limits, const Twist& current, const Twist& target, double dt_s);
 
+// `target` with its forward speed at most max_v_mps (> 0; <= 0: no cap), on the same arc
+// (the turn rate scaled alike; turning on the spot is not capped).
+Twist CapForwardSpeed(const Twist& target, double max_v_mps);
+
 }  // namespace sonarfleet::kinematics

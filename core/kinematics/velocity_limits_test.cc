@@ -91,5 +91,15 @@ TEST(LimitTwistTest, FromBeyondTheSpeedLimitDeceleratesGradually) {
   EXPECT_NEAR(out.omega_radps, 2.6, 1e-12);
 }
 
+TEST(CapForwardSpeedTest, CapsTheSpeedOnTheSameArc) {
+  const Twist out = CapForwardSpeed({0.4, 0.8}, 0.1);
+  EXPECT_DOUBLE_EQ(out.v_mps, 0.1);
+  EXPECT_DOUBLE_EQ(out.omega_radps, 0.2) << "curvature 2 /m kept";
+  EXPECT_DOUBLE_EQ(CapForwardSpeed({-0.4, 0.8}, 0.1).v_mps, -0.1) << "backing up too";
+  EXPECT_DOUBLE_EQ(CapForwardSpeed({0.0, 1.5}, 0.1).omega_radps, 1.5) << "turning on the spot";
+  EXPECT_DOUBLE_EQ(CapForwardSpeed({0.05, 0.3}, 0.1).omega_radps, 0.3) << "under the cap";
+  EXPECT_DOUBLE_EQ(CapForwardSpeed({0.4, 0.8}, 0.0).v_mps, 0.4) << "no cap";
+}
+
 }  // namespace
 }  // namespace sonarfleet::kinematics
