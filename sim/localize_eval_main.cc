@@ -151,9 +151,9 @@ int main(int argc, char** argv) {
   mcl.evidence_longer = flags.Double("evidence-longer", mcl.evidence_longer);
   mcl.evidence_shorter = flags.Double("evidence-shorter", mcl.evidence_shorter);
   mcl.misfit_needs_evidence = !flags.Bool("misfit-without-evidence");
-  mcl.localized_injection_std_xy_m = flags.Double("localized-injection-std-m", mcl.localized_injection_std_xy_m);
-  mcl.localized_injection_std_theta_rad =
-      flags.Double("localized-injection-std-rad", mcl.localized_injection_std_theta_rad);
+  localizer.near_injection_std_xy_m = flags.Double("localized-injection-std-m", localizer.near_injection_std_xy_m);
+  localizer.near_injection_std_theta_rad =
+      flags.Double("localized-injection-std-rad", localizer.near_injection_std_theta_rad);
   const std::string map_path = flags.String("map", "");
   localization::SonarRangeTableOptions table_options;
   table_options.robust_echo_rays = static_cast<int>(flags.Int("robust-echo-rays", table_options.robust_echo_rays));

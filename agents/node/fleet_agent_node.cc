@@ -473,13 +473,13 @@ void FleetAgentNode::Tick(int64_t utime) {
   }
   if (!navigator_.goal() && task_id_.empty()) StartNextPatrolGoal();
   ApplyRoute(utime);
-  const navigation::NavOutput out =
-      navigator_.Step(utime, localizer_.estimate(), measured_twist_, std::clamp(dt, 0.001, 0.5));
+  const double step_s = std::clamp(dt, 0.001, 0.5);
+  const navigation::NavOutput out = navigator_.Step(utime, localizer_.estimate(), measured_twist_, step_s);
   command_ = stopped_ ? kinematics::Twist{} : out.twist;
   if (speed_cap_mps_ > 0.0 && std::abs(command_.v_mps) > speed_cap_mps_) {
     // The directive's cap (traffic), slowing down within the robot's own deceleration.
     command_ = kinematics::LimitTwist(model_.limits, measured_twist_,
-                                      kinematics::CapForwardSpeed(command_, speed_cap_mps_), std::clamp(dt, 0.001, 0.5));
+                                      kinematics::CapForwardSpeed(command_, speed_cap_mps_), step_s);
   }
   nav_state_ = out.state;
   if (out.state == NavState::kArrived && !task_id_.empty()) {

@@ -2,20 +2,10 @@
 
 namespace sonarfleet::localization {
 
-namespace {
-
-// No rival audit searches the map here: random particles are drawn over all of it, always.
-MclOptions Uniformly(MclOptions o) {
-  o.localized_injection_std_xy_m = 0.0;
-  return o;
-}
-
-}  // namespace
-
 LaserLocalizer::LaserLocalizer(std::shared_ptr<const SonarRangeTable> free_space,
                                std::shared_ptr<const LaserLikelihoodField> field, const robot::RobotModel& model,
                                const SonarLocalizerOptions& options, uint64_t seed)
-    : options_(options), field_(std::move(field)), mcl_(std::move(free_space), model, Uniformly(options.mcl), seed) {
+    : options_(options), field_(std::move(field)), mcl_(std::move(free_space), model, options.mcl, seed) {
   mcl_.InitializeUniform(options_.mcl.initial_particles);
 }
 

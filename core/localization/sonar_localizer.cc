@@ -18,7 +18,8 @@ std::vector<AuditMount> AuditMounts(const std::vector<robot::SonarMount>& mounts
 // Random particles near the estimate only when the audit searches the map.
 MclOptions FilterOptions(const SonarLocalizerOptions& o) {
   MclOptions m = o.mcl;
-  if (!o.audit) m.localized_injection_std_xy_m = 0.0;
+  m.localized_injection_std_xy_m = o.audit ? o.near_injection_std_xy_m : 0.0;
+  m.localized_injection_std_theta_rad = o.near_injection_std_theta_rad;
   return m;
 }
 

@@ -20,21 +20,18 @@ struct SonarLocalizerOptions {
   double update_min_travel_m = 0.05;  // update after this much motion...
   double update_min_rotation_rad = 0.05;
   double update_max_interval_s = 0.5;  // ...or this much time
-  // The filter. While it is localized, its random particles are drawn near the estimate
-  // (MclOptions::localized_injection_std_xy_m 0.3 m, 0.3 rad; none of that without the
-  // audit): the whole map is searched by the rival audit, which must win over metres of
-  // readings, not by random particles that one surprising update may favour. In classroom
-  // seed 9 of localize-track a right filter went lost at a desk's end when injected
-  // particles on the half-turn twin took half the weight. RMSE over 30 m of tracking,
-  // classroom / office: 1.0 / 2.1 m with uniform injection, 0.21 / 0.065 m now. While the
-  // suspicion is up (below) they are drawn uniformly again: without that, the office's false
-  // confidence after kidnappings went 1.7 -> 2.9 %.
-  MclOptions mcl = [] {
-    MclOptions m;
-    m.localized_injection_std_xy_m = 0.3;
-    m.localized_injection_std_theta_rad = 0.3;
-    return m;
-  }();
+  MclOptions mcl;
+  // While the filter is localized, its random particles are drawn near the estimate with
+  // these standard deviations (they become mcl.localized_injection_std_*; without the audit
+  // they are drawn uniformly, always). The whole map is searched by the rival audit, which
+  // must win over metres of readings, not by random particles that one surprising update may
+  // favour: in classroom seed 9 of localize-track a right filter went lost at a desk's end
+  // when injected particles on the half-turn twin took half the weight. RMSE over 30 m of
+  // tracking, classroom / office: 1.0 / 2.1 m with uniform injection, 0.21 / 0.065 m with
+  // these. While the suspicion is up (below) they are drawn uniformly again: without that,
+  // the office's false confidence after kidnappings went 1.7 -> 2.9 %.
+  double near_injection_std_xy_m = 0.3;
+  double near_injection_std_theta_rad = 0.3;
   // The rival audit: when the filter becomes localized, the readings of the last
   // audit.history_m must fit the estimate better than any other place of the map by
   // confirm_margin (log-likelihood); else the filter is not localized yet and that place

@@ -47,7 +47,8 @@ struct MclOptions {
   // While localized, injected particles are drawn around the estimate with these standard
   // deviations instead of uniformly (0: uniformly, always), unless the caller doubts the
   // place (AllowInjectionNearEstimate). Only for a caller that searches the whole map
-  // itself: SonarLocalizer with its rival audit (SonarLocalizerOptions sets 0.3 m, 0.3 rad).
+  // itself: SonarLocalizer sets them from SonarLocalizerOptions::near_injection_std_* when
+  // its rival audit is on (the laser localizer, with none, keeps 0).
   double localized_injection_std_xy_m = 0.0;
   double localized_injection_std_theta_rad = 0.3;
   // w_slow / w_fast average the fit likelihood of this many readings (the update's mean
