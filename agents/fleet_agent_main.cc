@@ -57,7 +57,7 @@ bool ParsePatrol(const std::string& text, std::vector<navigation::Goal>* goals) 
 
 int main(int argc, char** argv) {
   Flags flags(argc, argv, {"help", "allow-unsigned", "no-calibration", "evidence-scatter-only", "no-rival-audit",
-                             "no-peers"});
+                             "no-peers", "no-peer-avoidance"});
   if (flags.Has("help")) {
     std::printf("usage: fleet-agent --robot ID [--map MAP.yaml|server] [--model NAME] [--seed S] [--url URL]\n"
                 "                   [--patrol \"x,y;x,y\"] [--patrol-random N] [--robots-dir DIR]\n"
@@ -79,6 +79,8 @@ int main(int argc, char** argv) {
                 "    (MclOptions::evidence_shorter, default %.1f; 0: nothing).\n"
                 "  --no-peers: do not hear the other robots' STATUS_<id> (their places then do not explain\n"
                 "    echoes off them; FleetAgentOptions::hear_peers, to measure the difference).\n"
+                "  --no-peer-avoidance: hear them, but the avoidance keeps clear only of what the sonars\n"
+                "    hear of them (FleetAgentOptions::avoid_peers).\n"
                 "       fleet-agent --replay LOG --robot ID --map MAP.yaml --trajectory OUT [--model NAME] [--seed S]\n",
                 agents::FleetAgentOptions().localizer.mcl.lost_evidence,
                 agents::FleetAgentOptions().localizer.mcl.evidence_shorter);
@@ -106,6 +108,7 @@ int main(int argc, char** argv) {
   options.localizer.audit = !flags.Bool("no-rival-audit");
   options.localizer.mcl.evidence_shorter = flags.Double("evidence-shorter", options.localizer.mcl.evidence_shorter);
   options.hear_peers = !flags.Bool("no-peers");
+  options.avoid_peers = !flags.Bool("no-peer-avoidance");
   if (const std::string e = flags.Errors(); !e.empty()) {
     std::fprintf(stderr, "fleet-agent: %s\n", e.c_str());
     return 2;

@@ -1,5 +1,5 @@
 // fleet-server [--map MAP.yaml] --fleet-key KEYS.yaml [--db FLEET.db] [--url URL]
-//              [--report-period S]
+//              [--report-period S] [--near-robot-speed V] [--near-robot-m D]
 // The classroom's central process: takes signed tasks, assigns them to robots by path
 // cost, re-dispatches around failures and publishes each robot's signed directive. It
 // serves the shared map (MAP_MANIFEST / MAP_CHUNK) and takes new versions uploaded by the
@@ -49,7 +49,12 @@ bool WaitForFirstUpload(lcm::LCM& lcm, const security::FleetKey& server_key,
 int main(int argc, char** argv) {
   Flags flags(argc, argv, {"help"});
   if (flags.Has("help")) {
-    std::printf("usage: fleet-server [--map MAP.yaml] --fleet-key KEYS.yaml [--db FLEET.db] [--url URL]\n");
+    std::printf("usage: fleet-server [--map MAP.yaml] --fleet-key KEYS.yaml [--db FLEET.db] [--url URL]\n"
+                "                    [--report-period S] [--near-robot-speed V] [--near-robot-m D]\n"
+                "  --near-robot-speed V: directives cap a robot at V m/s while another localized robot is\n"
+                "    within --near-robot-m D (centre to centre) ahead of it (defaults %.2f m/s, %.1f m; 0: off)\n",
+                server::FleetServerOptions().proximity_speed.max_v_mps,
+                server::FleetServerOptions().proximity_speed.near_m);
     return 0;
   }
   const std::string map_path = flags.String("map", "");
@@ -57,6 +62,9 @@ int main(int argc, char** argv) {
   const std::string db_path = flags.String("db", "");
   const std::string url = flags.String("url", "");
   const double report_period_s = flags.Double("report-period", 10.0);
+  server::FleetServerOptions options;
+  options.proximity_speed.max_v_mps = flags.Double("near-robot-speed", options.proximity_speed.max_v_mps);
+  options.proximity_speed.near_m = flags.Double("near-robot-m", options.proximity_speed.near_m);
   if (const std::string e = flags.Errors(); !e.empty() || key_path.empty()) {
     std::fprintf(stderr, "fleet-server: %s\n", e.empty() ? "--fleet-key is required" : e.c_str());
     return 2;
@@ -74,7 +82,6 @@ int main(int argc, char** argv) {
     }
     map_file = std::move(*map);
   }
-  server::FleetServerOptions options;
   auto keys = io::LoadKeyring(key_path);
   if (!keys) {
     std::fprintf(stderr, "fleet-server: %s\n", keys.error().c_str());

@@ -8,12 +8,16 @@
 # Issue 5 item 8's size is 8 robots and 40 tasks, each process on its own host namespace
 # (--hosts); `scripts/eval fleet-classroom` is the same run on one namespace.
 #   tests/fleet_classroom_test.sh BIN ROOT [ROBOTS TASKS [--hosts]]
+# A failed run's logs are kept (tests/lib/failed_runs.sh).
 set -euo pipefail
 bin="$1"; root="$2"; robots="${3:-4}"; tasks="${4:-12}"; hosts=("${@:5}")
+. "$root/tests/lib/failed_runs.sh"
+failed_runs_begin "classroom-$robots-$tasks${hosts:+-hosts}" "$bin"
 json="$("$root/tests/fleet_run.sh" "$bin" "$root" --robots "$robots" --tasks "$tasks" --seed 2 \
-  --max-sim-s 900 --max-wall-s 300 "${hosts[@]}" | tail -n1)"
+  --max-sim-s 900 --max-wall-s 300 --out "$FAILED_RUN_DIR" "${hosts[@]}" | tail -n1)"
 echo "$json"
-python3 - "$json" <<'PY'
+status=0
+python3 - "$json" <<'PY' || status=1
 import json, sys
 r = json.loads(sys.argv[1])
 fails = [f"{k} = {r[k]}, want {v}" for k, v in
@@ -23,3 +27,4 @@ if r["goals_elsewhere"] != 0: print(f"NOTE: goals_elsewhere = {r['goals_elsewher
 for f in fails: print("FAIL:", f)
 sys.exit(1 if fails else 0)
 PY
+exit $status

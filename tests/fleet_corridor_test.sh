@@ -16,18 +16,23 @@
 # mean_task_s, sim_s, ...).
 set -euo pipefail
 bin="$(cd "$1" && pwd)"; root="$(cd "$2" && pwd)"; shift 2
-mode=check; extra=()
+mode=check; extra=(); out_given=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --eval) mode=--eval;;
-    --out) extra+=(--out "$2"); shift;;
+    --out) extra+=(--out "$2"); out_given=1; shift;;
     --hosts) extra+=(--hosts);;
     *) echo "fleet_corridor_test.sh: unknown flag '$1'" >&2; exit 2;;
   esac
   shift
 done
+. "$root/tests/lib/failed_runs.sh"
 work="$(mktemp -d)"
-trap 'rm -rf "$work"' EXIT
+if [ "$out_given" = 0 ]; then
+  failed_runs_begin "corridor" "$bin"  # a failed run's logs are kept (tests/lib/failed_runs.sh)
+  extra+=(--out "$FAILED_RUN_DIR")
+fi
+trap 'status=$?; rm -rf "$work"; failed_runs_exit $status' EXIT
 mkdir -p "$work/bin" "$work/root/tests"
 for f in "$bin"/*; do ln -s "$f" "$work/bin/"; done
 rm "$work/bin/fleetctl"

@@ -20,8 +20,10 @@ bin="$1"; root="$2"; fault="$3"; shift 3
 # it, and at 4x it had gone up to 1 m further on a loaded machine, once into the survivor's
 # path ("path blocked by obstacles the map does not show", the task failed).
 speed=4 wall_s=240; [ "$fault" = kill-agent ] && speed=2 wall_s=360
+. "$root/tests/lib/failed_runs.sh"
+failed_runs_begin "fault-$fault" "$bin"  # a failed run's logs are kept (tests/lib/failed_runs.sh)
 json="$("$root/tests/fleet_run.sh" "$bin" "$root" --robots 2 --tasks 4 --seed 4 --fault "$fault" \
-  --speed "$speed" --max-sim-s 900 --max-wall-s "$wall_s" "$@" | tail -n1)"
+  --speed "$speed" --max-sim-s 900 --max-wall-s "$wall_s" --out "$FAILED_RUN_DIR" "$@" | tail -n1)"
 echo "$json"
 python3 - "$json" <<'PY'
 import json, sys

@@ -463,7 +463,11 @@ void FleetAgentNode::StartNextPatrolGoal() {
 void FleetAgentNode::Tick(int64_t utime) {
   const double dt = last_tick_utime_ < 0 ? options_.control_period_s : (utime - last_tick_utime_) * 1e-6;
   last_tick_utime_ = utime;
-  if (options_.hear_peers) localizer_.SetKnownRobots(KnownPeers(utime));
+  if (options_.hear_peers) {
+    std::vector<localization::KnownRobot> peers = KnownPeers(utime);
+    localizer_.SetKnownRobots(peers);
+    if (options_.avoid_peers) navigator_.SetKnownRobots(std::move(peers));
+  }
   localizer_.Update(utime);
   ReportLocalizationChange(utime);
   if (!server_timeout_ && options_.directive_timeout_s > 0 && last_directive_utime_ >= 0 &&

@@ -66,6 +66,9 @@ struct FleetAgentOptions {
   // own localization (SonarLocalizer::SetKnownRobots). Their footprint is taken as ours.
   bool hear_peers = true;
   double peer_timeout_s = 1.0;
+  // With hear_peers: the path follower's avoidance also keeps clear of those robots'
+  // footprints (Navigator::SetKnownRobots), not only of what its sonars hear of them.
+  bool avoid_peers = true;
 };
 
 class FleetAgentNode {

@@ -22,28 +22,6 @@ int64_t SecondsToUs(double s) { return static_cast<int64_t>(std::llround(s * 1e6
 
 }  // namespace
 
-std::vector<Eigen::Vector2d> MapObstaclesNear(const grid::OccupancyGrid& map, const geometry::Pose2& pose_map,
-                                              double radius_m) {
-  std::vector<Eigen::Vector2d> points;
-  const grid::GridGeometry& g = map.geometry();
-  const Eigen::Vector2i c = g.WorldToCell(pose_map.translation());
-  const int n = static_cast<int>(std::ceil(radius_m / g.resolution_m));
-  const geometry::Pose2 to_base = pose_map.Inverse();
-  // The cell's point nearest the robot: its centre moved toward the robot, up to half a
-  // cell along each of the grid's axes.
-  const Eigen::Rotation2Dd grid_axes(g.origin.theta);
-  const double half = 0.5 * g.resolution_m;
-  for (int cy = c.y() - n; cy <= c.y() + n; ++cy)
-    for (int cx = c.x() - n; cx <= c.x() + n; ++cx) {
-      if (!map.IsOccupied(cx, cy)) continue;
-      const Eigen::Vector2d centre = g.CellCenter(cx, cy);
-      const Eigen::Vector2d to_robot = (grid_axes.inverse() * (pose_map.translation() - centre)).cwiseMax(-half).cwiseMin(half);
-      const Eigen::Vector2d p = to_base * (centre + grid_axes * to_robot);
-      if (p.norm() <= radius_m) points.push_back(p);
-    }
-  return points;
-}
-
 const char* ToString(AvoidanceState state) {
   switch (state) {
     case AvoidanceState::kClear:
@@ -352,6 +330,7 @@ AvoidanceResult SonarAvoidance::Filter(int64_t utime, const AvoidanceRequest& re
   const kinematics::Twist& current = request.current;
   AvoidanceResult res;
   std::vector<Eigen::Vector2d> points = ObstaclePoints(utime);
+  points.insert(points.end(), request.robot_points_base.begin(), request.robot_points_base.end());
   if (!request.remember_echoes || !request.pose) {
     trail_.clear();
   } else {

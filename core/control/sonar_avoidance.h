@@ -30,8 +30,8 @@
 #include <optional>
 #include <vector>
 
+#include "core/control/known_obstacles.h"
 #include "core/geometry/pose2.h"
-#include "core/grid/occupancy_grid.h"
 #include "core/kinematics/diff_drive.h"
 #include "core/kinematics/velocity_limits.h"
 #include "core/robot/robot_model.h"
@@ -118,17 +118,15 @@ struct AvoidanceRequest {
   // Obstacles the map knows near the robot (base frame, e.g. MapObstaclesNear()): a
   // go-around keeps clear of them too (furniture legs and other thin things the sonars miss).
   std::vector<Eigen::Vector2d> map_points_base;
+  // Other robots where they say they are (base frame, e.g. RobotOutlinesNear()): counted
+  // like echoes in every check, the stop law included. Sonar may not hear a round body off
+  // its axis (core/control/known_obstacles.h).
+  std::vector<Eigen::Vector2d> robot_points_base;
   // Keep the echo trail (see SonarAvoidanceOptions::echo_trail_s; needs `pose`): for
   // driving without a map (exploring, backing out); a path follower has the map's
   // inflated obstacles instead, and the trail of what it passes would only slow it.
   bool remember_echoes = false;
 };
-
-// The occupied cells of `map` within radius_m of the robot, each as its point nearest the
-// robot, in the base frame. (Cell centres were up to 3.5 cm beyond the surface at 5 cm
-// cells: a robot going around another one in the classroom brushed a desk leg.)
-std::vector<Eigen::Vector2d> MapObstaclesNear(const grid::OccupancyGrid& map, const geometry::Pose2& pose_map,
-                                              double radius_m);
 
 enum class AvoidanceState {
   kClear,        // the desired command passes unchanged

@@ -328,23 +328,30 @@ TEST(SonarAvoidanceTest, AGoAroundRemembersAnEchoThatFallsBetweenTheCones) {
   EXPECT_FALSE(forgotten.blocked);
 }
 
-TEST(SonarAvoidanceTest, MapObstaclesNearAreOccupiedCellsInTheBaseFrame) {
-  grid::GridGeometry g;
-  g.resolution_m = 0.1;
-  g.width = 40;
-  g.height = 40;
-  grid::OccupancyGrid map(g);
-  for (int cy = 0; cy < g.height; ++cy)
-    for (int cx = 0; cx < g.width; ++cx) map.SetProbability(cx, cy, 0.01);
-  map.SetProbability(25, 20, 0.99);  // covers x 2.5..2.6, y 2.0..2.1
-  map.SetProbability(39, 39, 0.99);  // far away
-  const auto pts = MapObstaclesNear(map, {2.05, 2.05, M_PI / 2}, 1.0);
-  ASSERT_EQ(pts.size(), 1u);
-  EXPECT_NEAR((pts[0] - Eigen::Vector2d(0.0, -0.45)).norm(), 0.0, 1e-9) << "its near side, 0.45 m to the right";
-  // Seen diagonally, the nearest corner.
-  const auto diagonal = MapObstaclesNear(map, {2.0, 1.5, 0.0}, 1.0);
-  ASSERT_EQ(diagonal.size(), 1u);
-  EXPECT_NEAR((diagonal[0] - Eigen::Vector2d(0.5, 0.5)).norm(), 0.0, 1e-9);
+TEST(SonarAvoidanceTest, AnotherRobotWhereItSaysItIsStopsTheRobotTheSonarsDoNotHearIt) {
+  // Driving at 0.4 m/s toward a robot standing 0.6 m ahead and a little to the right,
+  // which the sonars do not hear (its round body off their axes): with its outline the
+  // robot slows and stops before contact; without it, it drives on.
+  const robot::RobotModel model = Model();
+  const SonarAvoidanceOptions o;
+  auto run = [&](bool known) {
+    SonarAvoidance a(o, model);
+    geometry::Pose2 pose;  // map frame = start pose
+    const Eigen::Vector2d other(0.6, -0.12);
+    kinematics::Twist current{0.4, 0.0};
+    double closest = HUGE_VAL;
+    for (int64_t utime = 0; utime <= 3000000; utime += kDtUs) {
+      a.OnSonar(Scan(utime, {}));
+      AvoidanceRequest req = Req({0.4, 0.0}, current, pose.Inverse() * Eigen::Vector2d(3.0, 0.0));
+      if (known) req.robot_points_base = RobotOutlinesNear({other}, model.radius_m, pose, model.radius_m, 1.5);
+      current = a.Filter(utime, req, kDtS).twist;
+      pose = pose * geometry::Pose2(current.v_mps * kDtS, 0.0, 0.0);
+      closest = std::min(closest, (pose.translation() - other).norm() - 2.0 * model.radius_m);
+    }
+    return closest;
+  };
+  EXPECT_GT(run(true), 0.0) << "stopped before touching";
+  EXPECT_LT(run(false), 0.0) << "without the outline it drives into the other robot";
 }
 
 TEST(SonarAvoidanceTest, AGoAroundKeepsClearOfTheMapsObstacles) {

@@ -288,6 +288,11 @@ NavOutput Navigator::Step(int64_t utime, const localization::MclEstimate& est, c
   // Furniture legs and other thin things the sonars may miss, from the map.
   if (options_.avoid_map_obstacles)
     request.map_points_base = control::MapObstaclesNear(map_, est.pose, kMapObstacleRadiusM);
+  for (const localization::KnownRobot& r : known_robots_) {
+    const std::vector<Eigen::Vector2d> outline =
+        control::RobotOutlinesNear({r.position}, r.radius_m, est.pose, model_.radius_m, kMapObstacleRadiusM);
+    request.robot_points_base.insert(request.robot_points_base.end(), outline.begin(), outline.end());
+  }
   const control::AvoidanceResult ar = avoidance_.Filter(utime, request, dt_s);
   out.twist = ar.twist;
   out.state = state_ = ar.state == control::AvoidanceState::kClear ? NavState::kFollowing : NavState::kAvoiding;

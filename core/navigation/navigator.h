@@ -13,6 +13,7 @@
 #include "core/control/sonar_avoidance.h"
 #include "core/control/stuck_detector.h"
 #include "core/control/wander.h"
+#include "core/localization/known_robots.h"
 #include "core/localization/sonar_mcl.h"
 #include "core/planning/astar_planner.h"
 #include "core/planning/costmap.h"
@@ -97,6 +98,11 @@ class Navigator {
   // True while the robot waits at the end of its allowed route.
   bool holding() const { return holding_; }
 
+  // Other robots where they say they are (map frame; e.g. the fleet's localized robots):
+  // the avoidance keeps clear of their footprints while following a path, as of echoes
+  // (control::RobotOutlinesNear). Until the next call.
+  void SetKnownRobots(std::vector<localization::KnownRobot> robots) { known_robots_ = std::move(robots); }
+
   void OnSonar(const sensors::SonarScan& scan);
   void OnOdometry(const sensors::OdometryMeasurement& odometry);
   // One control step at utime (us), dt_s after the previous one.
@@ -129,6 +135,7 @@ class Navigator {
   std::optional<Goal> goal_;
   std::vector<geometry::Pose2> path_;
   std::vector<Eigen::Vector2d> via_;
+  std::vector<localization::KnownRobot> known_robots_;
   bool route_set_ = false, hold_at_end_ = false, holding_ = false;
   bool paused_ = false;
   NavState state_ = NavState::kIdle;

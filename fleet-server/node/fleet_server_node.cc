@@ -388,6 +388,12 @@ void FleetServerNode::PublishDirectives(int64_t utime) {
     d.mode = robot_directive_t::MODE_IDLE;
     d.map_version = map_service_->version();
     traffic_->Fill(id, &d);
+    if (r.localized) {
+      std::vector<Eigen::Vector2d> others;
+      for (const auto& [other_id, o] : robots_)
+        if (other_id != id && o.localized) others.push_back(o.view.pose.translation());
+      d.max_v_mps = fleet::ProximitySpeedCap(r.view.pose, others, options_.proximity_speed);
+    }
     if (const fleet::TaskRecord* t = book_.TaskOf(id)) {
       d.mode = t->state == TaskState::kPaused ? robot_directive_t::MODE_PAUSE : robot_directive_t::MODE_RUN;
       d.has_task = true;

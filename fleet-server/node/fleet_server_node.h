@@ -2,7 +2,7 @@
 // The fleet server's LCM node: takes signed tasks (TASK_SUBMIT) and commands
 // (TASK_COMMAND), follows every robot's STATUS_<id>, assigns tasks optimally by path cost,
 // re-dispatches when a robot fails, is lost, stuck or silent, and publishes each robot's
-// signed desired state (DIRECTIVE_<id>, 2 Hz) and every task's state (TASK_STATUS, on
+// signed desired state (DIRECTIVE_<id>, 2 Hz; slow near another robot) and every task's state (TASK_STATUS, on
 // change and 1 Hz). Stateless protocol: a dropped packet or a late joiner needs nothing
 // special. Every accepted change is in the task store before it is announced.
 #include <lcm/lcm-cpp.hpp>
@@ -14,6 +14,7 @@
 #include "core/bridge/auth.h"
 #include "core/common/counters.h"
 #include "core/fleet/dispatcher.h"
+#include "core/fleet/proximity_speed.h"
 #include "core/fleet/robot_health.h"
 #include "core/fleet/task_book.h"
 #include "core/grid/occupancy_grid.h"
@@ -44,6 +45,9 @@ struct FleetServerOptions {
   security::ReplayGuardOptions replay;
   MapServiceOptions map_service;
   TrafficServiceOptions traffic;
+  // Each directive's max_v_mps: slow with another localized robot near and ahead (both
+  // as reported); max_v_mps <= 0: never capped.
+  fleet::ProximitySpeedOptions proximity_speed;
   std::string map_description = "the server's --map";
 };
 

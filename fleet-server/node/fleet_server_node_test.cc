@@ -184,6 +184,27 @@ TEST_F(FleetServerTest, DirectivesCarryTheReservedRoute) {
   EXPECT_EQ(server.events().Get("traffic_replans"), 1);
 }
 
+// Traffic: a robot with another localized one near and ahead of it is capped in its
+// directive (max_v_mps); the one ahead, driving away, and robots far apart are not.
+TEST_F(FleetServerTest, DirectivesCapTheSpeedNearAnotherRobotAhead) {
+  FleetServerNode server(lcm_, map_, nullptr, options_, 1000);
+  int64_t t = 10 * kS;
+  ASSERT_TRUE(Free(2.0, 2.0) && Free(2.8, 2.0) && Free(9.0, 2.0));
+  Report("r0", 2.0, 2.0, t);  // both facing +x: r1 is 0.8 m ahead of r0
+  Report("r1", 2.8, 2.0, t);
+  Drain();
+  server.Tick(t);
+  Drain();
+  EXPECT_DOUBLE_EQ(heard_.directive["DIRECTIVE_r0"].max_v_mps, options_.proximity_speed.max_v_mps);
+  EXPECT_EQ(heard_.directive["DIRECTIVE_r1"].max_v_mps, 0.0) << "r0 is behind it";
+  t += kS;
+  Report("r1", 9.0, 2.0, t);
+  Drain();
+  server.Tick(t);
+  Drain();
+  EXPECT_EQ(heard_.directive["DIRECTIVE_r0"].max_v_mps, 0.0) << "far apart: no cap";
+}
+
 // Started before the simulator, the server ticks on the wall clock, then follows SIM_CLOCK
 // (far smaller): it must keep publishing directives on the new clock.
 TEST_F(FleetServerTest, KeepsPublishingDirectivesWhenTheClockSwitchesToSimTime) {
