@@ -7,6 +7,8 @@
 //                 (a laser likelihood-field localizer on the same runs: extra laser_* keys)
 //               [--true-like WORLD:ROBOT] [--filter-truth]   (robots with ROBOT's true wheels and
 //                 mounts; the filter on the nominal model, or with --filter-truth on the true one)
+//               [--calibration CAL.yaml]   (the filter on the nominal model with this calibration
+//                 applied, e.g. the rig's of the robot: a deployed robot; not with --filter-truth)
 // Global sonar localization in the simulator: for each world, N seeded runs from a
 // uniform prior (random start), then a kidnapping. Prints a table to stderr and, as the
 // last stdout line, one JSON object keyed by world (scripts/eval localize-sim).
@@ -20,6 +22,7 @@
 
 #include "core/common/flags.h"
 #include "core/common/split.h"
+#include "core/io/calibration_io.h"
 #include "core/io/map_io.h"
 #include "core/io/robot_model_io.h"
 #include "core/viz/localization_render.h"
@@ -164,12 +167,20 @@ int main(int argc, char** argv) {
   // --filter-truth: the filter uses them (a calibrated robot), else the nominal model.
   const std::string true_like = flags.String("true-like", "");
   const bool filter_truth = flags.Bool("filter-truth");
+  const std::string calibration_path = flags.String("calibration", "");
   if (!map_path.empty() && worlds.size() != 1) {
     std::fprintf(stderr, "localize-eval: --map needs exactly one world in --worlds\n");
     return 2;
   }
   std::string errors = flags.Errors();
   if (errors.empty() && !(bystanders >= 0 && bystanders <= 20)) errors = "--bystanders must be 0..20";
+  if (errors.empty() && filter_truth && !calibration_path.empty()) errors = "--calibration and --filter-truth exclude each other";
+  std::optional<io::RobotCalibrationRecord> calibration;
+  if (errors.empty() && !calibration_path.empty()) {
+    auto c = io::LoadCalibration(calibration_path);
+    if (c) calibration = *c;
+    else errors = c.error();
+  }
   if (errors.empty() && !(table_options.robust_echo_rays >= 1 && table_options.robust_echo_rays <= 11))
     errors = "--robust-echo-rays must be 1..11";
   if (!errors.empty()) {
@@ -213,6 +224,15 @@ int main(int argc, char** argv) {
     }
     const auto t0 = std::chrono::steady_clock::now();
     const robot::RobotModel& model = world->robots[0].nominal;
+    std::optional<robot::RobotModel> calibrated;
+    if (calibration) {
+      auto m = io::ApplyCalibration(model, *calibration);
+      if (!m) {
+        std::fprintf(stderr, "localize-eval: --calibration %s: %s\n", calibration_path.c_str(), m.error().c_str());
+        return 1;
+      }
+      calibrated = *m;
+    }
     // The map a sonar robot would localize on: ground truth as sonar sees it (walls,
     // glass, table tops) until the rig's sonar mapping exists.
     // --map: the map the robots are given instead (the rig's).
@@ -241,6 +261,7 @@ int main(int argc, char** argv) {
       o.max_travel_m += std::max(0.0, kidnap_after_m - sim::LocalizationRunOptions{}.kidnap_after_m);
       o.localizer = localizer;
       o.filter_uses_truth = filter_truth;
+      o.filter_model = calibrated;
       o.goal_directed = !wander;
       o.bystanders = bystanders;
       o.bystanders_known = bystanders_known;

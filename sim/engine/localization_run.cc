@@ -157,6 +157,8 @@ LocalizationRunResult RunLocalization(const World& world, std::shared_ptr<const 
     filter_model.kinematics = robot.truth.kinematics;
     filter_model.sonar.mounts = robot.truth.sonar.mounts;
   }
+  if (o.filter_model) filter_model = *o.filter_model;
+  const bool own_odometry = o.filter_uses_truth || o.filter_model.has_value();
   kinematics::TickOdometry calibrated_odometry(filter_model.kinematics);
   localization::SonarLocalizer localizer(table, filter_model, o.localizer, o.seed + 202);
   const localization::SonarMcl& mcl = localizer.mcl();
@@ -229,7 +231,7 @@ LocalizationRunResult RunLocalization(const World& world, std::shared_ptr<const 
       }
       if (driver) driver->OnOdometry(odom);
       wander.OnOdometry(odom);
-      if (o.filter_uses_truth) {
+      if (own_odometry) {
         sensors::OdometryMeasurement calibrated = odom;
         calibrated.pose = calibrated_odometry.Update(odom.left_ticks, odom.right_ticks);
         localizer.OnOdometry(calibrated);

@@ -44,6 +44,10 @@ struct LocalizationRunOptions {
   // is within 0.1 % / 4 mm / 0.4 deg of it) and dead-reckons from the encoder ticks with them,
   // as fleet-agent does once calibrated. false: the nominal model and the driver's odometry.
   bool filter_uses_truth = false;
+  // The filter uses this model instead (e.g. the nominal one with the rig's calibration of
+  // the robot applied: io::ApplyCalibration) and dead-reckons from the ticks with it, as
+  // with filter_uses_truth. Takes precedence over it.
+  std::optional<robot::RobotModel> filter_model;
   // Laser comparison (off when laser_field is null): a LaserLocalizer with the same
   // filter options runs on the same run (trajectory, odometry, kidnapping), on scans of
   // `laser` simulated from the true pose with their own seeded noise, so the sonar

@@ -45,6 +45,35 @@ TEST(LocalizationRun, ClassroomGlobalLocalizationAndKidnapping) {
   EXPECT_LT(std::sqrt(sum_sq_deg / std::max(1, converged)), 3.75);
 }
 
+// A filter model given (a robot the rig calibrated) is the filter's model and its
+// odometry: with the robot's true wheels and mounts it is the same run as
+// filter_uses_truth, and another run than on the nominal model.
+TEST(LocalizationRun, TheFilterModelGivenIsTheFiltersModelAndOdometry) {
+  auto world = LoadWorld(ResolveWorldPath("classroom"), {DefaultRobotsDir()});
+  ASSERT_TRUE(world.ok()) << world.error();
+  auto table = std::make_shared<const localization::SonarRangeTable>(SonarGroundTruthMap(*world),
+                                                                     world->robots[0].nominal.sonar.model);
+  LocalizationRunOptions o;
+  o.seed = 3;
+  o.kidnap = false;
+  o.max_travel_m = 8.0;
+  const LocalizationRunResult nominal = RunLocalization(*world, table, o);
+  o.filter_uses_truth = true;
+  const LocalizationRunResult truth = RunLocalization(*world, table, o);
+  o.filter_uses_truth = false;
+  robot::RobotModel calibrated = world->robots[0].nominal;
+  calibrated.kinematics = world->robots[0].truth.kinematics;
+  calibrated.sonar.mounts = world->robots[0].truth.sonar.mounts;
+  o.filter_model = calibrated;
+  const LocalizationRunResult given = RunLocalization(*world, table, o);
+  ASSERT_EQ(given.samples.size(), truth.samples.size());
+  ASSERT_FALSE(given.samples.empty());
+  EXPECT_EQ(given.samples.back().estimate.x, truth.samples.back().estimate.x);
+  EXPECT_EQ(given.samples.back().estimate.theta, truth.samples.back().estimate.theta);
+  ASSERT_FALSE(nominal.samples.empty());
+  EXPECT_NE(given.samples.back().estimate.x, nominal.samples.back().estimate.x);
+}
+
 // The laser comparison runs on the same run without changing the sonar's results (its
 // noise has its own seed), and the laser likelihood field localizes the classroom.
 TEST(LocalizationRun, LaserComparisonLeavesTheSonarRunUnchanged) {
