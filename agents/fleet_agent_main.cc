@@ -57,7 +57,7 @@ bool ParsePatrol(const std::string& text, std::vector<navigation::Goal>* goals) 
 
 int main(int argc, char** argv) {
   Flags flags(argc, argv, {"help", "allow-unsigned", "no-calibration", "evidence-scatter-only", "no-rival-audit",
-                             "no-peers", "no-peer-avoidance"});
+                             "no-peers", "no-peer-avoidance", "require-calibration"});
   if (flags.Has("help")) {
     std::printf("usage: fleet-agent --robot ID [--map MAP.yaml|server] [--model NAME] [--seed S] [--url URL]\n"
                 "                   [--patrol \"x,y;x,y\"] [--patrol-random N] [--robots-dir DIR]\n"
@@ -70,6 +70,8 @@ int main(int argc, char** argv) {
                 "  --map-timeout-s S: how long to wait for it (default 120).\n"
                 "  --calibration CAL.yaml: this robot's calibration (else the one served on CALIBRATION_<id>).\n"
                 "  --no-calibration: ignore CALIBRATION_<id> (nominal parameters; to measure the difference).\n"
+                "  --require-calibration: take no task (report ERROR_NO_CALIBRATION) until a calibration of\n"
+                "    this robot is applied (served, or --calibration).\n"
                 "  --lost-evidence E: go lost when the readings' evidence against the estimate sums to E\n"
                 "    (MclOptions::lost_evidence; default %.0f, negative: off); --evidence-scatter-only:\n"
                 "    a localized robot then only gets uniform particles (MclOptions::evidence_scatter_only).\n"
@@ -103,6 +105,7 @@ int main(int argc, char** argv) {
   const std::string calibration_path = flags.String("calibration", "");
   options.allow_unsigned_directives = flags.Bool("allow-unsigned");
   options.apply_served_calibration = !flags.Bool("no-calibration");
+  options.require_calibration = flags.Bool("require-calibration");
   options.localizer.mcl.lost_evidence = flags.Double("lost-evidence", options.localizer.mcl.lost_evidence);
   options.localizer.mcl.evidence_scatter_only = flags.Bool("evidence-scatter-only");
   options.localizer.audit = !flags.Bool("no-rival-audit");

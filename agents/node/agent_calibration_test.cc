@@ -346,5 +346,45 @@ TEST_F(AgentCalibrationTest, TheDirectiveNamesTheMapVersion) {
   EXPECT_EQ(node.directed_map_version(), 4) << "only a valid directive names the version";
 }
 
+// --require-calibration: on nominal parameters the robot takes no task and says why
+// (ERROR_NO_CALIBRATION); once its calibration is applied it takes the next one.
+TEST_F(AgentCalibrationTest, WithCalibrationRequiredNoTaskIsTakenUntilOneIsApplied) {
+  options_.require_calibration = true;
+  FleetAgentNode node(lcm_, model_, map_, table_, options_);
+  Tick(node);
+  auto run = [&](const std::string& task) {
+    robot_directive_t d{};
+    d.utime = utime_;
+    d.robot_id = "r0";
+    d.mode = robot_directive_t::MODE_RUN;
+    d.has_task = true;
+    d.task.task_id = task;
+    d.task.target.x_m = 4.0;
+    d.task.target.y_m = 3.0;
+    d.task.tolerance_xy_m = 0.2;
+    d.task.tolerance_theta_rad = -1;
+    bridge::Sign(&d, *options_.fleet_keys.Find(1), ++seq_, utime_);
+    lcm_.publish(ch::Directive("r0"), &d);
+    Drain();
+  };
+  run("t1");
+  const robot_status_t& before = Tick(node);
+  EXPECT_EQ(before.error_code, robot_status_t::ERROR_NO_CALIBRATION) << before.error_detail;
+  EXPECT_EQ(before.task_id, "");
+  EXPECT_EQ(Counter(before, "task_without_calibration"), 1);
+  Serve(Calibration(model_, "r0"));
+  run("t1");
+  const robot_status_t& after = Tick(node);
+  EXPECT_EQ(after.task_id, "t1");
+  EXPECT_NE(after.error_code, robot_status_t::ERROR_NO_CALIBRATION);
+  // Without the requirement a robot on nominal parameters takes tasks as before.
+  options_.require_calibration = false;
+  FleetAgentNode free_node(lcm_, model_, map_, table_, options_);
+  Tick(free_node);
+  run("t2");
+  ASSERT_TRUE(free_node.navigator().goal().has_value());
+  EXPECT_EQ(free_node.navigator().goal()->id, "t2");
+}
+
 }  // namespace
 }  // namespace sonarfleet::agents

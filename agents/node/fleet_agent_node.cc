@@ -257,6 +257,10 @@ void FleetAgentNode::OnDirective(const lcm::ReceiveBuffer* rbuf, const std::stri
           return;
         }
         if (t.task_id == task_id_ || t.task_id == finished_task_id_) return;  // stateless repeats
+        if (options_.require_calibration && !calibrated_) {
+          rejected_.Increment("task_without_calibration");  // reported as ERROR_NO_CALIBRATION
+          return;
+        }
         navigation::Goal goal;
         goal.id = t.task_id;
         goal.pose = bridge::FromLcm(t.target);
@@ -575,6 +579,10 @@ void FleetAgentNode::PublishStatus(int64_t utime) {
     s.error_code = robot_status_t::ERROR_SERVER_TIMEOUT;
     s.error_detail = "no valid directive for " + std::to_string((utime - last_directive_utime_) / 1000000) +
                      " s: holding position";
+  }
+  if (options_.require_calibration && !calibrated_ && s.error_code == robot_status_t::ERROR_NONE) {
+    s.error_code = robot_status_t::ERROR_NO_CALIBRATION;
+    s.error_detail = "no calibration of " + options_.robot_id + " applied yet (--require-calibration): no task taken";
   }
   if (options_.maps_from_server && s.error_code == robot_status_t::ERROR_NONE && directed_map_version_ > 0 &&
       directed_map_version_ != options_.map_version) {

@@ -61,6 +61,11 @@ struct FleetAgentOptions {
   // false: CALIBRATION_<id> is not listened to (the nominal model stays unless
   // ApplyCalibration is called): fleet-agent --no-calibration, to measure what it buys.
   bool apply_served_calibration = true;
+  // true: until a calibration of this robot is applied (served, or ApplyCalibrationFile) it
+  // takes no task and reports ERROR_NO_CALIBRATION (the server then assigns it none): a
+  // robot on nominal parameters localizes worse (README, *On the rig's map*). It still
+  // localizes. fleet-agent --require-calibration.
+  bool require_calibration = false;
   // The other robots' STATUS_<id> are heard: where a localized one is (heard within
   // peer_timeout_s of agent clock), an echo off it is not evidence against this robot's
   // own localization (SonarLocalizer::SetKnownRobots). Their footprint is taken as ours.

@@ -234,6 +234,11 @@ void FleetServerNode::OnStatus(const lcm::ReceiveBuffer* rbuf, const std::string
     r.localized = s->localization_state == robot_status_t::LOC_LOCALIZED;
     r.reported_task = s->task_id;
     r.nav_state = s->navigation_state;
+    if (s->error_code == robot_status_t::ERROR_NO_CALIBRATION && r.error_code != s->error_code) {
+      std::fprintf(stderr, "fleet-server: robot %s has no calibration (%s): no task is assigned to it\n",
+                   id->c_str(), s->error_detail.c_str());
+      events_.Increment("robot_no_calibration");
+    }
     r.error_code = s->error_code;
     r.error_detail = s->error_detail;
     fleet::RobotReport report;
@@ -255,6 +260,11 @@ void FleetServerNode::FollowReports(int64_t utime) {
   // What each robot says about its task.
   for (auto& [id, r] : robots_) {
     const fleet::TaskRecord* t = book_.TaskOf(id);
+    if (t && t->state == TaskState::kAssigned && r.error_code == robot_status_t::ERROR_NO_CALIBRATION) {
+      book_.Requeue(t->spec.id, "robot " + id + " has no calibration", utime);  // it will not take it up
+      events_.Increment("tasks_requeued");
+      continue;
+    }
     if (!t || r.reported_task != t->spec.id) continue;
     if (r.nav_state == robot_status_t::NAV_ARRIVED) {
       book_.Finish(t->spec.id, true, "", utime);
@@ -316,7 +326,9 @@ void FleetServerNode::FollowReports(int64_t utime) {
 void FleetServerNode::Dispatch(int64_t utime) {
   std::vector<fleet::RobotView> free;
   for (const auto& [id, r] : robots_)
-    if (health_.HealthOf(id) == fleet::Health::kOk && !book_.TaskOf(id)) free.push_back(r.view);
+    if (health_.HealthOf(id) == fleet::Health::kOk && !book_.TaskOf(id) &&
+        r.error_code != robot_status_t::ERROR_NO_CALIBRATION)  // it would not take the task
+      free.push_back(r.view);
   if (free.empty()) return;
   const auto queue = book_.Queue();
   if (queue.empty()) return;

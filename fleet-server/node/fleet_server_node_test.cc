@@ -205,6 +205,26 @@ TEST_F(FleetServerTest, DirectivesCapTheSpeedNearAnotherRobotAhead) {
   EXPECT_EQ(heard_.directive["DIRECTIVE_r0"].max_v_mps, 0.0) << "far apart: no cap";
 }
 
+// A robot that says it has no calibration (fleet-agent --require-calibration) is given no
+// task; a task assigned to it before it said so goes back to the queue at once.
+TEST_F(FleetServerTest, ARobotWithoutCalibrationGetsNoTask) {
+  FleetServerNode server(lcm_, map_, nullptr, options_, 1000);
+  int64_t t = 10 * kS;
+  TwoRobotsAndTasks(&server, t, {Task("near-r0", 2.5, 2.0, t)});
+  ASSERT_EQ(server.tasks().Find("near-r0")->robot_id, "r0");
+  t += kS;
+  Report("r0", 2.0, 2.0, t, "", robot_status_t::NAV_IDLE, robot_status_t::ERROR_NO_CALIBRATION);
+  Report("r1", 9.0, 2.0, t);
+  Drain();
+  server.Tick(t);
+  Drain();
+  EXPECT_EQ(server.events().Get("robot_no_calibration"), 1);
+  t += kS;
+  server.Tick(t);
+  Drain();
+  EXPECT_EQ(server.tasks().Find("near-r0")->robot_id, "r1") << "the calibrated robot, though farther";
+}
+
 // Started before the simulator, the server ticks on the wall clock, then follows SIM_CLOCK
 // (far smaller): it must keep publishing directives on the new clock.
 TEST_F(FleetServerTest, KeepsPublishingDirectivesWhenTheClockSwitchesToSimTime) {
