@@ -5,7 +5,8 @@
 # test multiprocess.demo_pipeline runs this directly). See scripts/demo --help.
 # The fleet robots have the TRUE wheels and sonar mounts of the robot the rig calibrates
 # (fleet-sim --true-like calibration-eval:ref) and each is served that calibration as its
-# own; --agent-calibration off starts the agents with --no-calibration (nominal parameters),
+# own, and takes no task until it has applied it (fleet-agent --require-calibration);
+# --agent-calibration off starts the agents with --no-calibration (nominal parameters),
 # to measure what the calibration buys (docs/calibration.md, scripts/eval agent-calibration).
 # Env DEMO_REUSE_RIG=1: keep OUT/rig from an earlier run of the same world and seed (the rig
 # stage is the same for both settings).
@@ -52,7 +53,7 @@ if [ "$map" = truth ]; then
   fleet_map=(--map "$rig/truth-map.yaml" --calibration "$rig/ref.calibration.yaml")
 fi
 log "2/3 the fleet: fleet-server, the rig's upload, $robots agents localizing globally, $tasks tasks (fleet-sim in lockstep)"
-agent_args=""; [ "$agent_calibration" = on ] || agent_args=--no-calibration
+agent_args=--require-calibration; [ "$agent_calibration" = on ] || agent_args=--no-calibration
 FLEET_RUN_LOG_CHANNELS='.*' FLEET_RUN_AGENT_ARGS="$agent_args" "$ROOT/tests/fleet_run.sh" "$bin" "$ROOT" \
   --world "$world" --robots "$robots" --tasks "$tasks" --seed "$seed" "${fleet_map[@]}" \
   --fleet-true-like calibration-eval:ref --max-sim-s 900 --max-wall-s 600 --out "$out/fleet" \
