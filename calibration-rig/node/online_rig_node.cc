@@ -331,6 +331,12 @@ bool OnlineRigNode::NextSurveyGoal() {
 }
 
 void OnlineRigNode::SurveyTick(int64_t utime, double dt) {
+  if (!look_) look_.emplace(options_.look_around);
+  if (kinematics::Twist turn; look_->Step(measured_twist_.omega_radps, dt, &turn)) {
+    command_ = turn;
+    goal_utime_ = utime;  // the first goal's time starts after the turn
+    return;
+  }
   localization::MclEstimate estimate;  // the SLAM pose stands in for the localizer
   estimate.pose = CurrentPose();
   estimate.state = localization::MclState::kLocalized;

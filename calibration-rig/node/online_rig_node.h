@@ -6,7 +6,8 @@
 // around (a full turn), finds the room's walls in its SLAM map (calibration::ProbeRoom),
 // drives towards a side whose wall the laser has not seen yet and looks again, then drives
 // calibration::RoomManoeuvre in the room it found. In survey mode it drives a covering route
-// (navigation::CoverageRoute) over a given floor plan with the navigator instead, for the map.
+// (navigation::CoverageRoute) over a given floor plan with the navigator instead, for the map,
+// after a turn on the spot (navigation::LookAround).
 // GROUND_TRUTH_<id> is only recorded (for scoring), never read.
 #include <lcm/lcm-cpp.hpp>
 
@@ -23,6 +24,7 @@
 #include "core/geometry/stamped_pose.h"
 #include "core/kinematics/diff_drive.h"
 #include "core/navigation/coverage_route.h"
+#include "core/navigation/look_around.h"
 #include "core/navigation/navigator.h"
 #include "core/robot/robot_model.h"
 #include "core/slam/slam_front_end.h"
@@ -42,7 +44,9 @@ struct OnlineRigOptions {
   calibration::ManoeuvreOptions manoeuvre;
   calibration::RoomFinderOptions room;
   slam::SlamFrontEndOptions slam;       // CalibrationSlamOptions() by default (set by the command)
-  // Survey: the covering route over the floor plan, each goal given up after goal_timeout_s.
+  // Survey: a turn on the spot at the start (navigation::LookAround), then the covering route
+  // over the floor plan, each goal given up after goal_timeout_s.
+  navigation::LookAroundOptions look_around;
   navigation::CoverageRouteOptions route;
   navigation::NavigatorOptions navigator;
   double goal_timeout_s = 90.0;
@@ -133,6 +137,7 @@ class OnlineRigNode {
   kinematics::Twist measured_twist_;  // as the odometry reports it
   std::optional<navigation::Navigator> navigator_;
   std::optional<navigation::CoverageRoute> route_;
+  std::optional<navigation::LookAround> look_;  // the survey's turn at the start, until done
   int goals_reached_ = 0, goals_failed_ = 0;
   int64_t goal_utime_ = 0;
   int64_t first_tick_utime_ = -1, last_tick_utime_ = -1;

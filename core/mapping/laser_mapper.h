@@ -17,6 +17,14 @@ struct LaserMapperOptions {
   float log_odds_min = -2.0f;
   float log_odds_max = 3.5f;
   int beam_step = 1;  // use every n-th beam
+  // A beam that meets its surface at a shallow angle runs through that surface's own cells
+  // before its end: it does not clear the part of its path within this many cells of the
+  // surface, i.e. its last keep / sin(incidence) cells (the surface's direction from the
+  // returns of the neighbouring beams, within surface_neighbour_m; without them, its last
+  // cell only). Without it, a robot turning on the spot 1.6 m from a wall erased stretches of
+  // that wall with its grazing beams. 0: every cell before the return is cleared.
+  double grazing_keep_cells = 1.5;
+  double surface_neighbour_m = 0.25;
 };
 
 struct LaserMapperStats {

@@ -44,6 +44,42 @@ TEST(LaserMapperTest, ReturnsOccupiedBeforeThemFreeNoReturnClearsOnly) {
   EXPECT_EQ(mapper.stats().no_returns, 3);
 }
 
+// A wall along y = 3.025 (the middle of cell row 60) seen face-on, then by beams that meet
+// it at 12-40 deg from a robot 0.825 m from it (as when it turns on the spot there): the grazing beams run through the
+// wall's own cells before they end and, allowed to clear them, erase part of the wall.
+TEST(LaserMapperTest, GrazingBeamsDoNotEraseTheWallTheyEndOn) {
+  auto run = [](double keep_cells) {
+    LaserMapperOptions o;
+    o.grazing_keep_cells = keep_cells;
+    LaserMapper mapper(Geometry(), o);
+    sensors::LaserScan up;
+    up.angle_min_rad = M_PI / 2;
+    up.angle_increment_rad = 0.0;
+    up.range_min_m = 0.02;
+    up.range_max_m = 4.0;
+    up.ranges = {1.025f};
+    for (double x = 1.0; x <= 4.0; x += 0.05) mapper.Integrate(up, geometry::Pose2(x + 0.025, 2.0, 0.0));
+    sensors::LaserScan grazing = up;
+    grazing.angle_min_rad = 12.0 * M_PI / 180.0;
+    grazing.angle_increment_rad = 0.25 * M_PI / 180.0;
+    grazing.ranges.clear();
+    for (double a = grazing.angle_min_rad; a <= 40.0 * M_PI / 180.0; a += grazing.angle_increment_rad)
+      grazing.ranges.push_back(static_cast<float>(0.825 / std::sin(a)));  // from y = 2.2 to the wall
+    for (int k = 0; k < 10; ++k) mapper.Integrate(grazing, geometry::Pose2(0.5, 2.2, 0.0));
+    int occupied = 0, cells = 0;
+    for (int cx = 30; cx < 80; ++cx, ++cells) occupied += mapper.map().LogOdds(cx, 60) > 0.f;  // x 1.5-4
+    return std::pair(occupied, cells);
+  };
+  const auto [kept, cells] = run(1.5);
+  EXPECT_EQ(kept, cells) << "the whole wall stays";
+  const auto [erased, all] = run(0.0);
+  EXPECT_LE(erased, all - 3) << "without the margin the grazing beams erase part of it (4 of 50 cells)";
+  // Face-on beams still clear everything but their last cell.
+  LaserMapper mapper(Geometry(), LaserMapperOptions{});
+  mapper.Integrate(FourBeams(1.0), geometry::Pose2(2.525, 2.525, 0.0));
+  EXPECT_LT(mapper.map().LogOdds(69, 50), 0.f);
+}
+
 TEST(LaserMapperTest, MountAndTrajectoryPlaceTheScan) {
   LaserMapper mapper(Geometry(), {});
   sensors::LaserScan scan = FourBeams(1.0);

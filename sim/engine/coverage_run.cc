@@ -1,6 +1,7 @@
 #include "sim/engine/coverage_run.h"
 
 #include "core/navigation/coverage_route.h"
+#include "core/navigation/look_around.h"
 #include "sim/engine/fleet_simulator.h"
 
 namespace sonarfleet::sim {
@@ -37,10 +38,18 @@ CoverageRunResult RunCoverage(const World& world, const WorldRobot& robot, const
   };
   int64_t goal_utime = sim.utime();
   bool more = next_goal(robot.start.translation());
+  navigation::LookAround look(o.look_around);
+  bool looking = true;
   StepOutput out;
   for (int64_t step = 0; more; ++step) {
     if (sim.utime() * 1e-6 > o.max_sim_time_s) break;
-    if (step % 5 == 0) {
+    if (step % 5 == 0 && looking) {
+      kinematics::Twist turn;
+      looking = look.Step(sim.state(0).twist.omega_radps, 0.05, &turn);
+      if (looking) sim.SetCommand(0, turn);
+      goal_utime = sim.utime();
+    }
+    if (step % 5 == 0 && !looking) {
       localization::MclEstimate truth;
       truth.pose = sim.state(0).pose;
       truth.state = localization::MclState::kLocalized;

@@ -1,5 +1,6 @@
 #pragma once
-// A covering drive through a world for mapping experiments: one robot visits goals on a
+// A covering drive through a world for mapping experiments: one robot turns on the spot
+// where it starts (navigation::LookAround), then visits goals on a
 // regular lattice over the free space (nearest unvisited first), driven by the navigator
 // fed with the TRUE pose (what is measured is the mapping, not the driving), and every
 // sonar scan, laser scan and true pose is recorded. Pure: runs the engine in-process on
@@ -8,6 +9,7 @@
 #include <vector>
 
 #include "core/mapping/trajectory.h"
+#include "core/navigation/look_around.h"
 #include "core/navigation/navigator.h"
 #include "sim/engine/world.h"
 
@@ -19,6 +21,7 @@ struct CoverageRunOptions {
   double goal_clearance_m = 0.35; // only lattice points this far from any wall (sonar view)
   double goal_timeout_s = 90.0;   // give up a goal after this long
   double max_sim_time_s = 6000.0;
+  navigation::LookAroundOptions look_around;  // a turn on the spot before the first goal
   navigation::NavigatorOptions navigator;
 };
 
