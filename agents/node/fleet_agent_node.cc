@@ -194,6 +194,7 @@ void FleetAgentNode::OnClock(const lcm::ReceiveBuffer* rbuf, const std::string& 
       // until now) would never come due on sim time: no STATUS would ever be published again.
       last_tick_utime_ = -1;
       next_status_utime_ = next_particles_utime_ = 0;
+      navigator_.RestartClock();  // and so would its timers (a wall-clock back-up never ended)
     }
     last_clock_utime_ = std::max(last_clock_utime_, clock->utime);
     if (clock->utime > last_tick_utime_) {

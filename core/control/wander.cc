@@ -29,6 +29,14 @@ double Wander::Nearest(double lo, double hi) const {
   return best;
 }
 
+void Wander::RestartClock() {
+  progress_utime_ = -1;
+  backup_until_utime_ = -1;
+  next_wander_utime_ = 0;
+  turn_direction_ = 0;
+  last_ = {};
+}
+
 kinematics::Twist Wander::Command(int64_t utime) {
   const double deg = M_PI / 180.0;
   std::uniform_real_distribution<double> u(-1.0, 1.0);

@@ -33,6 +33,9 @@ class Wander {
   void OnOdometry(const sensors::OdometryMeasurement& odometry);
   // The command for time `utime` (us); call at the control rate.
   kinematics::Twist Command(int64_t utime);
+  // The clock changed source (e.g. wall clock to a simulator's, far smaller): its timers
+  // (a back-up, the stuck watch, the next random curvature) start afresh.
+  void RestartClock();
 
  private:
   double Nearest(double min_angle_rad, double max_angle_rad) const;

@@ -171,6 +171,24 @@ TEST(WanderTest, BacksUpWhenForwardCommandsMakeNoProgress) {
   EXPECT_EQ(backup_end, 2800000);
 }
 
+// An agent ticks on the wall clock until the simulator's clock comes, far smaller: a
+// back-up begun on the wall clock would last until that wall-clock time. After
+// RestartClock the first command on the new clock is forward again.
+TEST(WanderTest, ABackUpBegunOnAnotherClockEndsWhenTheClockRestarts) {
+  const WanderOptions opt;
+  Wander w(opt, Ring(), 3);
+  w.OnSonar(Scan({}));
+  w.OnOdometry(Odom(0.0));  // no simulator yet: the wheels never move
+  const int64_t wall = 1'700'000'000'000'000;
+  kinematics::Twist cmd;
+  for (int k = 0; k <= 20; ++k) cmd = w.Command(wall + k * kStepUs);
+  ASSERT_LT(cmd.v_mps, 0.0) << "backing up on the wall clock";
+  Wander stale = w;
+  EXPECT_LT(stale.Command(100000).v_mps, 0.0) << "without the restart: still backing up at sim time 0.1 s";
+  w.RestartClock();
+  EXPECT_DOUBLE_EQ(w.Command(100000).v_mps, opt.cruise_v_mps);
+}
+
 TEST(WanderTest, TurningInPlaceWithRotatingOdometryIsNotStuck) {
   // Blocked in front for 10 s while the odometry shows the turn happening.
   const WanderOptions opt;

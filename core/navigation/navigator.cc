@@ -48,6 +48,15 @@ Navigator::Navigator(const grid::OccupancyGrid& map, const robot::RobotModel& mo
   SetMap(map);
 }
 
+void Navigator::RestartClock() {
+  explore_.RestartClock();
+  avoidance_.Reset();
+  stuck_.Reset();
+  recovery_start_utime_ = -1;
+  last_replan_utime_ = -1;
+  held_back_since_utime_ = -1;
+}
+
 void Navigator::SetMap(const grid::OccupancyGrid& map) {
   map_ = map;
   costmap_ = std::make_unique<planning::Costmap>(map_, options_.costmap);

@@ -103,6 +103,13 @@ class Navigator {
   // (control::RobotOutlinesNear). Until the next call.
   void SetKnownRobots(std::vector<localization::KnownRobot> robots) { known_robots_ = std::move(robots); }
 
+  // The clock changed source (the agent ticked on the wall clock until a simulator's
+  // SIM_CLOCK came, far smaller): every timer (exploring's back-up, the stuck watch, a
+  // recovery, the avoidance's readings and go-around, replan spacing) starts afresh; the
+  // goal and the route stay. Without it an agent started before the simulator backed up
+  // for seconds on a back-up that was to end at a wall-clock time.
+  void RestartClock();
+
   void OnSonar(const sensors::SonarScan& scan);
   void OnOdometry(const sensors::OdometryMeasurement& odometry);
   // One control step at utime (us), dt_s after the previous one.
