@@ -28,23 +28,20 @@ std::vector<Eigen::Vector2d> MapObstaclesNear(const grid::OccupancyGrid& map, co
   return points;
 }
 
-std::vector<Eigen::Vector2d> RobotOutlinesNear(const std::vector<Eigen::Vector2d>& centres_map, double radius_m,
-                                               const geometry::Pose2& pose_map, double own_radius_m,
-                                               double within_m, double spacing_m) {
+std::vector<Eigen::Vector2d> RobotOutlineNear(const Eigen::Vector2d& centre_map, double radius_m,
+                                              const geometry::Pose2& pose_map, double own_radius_m,
+                                              double within_m, double spacing_m) {
   std::vector<Eigen::Vector2d> points;
   if (!(radius_m > 0.0) || !(spacing_m > 0.0)) return points;
+  const Eigen::Vector2d centre = pose_map.Inverse() * centre_map;
+  if (centre.norm() > within_m + radius_m) return points;
   const int n = std::max(8, static_cast<int>(std::ceil(2.0 * M_PI * radius_m / spacing_m)));
-  const geometry::Pose2 to_base = pose_map.Inverse();
-  for (const Eigen::Vector2d& c : centres_map) {
-    const Eigen::Vector2d centre = to_base * c;
-    if (centre.norm() > within_m + radius_m) continue;
-    // From the point nearest the robot, so that it is one of them.
-    const double toward = std::atan2(-centre.y(), -centre.x());
-    for (int k = 0; k < n; ++k) {
-      const double a = toward + 2.0 * M_PI * k / n;
-      const Eigen::Vector2d p = centre + radius_m * Eigen::Vector2d(std::cos(a), std::sin(a));
-      if (p.norm() <= within_m && p.norm() >= own_radius_m) points.push_back(p);
-    }
+  // From the point nearest the robot, so that it is one of them.
+  const double toward = std::atan2(-centre.y(), -centre.x());
+  for (int k = 0; k < n; ++k) {
+    const double a = toward + 2.0 * M_PI * k / n;
+    const Eigen::Vector2d p = centre + radius_m * Eigen::Vector2d(std::cos(a), std::sin(a));
+    if (p.norm() <= within_m && p.norm() >= own_radius_m) points.push_back(p);
   }
   return points;
 }

@@ -18,12 +18,13 @@ namespace sonarfleet::control {
 std::vector<Eigen::Vector2d> MapObstaclesNear(const grid::OccupancyGrid& map, const geometry::Pose2& pose_map,
                                               double radius_m);
 
-// Other robots' circular footprints (centres in the map frame, radius_m each) as points on
-// their outlines, spacing_m apart from the one nearest the robot, in the base frame of pose_map; only the points within
-// within_m of the robot and outside its own footprint (own_radius_m: where two estimates
-// overlap, those points cannot be real, and they would hold the robot where it stands).
-std::vector<Eigen::Vector2d> RobotOutlinesNear(const std::vector<Eigen::Vector2d>& centres_map, double radius_m,
-                                               const geometry::Pose2& pose_map, double own_radius_m,
-                                               double within_m, double spacing_m = 0.03);
+// Another robot's circular footprint (centre in the map frame) as points on its outline,
+// spacing_m apart from the one nearest the robot, in the base frame of pose_map; only the
+// points within within_m of the robot and outside its own footprint (own_radius_m: where two
+// estimates overlap, those points cannot be real, and they would hold the robot where it
+// stands).
+std::vector<Eigen::Vector2d> RobotOutlineNear(const Eigen::Vector2d& centre_map, double radius_m,
+                                              const geometry::Pose2& pose_map, double own_radius_m,
+                                              double within_m, double spacing_m = 0.03);
 
 }  // namespace sonarfleet::control

@@ -6,17 +6,13 @@
 
 #include <cmath>
 
+#include "core/common/testing/test_grids.h"
+
 namespace sonarfleet::control {
 namespace {
 
 TEST(KnownObstaclesTest, MapObstaclesNearAreOccupiedCellsInTheBaseFrame) {
-  grid::GridGeometry g;
-  g.resolution_m = 0.1;
-  g.width = 40;
-  g.height = 40;
-  grid::OccupancyGrid map(g);
-  for (int cy = 0; cy < g.height; ++cy)
-    for (int cx = 0; cx < g.width; ++cx) map.SetProbability(cx, cy, 0.01);
+  grid::OccupancyGrid map = testing_support::FreeGrid(40, 40, 0.1);
   map.SetProbability(25, 20, 0.99);  // covers x 2.5..2.6, y 2.0..2.1
   map.SetProbability(39, 39, 0.99);  // far away
   const auto pts = MapObstaclesNear(map, {2.05, 2.05, M_PI / 2}, 1.0);
@@ -28,10 +24,10 @@ TEST(KnownObstaclesTest, MapObstaclesNearAreOccupiedCellsInTheBaseFrame) {
   EXPECT_NEAR((diagonal[0] - Eigen::Vector2d(0.5, 0.5)).norm(), 0.0, 1e-9);
 }
 
-TEST(KnownObstaclesTest, RobotOutlinesNearAreFootprintPointsInTheBaseFrame) {
+TEST(KnownObstaclesTest, RobotOutlineNearIsFootprintPointsInTheBaseFrame) {
   // A robot of radius 0.2 m centred 1 m to the left of one at (1, 1) facing +y.
   const geometry::Pose2 pose(1.0, 1.0, M_PI / 2);
-  const auto pts = RobotOutlinesNear({{0.0, 1.0}}, 0.2, pose, 0.17, 1.5, 0.03);
+  const auto pts = RobotOutlineNear({0.0, 1.0}, 0.2, pose, 0.17, 1.5, 0.03);
   ASSERT_GE(pts.size(), 40u) << "2 pi 0.2 / 0.03 points";
   double nearest = HUGE_VAL;
   for (const Eigen::Vector2d& p : pts) {
@@ -40,10 +36,10 @@ TEST(KnownObstaclesTest, RobotOutlinesNearAreFootprintPointsInTheBaseFrame) {
   }
   EXPECT_NEAR(nearest, 0.8, 1e-9);
   // Only the points within reach; none of a robot out of reach.
-  for (const Eigen::Vector2d& p : RobotOutlinesNear({{0.0, 1.0}}, 0.2, pose, 0.17, 0.9)) EXPECT_LE(p.norm(), 0.9);
-  EXPECT_TRUE(RobotOutlinesNear({{5.0, 5.0}}, 0.2, pose, 0.17, 1.5).empty());
+  for (const Eigen::Vector2d& p : RobotOutlineNear({0.0, 1.0}, 0.2, pose, 0.17, 0.9)) EXPECT_LE(p.norm(), 0.9);
+  EXPECT_TRUE(RobotOutlineNear({5.0, 5.0}, 0.2, pose, 0.17, 1.5).empty());
   // Two estimates that overlap: the points inside this robot's own footprint are left out.
-  const auto overlap = RobotOutlinesNear({{1.0, 1.25}}, 0.2, pose, 0.17, 1.5);
+  const auto overlap = RobotOutlineNear({1.0, 1.25}, 0.2, pose, 0.17, 1.5);
   ASSERT_FALSE(overlap.empty());
   for (const Eigen::Vector2d& p : overlap) EXPECT_GE(p.norm(), 0.17);
 }

@@ -118,7 +118,7 @@ struct AvoidanceRequest {
   // Obstacles the map knows near the robot (base frame, e.g. MapObstaclesNear()): a
   // go-around keeps clear of them too (furniture legs and other thin things the sonars miss).
   std::vector<Eigen::Vector2d> map_points_base;
-  // Other robots where they say they are (base frame, e.g. RobotOutlinesNear()): counted
+  // Other robots where they say they are (base frame, e.g. RobotOutlineNear()): counted
   // like echoes in every check, the stop law included. Sonar may not hear a round body off
   // its axis (core/control/known_obstacles.h).
   std::vector<Eigen::Vector2d> robot_points_base;

@@ -343,7 +343,7 @@ TEST(SonarAvoidanceTest, AnotherRobotWhereItSaysItIsStopsTheRobotTheSonarsDoNotH
     for (int64_t utime = 0; utime <= 3000000; utime += kDtUs) {
       a.OnSonar(Scan(utime, {}));
       AvoidanceRequest req = Req({0.4, 0.0}, current, pose.Inverse() * Eigen::Vector2d(3.0, 0.0));
-      if (known) req.robot_points_base = RobotOutlinesNear({other}, model.radius_m, pose, model.radius_m, 1.5);
+      if (known) req.robot_points_base = RobotOutlineNear(other, model.radius_m, pose, model.radius_m, 1.5);
       current = a.Filter(utime, req, kDtS).twist;
       pose = pose * geometry::Pose2(current.v_mps * kDtS, 0.0, 0.0);
       closest = std::min(closest, (pose.translation() - other).norm() - 2.0 * model.radius_m);

@@ -19,8 +19,8 @@ struct ProximitySpeedOptions {
 };
 
 // The speed cap for a robot at `pose` (map frame, estimated) among `others` (the other
-// robots' estimated positions): options.max_v_mps when one of them is near and ahead, else
-// 0 (the directive's "no cap").
+// robots' estimated positions; one at the robot's own position, e.g. itself, is ignored):
+// options.max_v_mps when one of them is near and ahead, else 0 (the directive's "no cap").
 double ProximitySpeedCap(const geometry::Pose2& pose, const std::vector<Eigen::Vector2d>& others,
                          const ProximitySpeedOptions& options);
 

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <vector>
 
 #include "core/grid/ray_trace.h"
 
@@ -29,25 +31,26 @@ void LaserMapper::Integrate(const sensors::LaserScan& scan, const geometry::Pose
   auto angle = [&](size_t i) {
     return laser.theta + scan.angle_min_rad + static_cast<double>(i) * scan.angle_increment_rad;
   };
-  auto returns = [&](size_t i) {
+  // Each return's end point, once: the grazing margin below looks at the neighbours'.
+  std::vector<std::optional<Eigen::Vector2d>> ends(scan.ranges.size());
+  for (size_t i = 0; i < scan.ranges.size(); i += step) {
     const double r = scan.ranges[i];
-    return std::isfinite(r) && r >= scan.range_min_m && r <= scan.range_max_m;
-  };
-  auto endpoint = [&](size_t i) { return origin + scan.ranges[i] * Eigen::Vector2d(std::cos(angle(i)), std::sin(angle(i))); };
+    if (std::isfinite(r) && r >= scan.range_min_m && r <= scan.range_max_m)
+      ends[i] = origin + r * Eigen::Vector2d(std::cos(angle(i)), std::sin(angle(i)));
+  }
   // How much of a return's path is left uncleared: its last keep / sin(incidence) metres.
   auto kept_m = [&](size_t i) {
     if (!(options_.grazing_keep_cells > 0.0)) return 0.0;
-    const Eigen::Vector2d p = endpoint(i);
-    Eigen::Vector2d a = p, b = p;
-    if (i >= static_cast<size_t>(step) && returns(i - step) && (endpoint(i - step) - p).norm() <= options_.surface_neighbour_m)
-      a = endpoint(i - step);
-    if (i + step < scan.ranges.size() && returns(i + step) && (endpoint(i + step) - p).norm() <= options_.surface_neighbour_m)
-      b = endpoint(i + step);
+    const Eigen::Vector2d& p = *ends[i];
+    auto near = [&](size_t j) { return ends[j] && (*ends[j] - p).norm() <= options_.surface_neighbour_m; };
+    const Eigen::Vector2d a = i >= static_cast<size_t>(step) && near(i - step) ? *ends[i - step] : p;
+    const Eigen::Vector2d b = i + step < ends.size() && near(i + step) ? *ends[i + step] : p;
     const Eigen::Vector2d along = b - a;
     if (along.norm() < 1e-9) return 0.0;  // a lone return: only its own cell is kept
     const Eigen::Vector2d dir(std::cos(angle(i)), std::sin(angle(i)));
     const double sin_incidence = std::abs(dir.x() * along.y() - dir.y() * along.x()) / along.norm();
-    return std::min(static_cast<double>(scan.ranges[i]), options_.grazing_keep_cells * g.resolution_m / std::max(sin_incidence, 1e-3));
+    return std::min(static_cast<double>(scan.ranges[i]),
+                    options_.grazing_keep_cells * g.resolution_m / std::max(sin_incidence, 1e-3));
   };
   for (size_t i = 0; i < scan.ranges.size(); i += step) {
     ++stats_.beams;

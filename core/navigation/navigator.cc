@@ -299,7 +299,7 @@ NavOutput Navigator::Step(int64_t utime, const localization::MclEstimate& est, c
     request.map_points_base = control::MapObstaclesNear(map_, est.pose, kMapObstacleRadiusM);
   for (const localization::KnownRobot& r : known_robots_) {
     const std::vector<Eigen::Vector2d> outline =
-        control::RobotOutlinesNear({r.position}, r.radius_m, est.pose, model_.radius_m, kMapObstacleRadiusM);
+        control::RobotOutlineNear(r.position, r.radius_m, est.pose, model_.radius_m, kMapObstacleRadiusM);
     request.robot_points_base.insert(request.robot_points_base.end(), outline.begin(), outline.end());
   }
   const control::AvoidanceResult ar = avoidance_.Filter(utime, request, dt_s);

@@ -100,7 +100,7 @@ class Navigator {
 
   // Other robots where they say they are (map frame; e.g. the fleet's localized robots):
   // the avoidance keeps clear of their footprints while following a path, as of echoes
-  // (control::RobotOutlinesNear). Until the next call.
+  // (control::RobotOutlineNear). Until the next call.
   void SetKnownRobots(std::vector<localization::KnownRobot> robots) { known_robots_ = std::move(robots); }
 
   // The clock changed source (the agent ticked on the wall clock until a simulator's

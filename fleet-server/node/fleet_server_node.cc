@@ -393,6 +393,11 @@ void FleetServerNode::PublishTaskStatus(const fleet::TaskRecord& t, int64_t utim
 
 void FleetServerNode::PublishDirectives(int64_t utime) {
   if (!signer_) return;
+  // Where the localized robots are, for the speed cap near another one (a robot's own
+  // position, at distance 0, does not count in ProximitySpeedCap).
+  std::vector<Eigen::Vector2d> localized;
+  for (const auto& [id, r] : robots_)
+    if (r.localized) localized.push_back(r.view.pose.translation());
   for (const auto& [id, r] : robots_) {
     robot_directive_t d{};
     d.utime = utime;
@@ -400,12 +405,7 @@ void FleetServerNode::PublishDirectives(int64_t utime) {
     d.mode = robot_directive_t::MODE_IDLE;
     d.map_version = map_service_->version();
     traffic_->Fill(id, &d);
-    if (r.localized) {
-      std::vector<Eigen::Vector2d> others;
-      for (const auto& [other_id, o] : robots_)
-        if (other_id != id && o.localized) others.push_back(o.view.pose.translation());
-      d.max_v_mps = fleet::ProximitySpeedCap(r.view.pose, others, options_.proximity_speed);
-    }
+    if (r.localized) d.max_v_mps = fleet::ProximitySpeedCap(r.view.pose, localized, options_.proximity_speed);
     if (const fleet::TaskRecord* t = book_.TaskOf(id)) {
       d.mode = t->state == TaskState::kPaused ? robot_directive_t::MODE_PAUSE : robot_directive_t::MODE_RUN;
       d.has_task = true;
