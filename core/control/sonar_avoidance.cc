@@ -48,9 +48,15 @@ SonarAvoidance::SonarAvoidance(const SonarAvoidanceOptions& options, const robot
 
 void SonarAvoidance::Reset() {
   readings_.clear();
-  trail_.clear();
+  ClearTrail();
   trail_fired_utime_.clear();
   EndGoAround();
+}
+
+void SonarAvoidance::ClearTrail() {
+  trail_.clear();
+  trail_moving_us_ = 0;
+  trail_pose_.reset();
 }
 
 double SonarAvoidance::RangeOf(const Reading& r) const {
@@ -79,9 +85,17 @@ void SonarAvoidance::UpdateTrail(int64_t utime, const geometry::Pose2& pose) {
     if (newest.status == sensors::SonarStatus::kValid && utime - newest.fired_utime <= SecondsToUs(options_.reading_timeout_s))
       clear_rays.emplace_back(mounts_.at(index).Inverse(), newest.range_m);
   }
+  // The trail ages only while the robot moves.
+  constexpr double kStillM = 1e-3, kStillRad = 1e-3;
+  if (trail_pose_ && utime > trail_utime_ &&
+      ((pose.translation() - trail_pose_->translation()).norm() > kStillM ||
+       std::abs(geometry::NormalizeAngle(pose.theta - trail_pose_->theta)) > kStillRad))
+    trail_moving_us_ += utime - trail_utime_;
+  trail_pose_ = pose;
+  trail_utime_ = utime;
   const int64_t expiry_us = SecondsToUs(options_.echo_trail_s);
   auto dropped = [&](const TrailPoint& t) {
-    if (utime - t.fired_utime > expiry_us) return true;
+    if (trail_moving_us_ - t.moving_us > expiry_us) return true;
     const Eigen::Vector2d b = to_base * t.fixed;
     if (b.norm() > options_.echo_trail_radius_m) return true;
     for (const auto& [to_mount, range_m] : clear_rays) {
@@ -101,7 +115,7 @@ void SonarAvoidance::UpdateTrail(int64_t utime, const geometry::Pose2& pose) {
       if (r.status == sensors::SonarStatus::kNoEcho || utime - r.fired_utime > expiry_us) continue;
       if (RangeOf(r) > options_.echo_trail_radius_m) continue;
       for (const Eigen::Vector2d& p : ConePoints(mounts_.at(index), RangeOf(r)))
-        trail_.push_back({pose * p, r.fired_utime});
+        trail_.push_back({pose * p, trail_moving_us_});
     }
   }
 }
@@ -330,9 +344,9 @@ AvoidanceResult SonarAvoidance::Filter(int64_t utime, const AvoidanceRequest& re
   const kinematics::Twist& current = request.current;
   AvoidanceResult res;
   std::vector<Eigen::Vector2d> points = ObstaclePoints(utime);
-  points.insert(points.end(), request.robot_points_base.begin(), request.robot_points_base.end());
+  points.insert(points.end(), request.known_points_base.begin(), request.known_points_base.end());
   if (!request.remember_echoes || !request.pose) {
-    trail_.clear();
+    ClearTrail();
   } else {
     UpdateTrail(utime, *request.pose);
     const std::vector<Eigen::Vector2d> trail = TrailPoints(*request.pose);

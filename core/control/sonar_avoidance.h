@@ -96,6 +96,9 @@ struct SonarAvoidanceOptions {
   // closes in, and used to be forgotten just before contact. A remembered point is
   // dropped when a sonar whose cone holds it now echoes
   // more than echo_trail_clear_m beyond it: what moved away stops blocking. 0 s: off.
+  // The echo_trail_s count only while the robot moves (its pose changes): a robot held in
+  // front of a desk corner that only one sonar saw, in passing, used to forget the corner
+  // while it stood there and then drive into it.
   double echo_trail_s = 2.0;
   double echo_trail_radius_m = 1.2;
   double echo_trail_clear_m = 0.10;
@@ -118,10 +121,11 @@ struct AvoidanceRequest {
   // Obstacles the map knows near the robot (base frame, e.g. MapObstaclesNear()): a
   // go-around keeps clear of them too (furniture legs and other thin things the sonars miss).
   std::vector<Eigen::Vector2d> map_points_base;
-  // Other robots where they say they are (base frame, e.g. RobotOutlineNear()): counted
-  // like echoes in every check, the stop law included. Sonar may not hear a round body off
-  // its axis (core/control/known_obstacles.h).
-  std::vector<Eigen::Vector2d> robot_points_base;
+  // Obstacles known other than by the sonars, counted like echoes in every check, the stop
+  // law included (base frame): other robots where they say they are (RobotOutlineNear();
+  // sonar may not hear a round body off its axis), and while exploring the map's obstacles
+  // near a converging estimate (a desk corner in the gap between two cones).
+  std::vector<Eigen::Vector2d> known_points_base;
   // Keep the echo trail (see SonarAvoidanceOptions::echo_trail_s; needs `pose`): for
   // driving without a map (exploring, backing out); a path follower has the map's
   // inflated obstacles instead, and the trail of what it passes would only slow it.
@@ -193,6 +197,7 @@ class SonarAvoidance {
   bool BestGoAround(const std::vector<Eigen::Vector2d>& points, const Eigen::Vector2d& goal_base,
                     kinematics::Twist* best) const;
   void EndGoAround();
+  void ClearTrail();
   // Obstacle points, as ObstaclePoints(), when `confirmed` only from sonars whose fresh
   // readings (at least two) all agree within go_around_confirm_m.
   std::vector<Eigen::Vector2d> Points(int64_t utime, bool confirmed) const;
@@ -229,9 +234,13 @@ class SonarAvoidance {
   std::vector<Eigen::Vector2d> memory_;  // the echoes that blocked this go-around, fixed frame
   struct TrailPoint {
     Eigen::Vector2d fixed;  // fixed frame
-    int64_t fired_utime = 0;
+    int64_t moving_us = 0;  // trail_moving_us_ when it was added
   };
   std::vector<TrailPoint> trail_;
+  // Time spent moving while the trail was kept (us), and the pose and time of the last update.
+  int64_t trail_moving_us_ = 0;
+  std::optional<geometry::Pose2> trail_pose_;
+  int64_t trail_utime_ = 0;
   std::map<int, int64_t> trail_fired_utime_;  // newest reading already in the trail, by sonar index
   int num_rejected_ = 0;
 };

@@ -343,7 +343,7 @@ TEST(SonarAvoidanceTest, AnotherRobotWhereItSaysItIsStopsTheRobotTheSonarsDoNotH
     for (int64_t utime = 0; utime <= 3000000; utime += kDtUs) {
       a.OnSonar(Scan(utime, {}));
       AvoidanceRequest req = Req({0.4, 0.0}, current, pose.Inverse() * Eigen::Vector2d(3.0, 0.0));
-      if (known) req.robot_points_base = RobotOutlineNear(other, model.radius_m, pose, model.radius_m, 1.5);
+      if (known) req.known_points_base = RobotOutlineNear(other, model.radius_m, pose, model.radius_m, 1.5);
       current = a.Filter(utime, req, kDtS).twist;
       pose = pose * geometry::Pose2(current.v_mps * kDtS, 0.0, 0.0);
       closest = std::min(closest, (pose.translation() - other).norm() - 2.0 * model.radius_m);
@@ -469,7 +469,29 @@ TEST(SonarAvoidanceTrail, ClearsWhatIsSeenBeyondAndForgetsOldEchoes) {
     const int64_t later = clear_by_echo ? 2 * kDtUs : 1100000;
     a.OnSonar(Scan(later - kDtUs, clear_by_echo ? std::map<int, double>{{0, 3.0}} : std::map<int, double>{}));
     a.OnSonar(Scan(later, clear_by_echo ? std::map<int, double>{{0, 3.0}} : std::map<int, double>{}));
+    // Forgetting takes time spent moving: here a small turn (the echo stays ahead).
+    if (!clear_by_echo) req.pose = geometry::Pose2(0.0, 0.0, 0.05);
     EXPECT_EQ(a.Filter(later + 10000, req, kDtS).state, AvoidanceState::kClear) << clear_by_echo;
+  }
+}
+
+// A robot held in front of an echo that now falls between the cones (a desk corner seen
+// once in passing) does not forget it while it stands there: it used to, and then drove
+// into the corner.
+TEST(SonarAvoidanceTrail, AStandingRobotDoesNotForget) {
+  SonarAvoidanceOptions o;
+  o.echo_trail_s = 1.0;
+  o.go_around = false;
+  SonarAvoidance a(o, Model());
+  const kinematics::Twist cruise{0.3, 0.0};
+  AvoidanceRequest req = Req(cruise, {}, {1.0, 0.0});
+  req.pose = geometry::Pose2();
+  req.remember_echoes = true;
+  a.OnSonar(Scan(0, {{0, 0.12}}));
+  ASSERT_EQ(a.Filter(10000, req, kDtS).state, AvoidanceState::kStopped);
+  for (int64_t t = 60000; t <= 5000000; t += kDtUs) {
+    a.OnSonar(Scan(t, {}));  // no echo from the other sonars, and none from this one
+    ASSERT_EQ(a.Filter(t + 10000, req, kDtS).state, AvoidanceState::kStopped) << "t = " << t * 1e-6 << " s";
   }
 }
 

@@ -224,6 +224,9 @@ NavOutput Navigator::Step(int64_t utime, const localization::MclEstimate& est, c
     request.carrot_base = request.goal_base = {wish.v_mps >= 0.0 ? 1.0 : -1.0, 0.0};
     request.pose = odom_pose_;
     request.remember_echoes = true;
+    if (options_.explore_map_obstacles && est.state == localization::MclState::kConverging)
+      for (const Eigen::Vector2d& p : control::MapObstaclesNear(map_, est.pose, options_.explore_map_radius_m))
+        if (p.norm() > model_.radius_m) request.known_points_base.push_back(p);
     out.twist = avoidance_.Filter(utime, request, dt_s).twist;
     out.state = state_ = NavState::kLocalizing;
     path_.clear();  // plan again from the pose found
@@ -300,7 +303,7 @@ NavOutput Navigator::Step(int64_t utime, const localization::MclEstimate& est, c
   for (const localization::KnownRobot& r : known_robots_) {
     const std::vector<Eigen::Vector2d> outline =
         control::RobotOutlineNear(r.position, r.radius_m, est.pose, model_.radius_m, kMapObstacleRadiusM);
-    request.robot_points_base.insert(request.robot_points_base.end(), outline.begin(), outline.end());
+    request.known_points_base.insert(request.known_points_base.end(), outline.begin(), outline.end());
   }
   const control::AvoidanceResult ar = avoidance_.Filter(utime, request, dt_s);
   out.twist = ar.twist;

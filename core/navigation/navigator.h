@@ -58,6 +58,14 @@ struct NavigatorOptions {
   double held_back_progress_m = 0.25;
   double obstacle_inflation_m = 0.05;  // echoes marked in the map for a replan, this thick
   bool avoid_map_obstacles = false;    // go-arounds also keep clear of mapped obstacles nearby
+  // Exploring to localize, the map's obstacles near a converging estimate count like
+  // echoes (SonarAvoidance's known points): a converging estimate fits the last readings, so
+  // the map there is mostly what surrounds the robot, even when it is the wrong desk row.
+  // The ring's 8 cones leave blind wedges ahead of the body's edges, and a desk corner met
+  // at a slant echoes in none of them: exploring robots drove into such corners. Points
+  // inside the footprint are dropped (they cannot be real: the estimate is off).
+  bool explore_map_obstacles = true;
+  double explore_map_radius_m = 1.0;
   // At the end of an allowed route (a hold point) it stops this close to the waypoint (or
   // within the goal's tolerance when that is tighter): the fleet server lets the robot
   // behind it into the node it came from only once it stands at the new one

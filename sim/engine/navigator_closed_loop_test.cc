@@ -1,6 +1,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
+#include <set>
+
+#include "core/grid/distance_field.h"
 
 #include "core/navigation/navigator.h"
 #include "sim/engine/fleet_simulator.h"
@@ -82,10 +86,10 @@ TEST_F(NavigatorClosedLoop, ReachesAGoalAcrossTheRoomWithoutCollisions) {
 }
 
 // Collisions while the navigator drives on a given estimate for `seconds` of sim time:
-// `offset` (applied to the true pose) stands in for a wrong localization; `localized`
-// false makes it explore to localize.
-int CollisionsDriving(const World& world, bool localized, const geometry::Pose2& offset, double seconds,
-                      uint64_t seed, const navigation::Goal* goal) {
+// `offset` (applied to the true pose) stands in for a wrong localization; a `state` other
+// than kLocalized makes it explore to localize.
+int CollisionsDriving(const World& world, localization::MclState state, const geometry::Pose2& offset,
+                      double seconds, uint64_t seed, const navigation::Goal* goal) {
   navigation::Navigator nav(SonarGroundTruthMap(world), world.robots[0].nominal, {}, seed);
   FleetSimulatorOptions sim_options;
   sim_options.seed = seed;
@@ -100,7 +104,7 @@ int CollisionsDriving(const World& world, bool localized, const geometry::Pose2&
     if (step % 5 == 0) {
       localization::MclEstimate est;
       est.pose = offset * sim.state(0).pose;
-      est.state = localized ? localization::MclState::kLocalized : localization::MclState::kGlobal;
+      est.state = state;
       const auto o = nav.Step(sim.utime(), est, sim.state(0).twist, 0.05);
       sim.SetCommand(0, o.twist);
     }
@@ -123,7 +127,8 @@ int CollisionsDriving(const World& world, bool localized, const geometry::Pose2&
 // (it used to, in the fleet tests, whenever a robot lost its localization).
 TEST_F(NavigatorClosedLoop, ExploresToLocalizeWithoutCollisions) {
   for (uint64_t seed = 1; seed <= 3; ++seed)
-    EXPECT_EQ(CollisionsDriving(world_, false, {}, 300.0, seed, nullptr), 0) << "seed " << seed;
+    EXPECT_EQ(CollisionsDriving(world_, localization::MclState::kGlobal, {}, 300.0, seed, nullptr), 0)
+        << "seed " << seed;
 }
 
 // Falsely localized (0.6 m and 20 deg off), it follows a plan that runs through walls:
@@ -135,7 +140,36 @@ TEST_F(NavigatorClosedLoop, AWrongEstimateDoesNotDriveItIntoWalls) {
   goal.xy_tolerance_m = 0.2;
   for (uint64_t seed = 1; seed <= 3; ++seed) {
     const geometry::Pose2 offset(0.6 * (seed == 2 ? -1 : 1), 0.4, 0.35 * (seed == 3 ? -1 : 1));
-    EXPECT_EQ(CollisionsDriving(world_, true, offset, 200.0, seed, &goal), 0) << "seed " << seed;
+    EXPECT_EQ(CollisionsDriving(world_, localization::MclState::kLocalized, offset, 200.0, seed, &goal), 0)
+        << "seed " << seed;
+  }
+}
+
+
+// Exploring with a converging estimate, from free starts next to desks: the ring's cones
+// leave blind wedges ahead of the body's edges, and a desk top's corner met at a slant
+// echoes in none of them. These 13 of 1500 random 30 s runs hit a corner before the map's
+// obstacles near the estimate counted (NavigatorOptions::explore_map_obstacles) and the
+// echo trail aged only while moving (SonarAvoidanceOptions::echo_trail_s); all 1500 pass
+// now (19 hit one before either change).
+TEST_F(NavigatorClosedLoop, ExploringKeepsOffDeskCornersTheConesDoNotSee) {
+  grid::DistanceFieldOptions df_options;
+  df_options.unknown_is_occupied = true;
+  const grid::DistanceField clearance(SonarGroundTruthMap(world_), df_options);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> ux(0.3, 11.7), uy(0.3, 7.7), ut(-M_PI, M_PI);
+  const std::set<int> hit_before = {11, 209, 213, 264, 298, 575, 677, 905, 934, 1118, 1134, 1334, 1415};
+  for (int run = 0; run <= *hit_before.rbegin(); ++run) {
+    geometry::Pose2 start;
+    do {
+      const double x = ux(rng), y = uy(rng), theta = ut(rng);
+      start = {x, y, theta};
+    } while (clearance.At(start.translation()) < 0.3);
+    if (!hit_before.count(run)) continue;
+    World world = world_;
+    world.robots[0].start = start;
+    EXPECT_EQ(CollisionsDriving(world, localization::MclState::kConverging, {}, 30.0, 100 + run, nullptr), 0)
+        << "run " << run << " from " << start.x << " " << start.y << " " << start.theta;
   }
 }
 
