@@ -1,6 +1,10 @@
 // localize-eval [--worlds classroom,office,willow] [--runs N] [--seed S] [--no-kidnap]
 //               [--kidnap-after-m M]   (travel tracked after convergence, before the kidnapping)
 //               [--map MAP.yaml]   (localize on this map, e.g. the rig's sonar map; one world)
+//               [--drive-on-estimate]   (the navigator drives on the filter's estimate and
+//                 explores until localized, as fleet-agent does; default: on the true pose)
+//               [--start-robot ID]   (every run starts at that world robot's start)
+//               [--explore-heading-gain G]   (exploring: heading hold gain, 1/s; 0: random curvature)
 //               [--png-dir DIR]   (a picture of every run: trajectories and particle clouds)
 //               [--samples-dir DIR]   (every run's updates as CSV: t, travel, truth, estimate, state)
 //               [--compare-laser [--laser-sigma M] [--laser-exponent E] [--laser-beams N]]
@@ -93,7 +97,7 @@ bool WriteSamples(const std::string& path, const std::vector<sim::LocalizationSa
 }  // namespace
 
 int main(int argc, char** argv) {
-  Flags flags(argc, argv, {"no-kidnap", "wander", "compare-laser", "filter-truth", "evidence-scatter-only", "no-rival-audit", "print-audits", "no-suspicion-doubt",
+  Flags flags(argc, argv, {"no-kidnap", "drive-on-estimate", "wander", "compare-laser", "filter-truth", "evidence-scatter-only", "no-rival-audit", "print-audits", "no-suspicion-doubt",
                            "bystanders-known", "misfit-without-evidence"});
   const auto worlds = Split(flags.String("worlds", "classroom,office,willow"));
   const int runs = static_cast<int>(flags.Int("runs", 20));
@@ -104,6 +108,14 @@ int main(int argc, char** argv) {
   const std::string png_dir = flags.String("png-dir", "");
   const std::string samples_dir = flags.String("samples-dir", "");
   const bool wander = flags.Bool("wander");
+  // --drive-on-estimate: the navigator drives on the filter's estimate (explores until
+  // localized), as fleet-agent does; without it, on the true pose.
+  const bool drive_on_estimate = flags.Bool("drive-on-estimate");
+  // --start-robot ID: every run starts at that world robot's start (not a random free pose).
+  const std::string start_robot = flags.String("start-robot", "");
+  // --explore-heading-gain G: the exploring navigator's WanderOptions::heading_hold_gain (0: off).
+  const double explore_heading_gain =
+      flags.Double("explore-heading-gain", navigation::NavigatorOptions{}.explore.heading_hold_gain);
   // --bystanders N: N more robots wander in the world (unmapped obstacles in front of the sonars).
   const int bystanders = static_cast<int>(flags.Int("bystanders", 0));
   // --bystanders-known: the filter hears where they are (as a fleet robot hears its peers).
@@ -222,6 +234,17 @@ int main(int argc, char** argv) {
         return 1;
       }
     }
+    int start_index = 0;
+    if (!start_robot.empty()) {
+      start_index = -1;
+      for (size_t i = 0; i < world->robots.size(); ++i)
+        if (world->robots[i].id == start_robot) start_index = static_cast<int>(i);
+      if (start_index < 0) {
+        std::fprintf(stderr, "localize-eval: --start-robot %s: world '%s' has no such robot\n", start_robot.c_str(),
+                     name.c_str());
+        return 2;
+      }
+    }
     const auto t0 = std::chrono::steady_clock::now();
     const robot::RobotModel& model = world->robots[0].nominal;
     std::optional<robot::RobotModel> calibrated;
@@ -263,6 +286,12 @@ int main(int argc, char** argv) {
       o.filter_uses_truth = filter_truth;
       o.filter_model = calibrated;
       o.goal_directed = !wander;
+      o.drive_on_estimate = drive_on_estimate;
+      o.navigator.explore.heading_hold_gain = explore_heading_gain;
+      if (!start_robot.empty()) {
+        o.random_start = false;
+        o.robot = start_index;
+      }
       o.bystanders = bystanders;
       o.bystanders_known = bystanders_known;
       o.print_audits = print_audits;

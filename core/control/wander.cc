@@ -34,6 +34,7 @@ void Wander::RestartClock() {
   backup_until_utime_ = -1;
   next_wander_utime_ = 0;
   turn_direction_ = 0;
+  has_heading_ = false;
   last_ = {};
 }
 
@@ -55,22 +56,33 @@ kinematics::Twist Wander::Command(int64_t utime) {
     turn_direction_ = u(rng_) > 0 ? 1 : -1;
     progress_utime_ = -1;
   }
+  const bool hold = options_.heading_hold_gain > 0.0;
+  if (hold && !has_heading_) {
+    heading_ = odom_.theta;
+    has_heading_ = true;
+  }
   if (utime < backup_until_utime_) {
     cmd = {-0.5 * options_.cruise_v_mps, turn_direction_ * options_.turn_omega_radps};
+    heading_ = odom_.theta;
     last_ = cmd;
     return cmd;
   }
 
   if (utime >= next_wander_utime_) {
     wander_omega_ = options_.wander_omega_radps * u(rng_);
+    heading_ = geometry::NormalizeAngle(heading_ + options_.heading_jitter_rad * u(rng_));
     next_wander_utime_ = utime + static_cast<int64_t>(options_.wander_change_s * 1e6);
   }
+  if (hold)
+    wander_omega_ = std::clamp(options_.heading_hold_gain * geometry::NormalizeAngle(heading_ - odom_.theta),
+                               -0.5 * options_.turn_omega_radps, 0.5 * options_.turn_omega_radps);
   const double front = Nearest(-50 * deg, 50 * deg);
   const double left = Nearest(20 * deg, 160 * deg);
   const double right = Nearest(-160 * deg, -20 * deg);
   if (front < options_.stop_distance_m) {
     if (turn_direction_ == 0) turn_direction_ = left >= right ? 1 : -1;
     cmd = {0.0, turn_direction_ * options_.turn_omega_radps};
+    heading_ = odom_.theta;  // leaves in the direction it turned to
   } else {
     turn_direction_ = 0;
     const double slow = std::clamp((front - options_.stop_distance_m) /

@@ -23,6 +23,17 @@ struct WanderOptions {
   double backup_time_s = 1.2;
   double wander_change_s = 2.0;    // how often the random curvature changes
   double wander_omega_radps = 0.3; // max random curvature
+  // Heading hold (> 0, 1/s): instead of a random curvature, it steers back to a held
+  // heading (odometry frame) at this gain, the heading taking a random step of up to
+  // heading_jitter_rad every wander_change_s; after turning away from an obstacle or
+  // backing up it holds the heading it then has. Straight legs, bouncing off what is in
+  // the way, cover more ground than a random curvature (a robot exploring to localize
+  // between desks circled in a 1 m square for minutes). Off by default: exploring to
+  // localize with it (gain 1) converged more often in the office but was falsely localized
+  // more often too (localize-eval --drive-on-estimate, 50 runs: 84 % / 6.6 % against
+  // 80 % / 2.7 %; docs/exploring.md). 0: off.
+  double heading_hold_gain = 0.0;
+  double heading_jitter_rad = 0.35;
 };
 
 class Wander {
@@ -51,6 +62,8 @@ class Wander {
   int64_t next_wander_utime_ = 0;
   double wander_omega_ = 0.0;
   int turn_direction_ = 0;  // latched while turning away from an obstacle
+  bool has_heading_ = false;
+  double heading_ = 0.0;    // held heading, odometry frame (heading_hold_gain > 0)
   kinematics::Twist last_;
 };
 

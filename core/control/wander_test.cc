@@ -248,5 +248,36 @@ TEST(WanderTest, DeterministicForASeed) {
   EXPECT_TRUE(differs);
 }
 
+// Open floor for 60 s, the commands integrated as the robot would drive them: how far it
+// got from its start, per metre driven.
+double Straightness(const WanderOptions& opt, uint64_t seed) {
+  Wander w(opt, Ring(), seed);
+  geometry::Pose2 pose;
+  double driven_m = 0.0;
+  for (int64_t t = 0; t < 60000000; t += kStepUs) {
+    w.OnSonar(Scan({}));
+    sensors::OdometryMeasurement o;
+    o.pose = pose;
+    w.OnOdometry(o);
+    const kinematics::Twist cmd = w.Command(t);
+    pose = kinematics::IntegrateArc(pose, cmd.v_mps * kStepUs * 1e-6, cmd.omega_radps * kStepUs * 1e-6);
+    driven_m += std::abs(cmd.v_mps) * kStepUs * 1e-6;
+  }
+  return pose.translation().norm() / driven_m;
+}
+
+// Heading hold drives straighter legs than the random curvature.
+TEST(WanderTest, HeadingHoldDrivesStraightLegs) {
+  WanderOptions hold;
+  hold.heading_hold_gain = 1.0;
+  double held = 0.0, curved = 0.0;
+  for (uint64_t seed = 1; seed <= 10; ++seed) {
+    held += Straightness(hold, seed) / 10;
+    curved += Straightness(WanderOptions{}, seed) / 10;
+  }
+  EXPECT_GT(held, 0.85);  // 0.91 when written
+  EXPECT_GT(held - curved, 0.1) << curved;  // 0.74
+}
+
 }  // namespace
 }  // namespace sonarfleet::control

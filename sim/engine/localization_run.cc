@@ -198,11 +198,14 @@ LocalizationRunResult RunLocalization(const World& world, std::shared_ptr<const 
     }
     if (step % 5 == 0) {
       if (driver) {
-        localization::MclEstimate truth_estimate;
-        truth_estimate.pose = sim.state(0).pose;
-        truth_estimate.state = localization::MclState::kLocalized;
-        if (!driver->goal()) next_goal(sim.state(0).pose);
-        const auto nav = driver->Step(sim.utime(), truth_estimate, sim.state(0).twist, 0.05);
+        localization::MclEstimate drive_estimate = localizer.estimate();
+        if (!o.drive_on_estimate) {
+          drive_estimate.pose = sim.state(0).pose;
+          drive_estimate.state = localization::MclState::kLocalized;
+        }
+        const bool localized = drive_estimate.state == localization::MclState::kLocalized;
+        if (localized && !driver->goal()) next_goal(drive_estimate.pose);
+        const auto nav = driver->Step(sim.utime(), drive_estimate, sim.state(0).twist, 0.05);
         if (nav.state == navigation::NavState::kArrived && !sonar_done) ++r.goals_reached;
         sim.SetCommand(0, nav.twist);
       } else {

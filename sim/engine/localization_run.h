@@ -28,6 +28,11 @@ struct LocalizationRunOptions {
   // How the robot moves, independently of the filter under test: true = to random goals
   // through the building (a navigator fed with the TRUE pose), false = sonar wandering.
   bool goal_directed = true;
+  // With goal_directed: the navigator drives on the FILTER's estimate, as fleet-agent does
+  // (it explores on its sonars until localized, then goes to random goals from where it
+  // believes it is). This measures the whole agent loop, exploration included; false
+  // measures the filter alone on a drive through the building.
+  bool drive_on_estimate = false;
   double min_goal_distance_m = 4.0;
   double max_travel_m = 40.0;         // give up after this much travel...
   double max_sim_time_s = 600.0;      // ...or this much time (a robot that cannot move)
