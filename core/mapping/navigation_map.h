@@ -39,7 +39,11 @@ struct NavigationMapOptions {
   // sonar heard a top there.
   double min_heard_fraction = 0.1;
   int cluster_join_cells = 3;        // sonar-only cells this near (Chebyshev) are one cluster
-  int min_cluster_cells = 6;         // smaller sonar-only clusters are dropped (a stray echo)
+  // Smaller sonar-only clusters are dropped: stray echoes, such as the short arcs that late
+  // echoes in a room's corner leave (0.3-0.5 m). Glass panes are longer. At 6 such arcs near
+  // the classroom's north wall kept a robot starting in the north-west corner "localized" at
+  // the mirror place for 12 % of its updates (docs/exploring.md); at 12, none.
+  int min_cluster_cells = 12;
 };
 
 struct NavigationMapStats {

@@ -106,6 +106,22 @@ TEST(NavigationMapTest, ATableWithOneLegUnseenIsClosedToo) {
   EXPECT_EQ(without->stats.tables, 2);
 }
 
+// A sonar-only arc shorter than min_cluster_cells (0.45 m, away from everything the laser
+// saw) is a stray echo and goes; a glass pane (2 m) stays.
+TEST(NavigationMapTest, DropsShortStrayArcsAndKeepsGlass) {
+  Scene s = MakeScene(false);
+  for (int k = 0; k < 9; ++k) s.sonar.SetProbability(20 + k, 140 - k / 3, 0.99);  // x 1.0-1.4 m, y 6.9-7.0 m
+  const auto nav = FinishNavigationMap(s.sonar, s.laser, s.path);
+  ASSERT_TRUE(nav.ok()) << nav.error();
+  for (int k = 0; k < 9; ++k) EXPECT_FALSE(nav->map.IsOccupied(20 + k, 140 - k / 3)) << k;
+  EXPECT_TRUE(nav->map.IsOccupied(140, 158));
+  NavigationMapOptions lax;
+  lax.min_cluster_cells = 6;
+  const auto kept = FinishNavigationMap(s.sonar, s.laser, s.path, lax);
+  ASSERT_TRUE(kept.ok());
+  EXPECT_TRUE(kept->map.IsOccupied(24, 139));
+}
+
 TEST(NavigationMapTest, RefusesMapsOfDifferentGeometry) {
   const Scene s = MakeScene(false);
   const auto nav = FinishNavigationMap(s.sonar, testing_support::WalledRoom(100, 160), s.path);
