@@ -5,6 +5,7 @@
 //                 explores until localized, as fleet-agent does; default: on the true pose)
 //               [--start-robot ID]   (every run starts at that world robot's start)
 //               [--explore-heading-gain G]   (exploring: heading hold gain, 1/s; 0: random curvature)
+//               [--explore-wall-after S]   (exploring: follow a wall after S s of wandering; 0: never)
 //               [--png-dir DIR]   (a picture of every run: trajectories and particle clouds)
 //               [--samples-dir DIR]   (every run's updates as CSV: t, travel, truth, estimate, state)
 //               [--compare-laser [--laser-sigma M] [--laser-exponent E] [--laser-beams N]]
@@ -114,6 +115,9 @@ int main(int argc, char** argv) {
   // --start-robot ID: every run starts at that world robot's start (not a random free pose).
   const std::string start_robot = flags.String("start-robot", "");
   // --explore-heading-gain G: the exploring navigator's WanderOptions::heading_hold_gain (0: off).
+  // --explore-wall-after S: the exploring navigator's WanderOptions::wall_follow_after_s (0: never).
+  const double explore_wall_after_s =
+      flags.Double("explore-wall-after", navigation::NavigatorOptions{}.explore.wall_follow_after_s);
   const double explore_heading_gain =
       flags.Double("explore-heading-gain", navigation::NavigatorOptions{}.explore.heading_hold_gain);
   // --bystanders N: N more robots wander in the world (unmapped obstacles in front of the sonars).
@@ -288,6 +292,7 @@ int main(int argc, char** argv) {
       o.goal_directed = !wander;
       o.drive_on_estimate = drive_on_estimate;
       o.navigator.explore.heading_hold_gain = explore_heading_gain;
+      o.navigator.explore.wall_follow_after_s = explore_wall_after_s;
       if (!start_robot.empty()) {
         o.random_start = false;
         o.robot = start_index;

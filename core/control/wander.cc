@@ -35,13 +35,40 @@ void Wander::RestartClock() {
   next_wander_utime_ = 0;
   turn_direction_ = 0;
   has_heading_ = false;
+  last_command_utime_ = -1;
   last_ = {};
+}
+
+kinematics::Twist Wander::FollowWall(double deg) {
+  const int s = wall_side_;
+  const double front = Nearest(-20 * deg, 20 * deg);
+  // The wall's distance from the centre: the side sonar's echo, or the diagonal one's as if
+  // the wall were parallel; the nearer of the two.
+  const double lo_side = s > 0 ? 70 * deg : -110 * deg, hi_side = s > 0 ? 110 * deg : -70 * deg;
+  const double lo_diag = s > 0 ? 25 * deg : -65 * deg, hi_diag = s > 0 ? 65 * deg : -25 * deg;
+  double ring_m = 0.0;
+  for (const auto& m : mounts_) ring_m = std::max(ring_m, m.pose.translation().norm());
+  const double wall_m = std::min(Nearest(lo_side, hi_side) + ring_m, (Nearest(lo_diag, hi_diag) + ring_m) * std::sqrt(0.5));
+  kinematics::Twist cmd;
+  if (front < options_.stop_distance_m) {
+    cmd = {0.0, -s * options_.turn_omega_radps};
+  } else {
+    const double slow = std::clamp((front - options_.stop_distance_m) /
+                                       (options_.slow_distance_m - options_.stop_distance_m), 0.3, 1.0);
+    cmd.v_mps = options_.cruise_v_mps * slow;
+    cmd.omega_radps = std::clamp(-s * options_.wall_gain_radps_per_m * (options_.wall_distance_m - wall_m),
+                                 -0.5 * options_.turn_omega_radps, 0.5 * options_.turn_omega_radps);
+  }
+  heading_ = odom_.theta;
+  return cmd;
 }
 
 kinematics::Twist Wander::Command(int64_t utime) {
   const double deg = M_PI / 180.0;
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   kinematics::Twist cmd;
+  if (last_command_utime_ >= 0) clock_s_ += std::clamp((utime - last_command_utime_) * 1e-6, 0.0, 0.5);
+  last_command_utime_ = utime;
 
   // Stuck: the robot is told to move but its wheels report (almost) no progress.
   const bool idle = std::abs(last_.v_mps) < 0.02 && std::abs(last_.omega_radps) < 0.05;
@@ -68,6 +95,22 @@ kinematics::Twist Wander::Command(int64_t utime) {
     return cmd;
   }
 
+  if (options_.wall_follow_after_s > 0.0) {
+    const double in_mode_s = clock_s_ - mode_start_s_;
+    if (!following_wall_ && in_mode_s >= options_.wall_follow_after_s) {
+      following_wall_ = true;
+      mode_start_s_ = clock_s_;
+      wall_side_ = u(rng_) > 0 ? 1 : -1;
+    } else if (following_wall_ && in_mode_s >= options_.wall_follow_s) {
+      following_wall_ = false;
+      mode_start_s_ = clock_s_;
+    }
+    if (following_wall_) {
+      cmd = FollowWall(deg);
+      last_ = cmd;
+      return cmd;
+    }
+  }
   if (utime >= next_wander_utime_) {
     wander_omega_ = options_.wander_omega_radps * u(rng_);
     heading_ = geometry::NormalizeAngle(heading_ + options_.heading_jitter_rad * u(rng_));

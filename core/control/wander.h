@@ -34,7 +34,23 @@ struct WanderOptions {
   // 80 % / 2.7 %; docs/exploring.md). 0: off.
   double heading_hold_gain = 0.0;
   double heading_jitter_rad = 0.35;
+  // Wall following (> 0): after wandering this long (time spent in Command, s) it follows a
+  // wall on a side drawn at random for wall_follow_s, keeping wall_distance_m between the
+  // wall and its centre (from the side and diagonal sonars on that side, at
+  // wall_gain_radps_per_m), turning away on the spot when the front sonar echoes closer than
+  // stop_distance_m and toward the side when the wall ends: a wall leads round the room
+  // and out through its door. Then it wanders again. A robot exploring to localize in a
+  // small office wandered inside it for 40 m, and the offices along a corridor look alike
+  // from inside. Off by default: exploring with it after 20 s converged more often in the
+  // office (95 % against 85 %) but it rounds desk ends toward corners the cones do not see,
+  // and hit one in NavigatorClosedLoop.ExploresToLocalizeWithoutCollisions (docs/exploring.md).
+  // 0: never.
+  double wall_follow_after_s = 0.0;
+  double wall_follow_s = 40.0;
+  double wall_distance_m = 0.45;
+  double wall_gain_radps_per_m = 2.0;
 };
+
 
 class Wander {
  public:
@@ -47,6 +63,8 @@ class Wander {
   // The clock changed source (e.g. wall clock to a simulator's, far smaller): its timers
   // (a back-up, the stuck watch, the next random curvature) start afresh.
   void RestartClock();
+  bool following_wall() const { return following_wall_; }
+  int wall_side() const { return wall_side_; }  // +1: the wall on its left
 
  private:
   double Nearest(double min_angle_rad, double max_angle_rad) const;
@@ -62,6 +80,13 @@ class Wander {
   int64_t next_wander_utime_ = 0;
   double wander_omega_ = 0.0;
   int turn_direction_ = 0;  // latched while turning away from an obstacle
+  // Wall following: command time (s), when the current mode began, the wall's side (+1 left).
+  double clock_s_ = 0.0;
+  int64_t last_command_utime_ = -1;
+  double mode_start_s_ = 0.0;
+  bool following_wall_ = false;
+  int wall_side_ = 1;
+  kinematics::Twist FollowWall(double deg);
   bool has_heading_ = false;
   double heading_ = 0.0;    // held heading, odometry frame (heading_hold_gain > 0)
   kinematics::Twist last_;

@@ -279,5 +279,37 @@ TEST(WanderTest, HeadingHoldDrivesStraightLegs) {
   EXPECT_GT(held - curved, 0.1) << curved;  // 0.74
 }
 
+// After wall_follow_after_s of wandering it follows a wall for wall_follow_s: away from it
+// when too close, toward its side when the wall ends (round a corner, out through a door),
+// turning away on the spot when the front is blocked; then it wanders again.
+TEST(WanderTest, FollowsAWallForAWhileThenWandersAgain) {
+  WanderOptions opt;
+  opt.wall_follow_after_s = 1.0;
+  opt.wall_follow_s = 2.0;
+  Wander w(opt, Ring(), 3);
+  w.OnOdometry(Odom(0.0));
+  int64_t t = 0;
+  for (; !w.following_wall() && t < 5000000; t += kStepUs) w.Command(t);
+  ASSERT_TRUE(w.following_wall());
+  EXPECT_NEAR(t * 1e-6, 1.1, 0.11);
+  const int s = w.wall_side();
+  const int side_sonar = s > 0 ? 2 : 6, diag_sonar = s > 0 ? 1 : 7;
+  w.OnSonar(Scan({{side_sonar, 0.15}, {diag_sonar, 0.3}}));  // 0.3 m from the centre: too close
+  kinematics::Twist cmd = w.Command(t);
+  EXPECT_GT(cmd.v_mps, 0.0);
+  EXPECT_LT(s * cmd.omega_radps, 0.0) << "turns away from the wall";
+  w.OnSonar(Scan({{side_sonar, 0.30}, {diag_sonar, 0.48}}));  // 0.45 m: on track
+  EXPECT_NEAR(w.Command(t += kStepUs).omega_radps, 0.0, 0.1);
+  w.OnSonar(Scan({}));  // the wall ended
+  EXPECT_GT(s * w.Command(t += kStepUs).omega_radps, 0.0) << "turns toward where the wall was";
+  w.OnSonar(Scan({{0, 0.2}}));  // blocked ahead
+  cmd = w.Command(t += kStepUs);
+  EXPECT_EQ(cmd.v_mps, 0.0);
+  EXPECT_EQ(s * cmd.omega_radps, -opt.turn_omega_radps);
+  w.OnSonar(Scan({}));
+  for (int k = 0; k < 25; ++k) w.Command(t += kStepUs);
+  EXPECT_FALSE(w.following_wall());
+}
+
 }  // namespace
 }  // namespace sonarfleet::control
