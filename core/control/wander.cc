@@ -5,9 +5,20 @@
 #include <limits>
 
 namespace sonarfleet::control {
+namespace {
+constexpr double kDeg = M_PI / 180.0;
+}  // namespace
 
 Wander::Wander(const WanderOptions& options, std::vector<robot::SonarMount> mounts, uint64_t seed)
-    : options_(options), mounts_(std::move(mounts)), rng_(seed) {}
+    : options_(options), mounts_(std::move(mounts)), rng_(seed) {
+  for (const auto& m : mounts_) ring_m_ = std::max(ring_m_, m.pose.translation().norm());
+}
+
+double Wander::CruiseSpeed(double front_m) const {
+  const double slow = std::clamp((front_m - options_.stop_distance_m) /
+                                     (options_.slow_distance_m - options_.stop_distance_m), 0.3, 1.0);
+  return options_.cruise_v_mps * slow;
+}
 
 void Wander::OnSonar(const sensors::SonarScan& scan) {
   for (const auto& r : scan.readings)
@@ -39,23 +50,19 @@ void Wander::RestartClock() {
   last_ = {};
 }
 
-kinematics::Twist Wander::FollowWall(double deg) {
+kinematics::Twist Wander::FollowWall() {
   const int s = wall_side_;
-  const double front = Nearest(-20 * deg, 20 * deg);
+  const double front = Nearest(-20 * kDeg, 20 * kDeg);
   // The wall's distance from the centre: the side sonar's echo, or the diagonal one's as if
   // the wall were parallel; the nearer of the two.
-  const double lo_side = s > 0 ? 70 * deg : -110 * deg, hi_side = s > 0 ? 110 * deg : -70 * deg;
-  const double lo_diag = s > 0 ? 25 * deg : -65 * deg, hi_diag = s > 0 ? 65 * deg : -25 * deg;
-  double ring_m = 0.0;
-  for (const auto& m : mounts_) ring_m = std::max(ring_m, m.pose.translation().norm());
-  const double wall_m = std::min(Nearest(lo_side, hi_side) + ring_m, (Nearest(lo_diag, hi_diag) + ring_m) * std::sqrt(0.5));
+  const double side = s > 0 ? Nearest(70 * kDeg, 110 * kDeg) : Nearest(-110 * kDeg, -70 * kDeg);
+  const double diag = s > 0 ? Nearest(25 * kDeg, 65 * kDeg) : Nearest(-65 * kDeg, -25 * kDeg);
+  const double wall_m = std::min(side + ring_m_, (diag + ring_m_) * std::sqrt(0.5));
   kinematics::Twist cmd;
   if (front < options_.stop_distance_m) {
     cmd = {0.0, -s * options_.turn_omega_radps};
   } else {
-    const double slow = std::clamp((front - options_.stop_distance_m) /
-                                       (options_.slow_distance_m - options_.stop_distance_m), 0.3, 1.0);
-    cmd.v_mps = options_.cruise_v_mps * slow;
+    cmd.v_mps = CruiseSpeed(front);
     cmd.omega_radps = std::clamp(-s * options_.wall_gain_radps_per_m * (options_.wall_distance_m - wall_m),
                                  -0.5 * options_.turn_omega_radps, 0.5 * options_.turn_omega_radps);
   }
@@ -64,7 +71,6 @@ kinematics::Twist Wander::FollowWall(double deg) {
 }
 
 kinematics::Twist Wander::Command(int64_t utime) {
-  const double deg = M_PI / 180.0;
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   kinematics::Twist cmd;
   if (last_command_utime_ >= 0) clock_s_ += std::clamp((utime - last_command_utime_) * 1e-6, 0.0, 0.5);
@@ -106,7 +112,7 @@ kinematics::Twist Wander::Command(int64_t utime) {
       mode_start_s_ = clock_s_;
     }
     if (following_wall_) {
-      cmd = FollowWall(deg);
+      cmd = FollowWall();
       last_ = cmd;
       return cmd;
     }
@@ -119,18 +125,16 @@ kinematics::Twist Wander::Command(int64_t utime) {
   if (hold)
     wander_omega_ = std::clamp(options_.heading_hold_gain * geometry::NormalizeAngle(heading_ - odom_.theta),
                                -0.5 * options_.turn_omega_radps, 0.5 * options_.turn_omega_radps);
-  const double front = Nearest(-50 * deg, 50 * deg);
-  const double left = Nearest(20 * deg, 160 * deg);
-  const double right = Nearest(-160 * deg, -20 * deg);
+  const double front = Nearest(-50 * kDeg, 50 * kDeg);
+  const double left = Nearest(20 * kDeg, 160 * kDeg);
+  const double right = Nearest(-160 * kDeg, -20 * kDeg);
   if (front < options_.stop_distance_m) {
     if (turn_direction_ == 0) turn_direction_ = left >= right ? 1 : -1;
     cmd = {0.0, turn_direction_ * options_.turn_omega_radps};
     heading_ = odom_.theta;  // leaves in the direction it turned to
   } else {
     turn_direction_ = 0;
-    const double slow = std::clamp((front - options_.stop_distance_m) /
-                                       (options_.slow_distance_m - options_.stop_distance_m), 0.3, 1.0);
-    cmd.v_mps = options_.cruise_v_mps * slow;
+    cmd.v_mps = CruiseSpeed(front);
     cmd.omega_radps = wander_omega_;
     if (left < options_.side_distance_m) cmd.omega_radps -= 0.6 * options_.turn_omega_radps;
     if (right < options_.side_distance_m) cmd.omega_radps += 0.6 * options_.turn_omega_radps;

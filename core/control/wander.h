@@ -51,7 +51,6 @@ struct WanderOptions {
   double wall_gain_radps_per_m = 2.0;
 };
 
-
 class Wander {
  public:
   Wander(const WanderOptions& options, std::vector<robot::SonarMount> mounts, uint64_t seed);
@@ -68,9 +67,13 @@ class Wander {
 
  private:
   double Nearest(double min_angle_rad, double max_angle_rad) const;
+  // Cruise speed, slowed linearly between slow_distance_m and stop_distance_m of the front echo.
+  double CruiseSpeed(double front_m) const;
+  kinematics::Twist FollowWall();
 
   WanderOptions options_;
   std::vector<robot::SonarMount> mounts_;
+  double ring_m_ = 0.0;  // the farthest mount from the centre
   std::mt19937_64 rng_;
   std::map<int, double> range_m_;  // latest echo per sonar index (no echo = max range)
   geometry::Pose2 odom_;
@@ -86,7 +89,6 @@ class Wander {
   double mode_start_s_ = 0.0;
   bool following_wall_ = false;
   int wall_side_ = 1;
-  kinematics::Twist FollowWall(double deg);
   bool has_heading_ = false;
   double heading_ = 0.0;    // held heading, odometry frame (heading_hold_gain > 0)
   kinematics::Twist last_;
