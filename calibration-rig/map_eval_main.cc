@@ -1,4 +1,7 @@
-// map-eval [--worlds office,classroom] [--poses chain|truth] [--no-wall-refinement] [--loop-closure] [--seed S] [--spacing M] [--passes 1|2] [--out-dir DIR]
+// map-eval [--worlds office,classroom] [--poses chain|truth] [--walls rigid|full|off] [--loop-closure] [--seed S] [--spacing M] [--passes 1|2] [--out-dir DIR]
+//          [--trajectory-out NAME]   (DIR/<world>-NAME: utime, SLAM pose, true pose per scan)
+//          [--slam-prior-weight W] [--slam-prior-rot W]   (the survey's odometry prior, for experiments)
+//          [--align-to-truth]   (diagnosis: the SLAM trajectory rigidly aligned to the truth before mapping)
 //          [--max-sim-s S] [--occupied L] [--free L] [--free-at-echo W] [--arc-half-thickness M]
 //          [--arc-on-free W] [--no-echo-clearing M]   (the mapper's options, for experiments)
 // Sonar mapping with known poses in simulation (issue 3 item 5): the laser reference robot
@@ -34,6 +37,7 @@
 #include "core/mapping/map_comparison.h"
 #include "core/mapping/map_figure.h"
 #include "core/mapping/sonar_mapper.h"
+#include "core/slam/trajectory_metrics.h"
 #include "sim/engine/calibration_run.h"
 #include "sim/engine/coverage_run.h"
 
@@ -50,7 +54,7 @@ std::string Fmt(const char* format, double v) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  Flags flags(argc, argv, {"no-wall-refinement", "loop-closure"});
+  Flags flags(argc, argv, {"loop-closure", "align-to-truth"});
   const auto worlds = Split(flags.String("worlds", "office,classroom"));
   const uint64_t seed = static_cast<uint64_t>(flags.Int("seed", 1));
   const double spacing = flags.Double("spacing", 1.5);
@@ -58,9 +62,16 @@ int main(int argc, char** argv) {
   const std::string out_dir = flags.String("out-dir", "sonar-map");
   const std::string model_name = flags.String("model", "reference");
   const std::string poses = flags.String("poses", "chain");
-  const bool refine_on_walls = !flags.Bool("no-wall-refinement");
+  const rig::SlamReferenceOptions survey_options = rig::SurveySlamReferenceOptions();
+  const std::string walls = flags.String("walls", "rigid");  // the survey's; the calibration run's is full
   const bool loop_closure = flags.Bool("loop-closure");  // the rig's default: off (slam_reference.h)
   const double max_sim_s = flags.Double("max-sim-s", sim::CoverageRunOptions().max_sim_time_s);
+  const std::string trajectory_out = flags.String("trajectory-out", "");
+  // A diagnosis, not the rig: the SLAM trajectory rigidly aligned to the truth before mapping
+  // (what the map would score without the SLAM's constant offset from its first scans).
+  const bool align_to_truth = flags.Bool("align-to-truth");
+  const double slam_prior_weight = flags.Double("slam-prior-weight", survey_options.slam.matcher.prior_translation_weight);
+  const double slam_prior_rot = flags.Double("slam-prior-rot", survey_options.slam.matcher.prior_rotation_weight);
   mapping::SonarMapperOptions so;
   so.occupied_log_odds = flags.Double("occupied", so.occupied_log_odds);
   so.free_log_odds = flags.Double("free", so.free_log_odds);
@@ -77,6 +88,10 @@ int main(int argc, char** argv) {
   loop_options.max_search_window_m = flags.Double("loop-window-m", loop_options.max_search_window_m);
   if (const std::string e = flags.Errors(); !e.empty()) {
     std::fprintf(stderr, "map-eval: %s\n", e.c_str());
+    return 2;
+  }
+  if (walls != "rigid" && walls != "full" && walls != "off") {
+    std::fprintf(stderr, "map-eval: --walls must be rigid, full or off, not '%s'\n", walls.c_str());
     return 2;
   }
   if (poses != "chain" && poses != "truth") {
@@ -189,8 +204,11 @@ int main(int argc, char** argv) {
       const auto dead_reckoned = calibration::IntegrateEncoders(ticks, mapping_model.kinematics);
       std::vector<sensors::OdometryMeasurement> odometry = run.odometry;
       for (size_t i = 0; i < odometry.size(); ++i) odometry[i].pose = dead_reckoned[i].pose;
-      rig::SlamReferenceOptions ro;
-      ro.refine_on_walls = refine_on_walls;
+      rig::SlamReferenceOptions ro = survey_options;  // calibrated wheels: as `slam --rig --calibration`
+      ro.refine_on_walls = walls != "off";
+      ro.walls_rigid_only = walls == "rigid";
+      ro.slam.matcher.prior_translation_weight = slam_prior_weight;
+      ro.slam.matcher.prior_rotation_weight = slam_prior_rot;
       ro.loop_closure = loop_closure;
       ro.loop = loop_options;
       rig::SlamReferenceStats rs;
@@ -204,7 +222,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "map-eval: %s: no SLAM trajectory\n", name.c_str());
         return 1;
       }
-      const geometry::Pose2 world_from_slam = *start * slam.front().pose.Inverse();
+      const geometry::Pose2 world_from_slam = *start * rs.first_scan_pose.Inverse();
       double se = 0.0;
       int n = 0;
       for (const auto& p : slam) {
@@ -217,6 +235,30 @@ int main(int argc, char** argv) {
         }
       }
       slam_ate_m = n > 0 ? std::sqrt(se / n) : NAN;
+      if (align_to_truth) {
+        std::vector<geometry::Pose2> est, ref;
+        for (const auto& p : slam_poses)
+          if (const auto t = truth_trajectory.At(p.utime)) est.push_back(p.pose), ref.push_back(*t);
+        if (const auto align = slam::AlignPositions(est, ref)) {
+          for (auto& p : slam_poses) p.pose = *align * p.pose;
+          std::fprintf(stderr, "%-10s DIAGNOSIS: the SLAM trajectory moved by (%.3f m, %.3f m, %.3f deg) onto the truth\n",
+                       name.c_str(), align->x, align->y, align->theta * 180.0 / M_PI);
+        }
+      }
+      if (!trajectory_out.empty()) {
+        const std::string path = out_dir + "/" + name + "-" + trajectory_out;
+        if (FILE* f = std::fopen(path.c_str(), "w")) {
+          std::fprintf(f, "# utime slam_x slam_y slam_theta true_x true_y true_theta\n");
+          for (const auto& p : slam_poses)
+            if (const auto t = truth_trajectory.At(p.utime))
+              std::fprintf(f, "%lld %.4f %.4f %.5f %.4f %.4f %.5f\n", static_cast<long long>(p.utime), p.pose.x,
+                           p.pose.y, p.pose.theta, t->x, t->y, t->theta);
+          std::fclose(f);
+          std::printf("wrote: %s\n", path.c_str());
+        } else {
+          std::fprintf(stderr, "map-eval: cannot write %s\n", path.c_str());
+        }
+      }
       std::fprintf(stderr, "%-10s laser SLAM: %d scans (%d degenerate, %d poor, %d failed), %d walls, %d loop closures (%d rejected, %d keyframes), %.1f s CPU, position RMSE vs truth %.3f m (from the start pose, no alignment)\n",
                    name.c_str(), rs.scans, rs.degenerate, rs.poor, rs.failed, rs.walls.walls,
                    rs.loop.closures_added - rs.loop.closures_rejected, rs.loop.closures_rejected, rs.loop.keyframes,

@@ -103,7 +103,7 @@ int FinishSurvey(const OnlineRigNode& node, const std::string& log_path, const s
                  const std::string& robot_id, const std::string& model_name, const std::string& calibration_path,
                  const std::vector<geometry::StampedPose>& trajectory, double drive_wall_s, Clock::time_point chain_start) {
   const std::string trajectory_path = out_dir + "/survey-trajectory.txt";
-  if (auto s = io::SaveTrajectory(trajectory_path, trajectory, "calibration-rig drive --mode survey: SLAM refined on the walls");
+  if (auto s = io::SaveTrajectory(trajectory_path, trajectory, "calibration-rig drive --mode survey: laser SLAM of the recording");
       !s.ok()) {
     std::fprintf(stderr, "calibration-rig drive: %s\n", s.error().c_str());
     return 1;
@@ -152,7 +152,9 @@ int RunDrive(int argc, char** argv) {
   OnlineRigOptions options;
   options.route.goal_spacing_m = flags.Double("spacing", options.route.goal_spacing_m);
   options.robot_id = robot_id;
-  options.slam = CalibrationSlamOptions();
+  // On calibrated wheels (a survey with --calibration) the odometry prior is firmer (slam_reference.h).
+  const bool calibrated = !calibration_path.empty();
+  options.slam = calibrated ? SurveySlamOptions() : CalibrationSlamOptions();
   options.wall_margin_m = flags.Double("margin-m", options.wall_margin_m);
   options.max_sim_s = flags.Double("max-sim-s", options.max_sim_s);
   const double wait_s = flags.Double("wait-s", 30.0);
@@ -260,8 +262,10 @@ int RunDrive(int argc, char** argv) {
 
   // The offline chain on the recording, as scripts/lib/rig_pipeline.sh runs it.
   const auto chain_start = Clock::now();
-  std::fprintf(stderr, "calibration-rig drive: laser SLAM over the recording, refined on the walls\n");
-  auto reference = SlamReferenceFromLog(log_path, robot_id, model->kinematics, SlamReferenceOptions{}, *start);
+  const SlamReferenceOptions reference_options = calibrated ? SurveySlamReferenceOptions() : SlamReferenceOptions();
+  std::fprintf(stderr, "calibration-rig drive: laser SLAM over the recording%s\n",
+               reference_options.walls_rigid_only ? " on the calibrated wheels, placed on the walls" : ", refined on the walls");
+  auto reference = SlamReferenceFromLog(log_path, robot_id, model->kinematics, reference_options, *start);
   if (!reference) return fail(reference.error());
   if (survey) {
     return FinishSurvey(node, log_path, out_dir, robot_id, model_name, calibration_path, reference->trajectory,

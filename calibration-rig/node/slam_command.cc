@@ -133,10 +133,15 @@ int RunRigSlam(Flags& flags, const std::string& log, const std::string& carmen, 
   const std::string model_arg = flags.String("model", "reference");
   const std::string calibration = flags.String("calibration", "");
   const std::string start_text = flags.String("start", "0,0,0");
-  SlamReferenceOptions options;
-  options.refine_on_walls = !flags.Bool("no-wall-refinement");
+  // Calibrated wheels: the survey's firmer odometry prior and no wall refinement (slam_reference.h).
+  SlamReferenceOptions options = calibration.empty() ? SlamReferenceOptions() : SurveySlamReferenceOptions();
+  const bool no_walls = flags.Bool("no-wall-refinement"), full_walls = flags.Bool("full-wall-refinement");
+  if (no_walls) options.refine_on_walls = false;
+  if (full_walls) options.walls_rigid_only = false;
   options.loop_closure = flags.Bool("loop-closure");
   std::string errors = flags.Errors();
+  if (errors.empty() && full_walls && no_walls)
+    errors = "--full-wall-refinement and --no-wall-refinement contradict each other";
   const auto start = ParseStart(start_text);
   if (errors.empty() && (log.empty() || !carmen.empty())) errors = "--rig needs --log IN.lcmlog (and no --carmen)";
   if (errors.empty() && trajectory.empty()) errors = "--trajectory OUT is required";
@@ -165,10 +170,11 @@ int RunRigSlam(Flags& flags, const std::string& log, const std::string& carmen, 
   char json[512];
   std::snprintf(json, sizeof json,
                 "{\"scans\": %d, \"poses\": %zu, \"degenerate\": %d, \"poor\": %d, \"failed\": %d, \"walls\": %d, "
-                "\"wall_refinement\": %s, \"loop_closure\": %s, \"loop_closures\": %d, \"loop_rejected\": %d, "
+                "\"wall_refinement\": \"%s\", \"loop_closure\": %s, \"loop_closures\": %d, \"loop_rejected\": %d, "
                 "\"keyframes\": %d, \"rejected_messages\": %lld, \"wall_s\": %.2f}",
                 st.scans, run->trajectory.size(), st.degenerate, st.poor, st.failed, st.walls.walls,
-                options.refine_on_walls ? "true" : "false", options.loop_closure ? "true" : "false",
+                !options.refine_on_walls ? "off" : options.walls_rigid_only ? "rigid" : "full",
+                options.loop_closure ? "true" : "false",
                 st.loop.closures_added - st.loop.closures_rejected, st.loop.closures_rejected, st.loop.keyframes, static_cast<long long>(run->rejected_messages), cpu_s);
   if (!WriteReport(report, json)) return 1;
   std::fprintf(stderr,
@@ -183,13 +189,14 @@ int RunRigSlam(Flags& flags, const std::string& log, const std::string& carmen, 
 }  // namespace
 
 int RunSlamCommand(int argc, char** argv) {
-  Flags flags(argc, argv, {"no-odometry", "rig", "no-wall-refinement", "no-loop-closure", "loop-closure", "help"});
+  Flags flags(argc, argv, {"no-odometry", "rig", "no-wall-refinement", "full-wall-refinement", "no-loop-closure", "loop-closure", "help"});
   if (flags.Bool("help")) {
     std::printf(
         "usage: calibration-rig slam --carmen IN | --log IN.lcmlog [--robot ID] --trajectory OUT\n"
         "                            [--report FILE.json] [--no-odometry] [--no-loop-closure]\n"
         "       calibration-rig slam --rig --log IN.lcmlog [--robot ID] --trajectory OUT [--model NAME|PATH]\n"
-        "                            [--calibration CAL.yaml] [--start X,Y,THETA_DEG] [--no-wall-refinement]\n"
+        "                            [--calibration CAL.yaml] [--start X,Y,THETA_DEG]\n"
+        "                            [--no-wall-refinement | --full-wall-refinement]\n"
         "                            [--loop-closure] [--report FILE.json]\n"
         "Laser SLAM over a recorded log: the front end, then the pose graph back end with loop\n"
         "closures (off with --no-loop-closure; docs/loop-closure.md; with --rig it is off unless\n"
@@ -197,9 +204,12 @@ int RunSlamCommand(int argc, char** argv) {
         "`timestamp x y theta`, the optimised poses.\n"
         "With --carmen the report scores the run against the log's corrected poses.\n"
         "--rig: the reference robot's own log (10 Hz scans, encoder ticks): the ticks dead reckoned\n"
-        "with the model's wheels (calibrated with --calibration) are the prior, the trajectory is\n"
-        "refined on the room's walls, and --start (default 0,0,0) is the rig's pose at its first\n"
-        "scan in the map frame. This is the trajectory `calibrate` and `map` take.\n");
+        "with the model's wheels are the prior, and --start (default 0,0,0) is the rig's pose at its\n"
+        "first scan in the map frame. Without --calibration (the calibration drive, nominal wheels)\n"
+        "the trajectory is refined on the room's walls; with it (the survey) the calibrated\n"
+        "odometry is trusted far more and the refinement only places the trajectory as a whole\n"
+        "(--full-wall-refinement: bends it too; docs/slam.md). This is the trajectory `calibrate`\n"
+        "and `map` take.\n");
     return 0;
   }
   const std::string carmen = flags.String("carmen", ""), lcm_log = flags.String("log", "");

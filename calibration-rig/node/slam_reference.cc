@@ -4,6 +4,7 @@
 #include <optional>
 
 #include "calibration-rig/node/calibrate_command.h"
+#include "core/slam/trajectory_metrics.h"
 
 namespace sonarfleet::rig {
 
@@ -11,6 +12,20 @@ slam::SlamFrontEndOptions CalibrationSlamOptions() {
   slam::SlamFrontEndOptions o;
   o.matcher.observed_endpoints_only = true;
   o.matcher.prior_translation_weight = 2000.0;
+  return o;
+}
+
+slam::SlamFrontEndOptions SurveySlamOptions() {
+  slam::SlamFrontEndOptions o = CalibrationSlamOptions();
+  o.matcher.prior_translation_weight = 20000.0;
+  o.matcher.prior_rotation_weight = 20000.0;
+  return o;
+}
+
+SlamReferenceOptions SurveySlamReferenceOptions() {
+  SlamReferenceOptions o;
+  o.slam = SurveySlamOptions();
+  o.walls_rigid_only = true;
   return o;
 }
 
@@ -60,7 +75,20 @@ std::vector<geometry::StampedPose> SlamReference(const std::vector<sensors::Lase
       out[i].pose = {corrected[i].x, corrected[i].y, geometry::NormalizeAngle(corrected[i].theta)};
     stats->loop = closer->stats();
   }
-  if (options.refine_on_walls) out = calibration::RefineTrajectoryOnWalls(scans, out, options.walls, &stats->walls);
+  if (!out.empty()) stats->first_scan_pose = out.front().pose;
+  if (!options.refine_on_walls || out.empty()) return out;
+  std::vector<geometry::StampedPose> refined = calibration::RefineTrajectoryOnWalls(scans, out, options.walls, &stats->walls);
+  if (refined.size() != out.size()) return out;  // not expected: the refinement keeps every pose
+  stats->first_scan_pose = refined.front().pose;
+  if (!options.walls_rigid_only) return refined;
+  std::vector<geometry::Pose2> est, ref;
+  for (size_t i = 0; i < out.size(); ++i) est.push_back(out[i].pose), ref.push_back(refined[i].pose);
+  const auto align = slam::AlignPositions(est, ref);
+  if (!align) return refined;
+  for (auto& p : out) {
+    const geometry::Pose2 moved = *align * p.pose;
+    p.pose = {moved.x, moved.y, geometry::NormalizeAngle(moved.theta)};
+  }
   return out;
 }
 
@@ -84,7 +112,7 @@ Result<RigSlamResult> SlamReferenceFromLog(const std::string& log_path, const st
   r.rejected_messages = log->rejected.Total();
   r.trajectory = SlamReference(log->input.scans, odometry, options, &r.stats);
   if (r.trajectory.empty()) return Result<RigSlamResult>::Failure(log_path + ": no scan could be matched");
-  const geometry::Pose2 map_from_slam = start * r.trajectory.front().pose.Inverse();
+  const geometry::Pose2 map_from_slam = start * r.stats.first_scan_pose.Inverse();
   for (auto& p : r.trajectory) {
     const geometry::Pose2 w = map_from_slam * p.pose;
     p.pose = {w.x, w.y, geometry::NormalizeAngle(w.theta)};

@@ -21,6 +21,17 @@ namespace sonarfleet::rig {
 // Hector's: with the defaults the front end lost 1.2 m in the first 6 s (docs/calibration.md).
 slam::SlamFrontEndOptions CalibrationSlamOptions();
 
+// The front end's options for a survey driven on CALIBRATED wheels (`slam --rig
+// --calibration`): the calibration run's, with the odometry prior 10x firmer in translation
+// (20000) and 1000x in rotation (20000). Calibrated wheels measure the distance driven and
+// the turn to about 0.1 %, better than the grid matcher does in a long corridor or a big
+// room: with the weak prior it shortened the office survey by 0.66 % (0.14 m RMSE over
+// 1.5 km), and a prior firm in translation only let the heading slip 1-3 deg entering rooms
+// (1 of 3 seeds). With these the survey is good to 6 mm after a rigid alignment (docs/slam.md,
+// "The survey on calibrated wheels"). Not for the calibration run: its nominal wheels are 5 %
+// off, and a firm prior would pull the reference towards the very error it measures.
+slam::SlamFrontEndOptions SurveySlamOptions();
+
 // The back end's options for the rig's runs: stricter than the defaults (score 0.7 not 0.6,
 // search radius 1.5 m not 3, window 1 m not 1.5, loop sigma 0.1 m not 0.05). The rig's 4 m
 // laser sees little of the office at once, so a wide search finds look-alike desks and
@@ -30,9 +41,16 @@ slam::LoopCloserOptions RigLoopCloserOptions();
 
 struct SlamReferenceOptions {
   slam::SlamFrontEndOptions slam = CalibrationSlamOptions();
-  // The grid matcher comes out 0.3-0.7 % too large on the 5 cm grid; the refinement on the
-  // walls brings that under 0.2 %.
+  // The grid matcher comes out 0.3-0.7 % too large on the 5 cm grid in the calibration
+  // room; the refinement on the walls brings that under 0.2 %. It assumes the room's few
+  // straight walls: on the office survey it made the trajectory worse (SurveySlamReferenceOptions).
   bool refine_on_walls = true;
+  // Keep only the rigid part of the refinement: the SLAM trajectory moved as a whole onto the
+  // refined one (least squares, AlignPositions), not bent. On calibrated wheels the SLAM's
+  // shape is right (6 mm after a rigid alignment on the office survey) but it sits 2-4 cm off
+  // where the grid's cell centres pulled its first scans; the refinement on the walls places
+  // it without that bias but bends a 1.5 km survey by 2 cm (SurveySlamReferenceOptions).
+  bool walls_rigid_only = false;
   calibration::WallRefinementOptions walls;
   // The pose graph back end (core/slam/loop_closer.h) between the front end and the wall
   // refinement: the trajectory is the optimised one (`calibration-rig slam --rig
@@ -42,13 +60,24 @@ struct SlamReferenceOptions {
   slam::LoopCloserOptions loop = RigLoopCloserOptions();
 };
 
+// The survey's: SurveySlamOptions, placed by the rigid part of the wall refinement
+// (walls_rigid_only). Office survey position RMSE: 0.036 m unrefined, 0.030 m refined, 0.022 m
+// rigidly placed; classroom 0.035 / 0.014 / 0.008 m (docs/slam.md).
+SlamReferenceOptions SurveySlamReferenceOptions();
+
 struct SlamReferenceStats {
   int scans = 0, degenerate = 0, poor = 0, failed = 0;
   calibration::WallRefinementStats walls;
   slam::LoopCloserStats loop;  // zeros without loop closure
+  // Where the first scan was taken, in the returned trajectory's frame: the pose to put on a
+  // known start. The first pose itself, except with walls_rigid_only, where it is the first
+  // scan as the refinement placed it against the walls (the trajectory moved as a whole does
+  // not move relative to its own first pose).
+  geometry::Pose2 first_scan_pose;
 };
 
-// `odometry` in time order; scans before the first odometry sample are skipped.
+// `odometry` in time order; scans before the first odometry sample are skipped. To put the
+// result on a known start pose, map it with start * stats->first_scan_pose^-1.
 std::vector<geometry::StampedPose> SlamReference(const std::vector<sensors::LaserScan>& scans,
                                                   const std::vector<sensors::OdometryMeasurement>& odometry,
                                                   const SlamReferenceOptions& options, SlamReferenceStats* stats);
