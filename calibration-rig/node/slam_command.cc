@@ -133,7 +133,7 @@ int RunRigSlam(Flags& flags, const std::string& log, const std::string& carmen, 
   const std::string model_arg = flags.String("model", "reference");
   const std::string calibration = flags.String("calibration", "");
   const std::string start_text = flags.String("start", "0,0,0");
-  // Calibrated wheels: the survey's firmer odometry prior and no wall refinement (slam_reference.h).
+  // Calibrated wheels: the survey's firmer odometry prior, placed (not bent) by the wall refinement (slam_reference.h).
   SlamReferenceOptions options = calibration.empty() ? SlamReferenceOptions() : SurveySlamReferenceOptions();
   const bool no_walls = flags.Bool("no-wall-refinement"), full_walls = flags.Bool("full-wall-refinement");
   if (no_walls) options.refine_on_walls = false;

@@ -28,7 +28,7 @@ slam::SlamFrontEndOptions CalibrationSlamOptions();
 // room: with the weak prior it shortened the office survey by 0.66 % (0.14 m RMSE over
 // 1.5 km), and a prior firm in translation only let the heading slip 1-3 deg entering rooms
 // (1 of 3 seeds). With these the survey is good to 6 mm after a rigid alignment (docs/slam.md,
-// "The survey on calibrated wheels"). Not for the calibration run: its nominal wheels are 5 %
+// "The rig's survey on calibrated wheels"). Not for the calibration run: its nominal wheels are 5 %
 // off, and a firm prior would pull the reference towards the very error it measures.
 slam::SlamFrontEndOptions SurveySlamOptions();
 
