@@ -6,10 +6,12 @@
 # work yet (README, *Localization results*, *On real logs*).
 set -uo pipefail
 bin="$1"; root="$2"
+# The real data: where CMake found it (tests/CMakeLists.txt passes it), else beside the checkout.
+shared_data="${SONARFLEET_SHARED_DATA_DIR:-$root/../shared/data}"
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
-data="$root/../shared/data/carmen-corrected"
+data="$shared_data/carmen-corrected"
 "$bin/localize-real" --starts 0 --data "$data" >/dev/null 2>"$tmp/err"; rc=$?
 [ "$rc" = 2 ] || fail "--starts 0: exit $rc, want 2"
 "$bin/localize-real" --data "$tmp" --logs intel --out-dir "$tmp/o" >/dev/null 2>"$tmp/err"; rc=$?
