@@ -221,10 +221,11 @@ int RunMap(int argc, char** argv) {
       std::fprintf(stderr,
                    "calibration-rig map: navigation map: %lld laser obstacle cells; sonar obstacle cells: %lld left to "
                    "the laser, %lld where the rig passed, %lld in stray clusters, %lld at %d table tops, %lld kept as "
-                   "heard\n",
+                   "heard (%lld of them small clusters in a wall's opening: glass across a doorway)\n",
                    static_cast<long long>(n.laser_occupied), static_cast<long long>(n.sonar_explained),
                    static_cast<long long>(n.sonar_swept), static_cast<long long>(n.sonar_dropped),
-                   static_cast<long long>(n.sonar_on_tables), n.tables, static_cast<long long>(n.sonar_only));
+                   static_cast<long long>(n.sonar_on_tables), n.tables, static_cast<long long>(n.sonar_only),
+                   static_cast<long long>(n.sonar_in_openings));
     }
     else fail(finished.error());
   }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <utility>
 #include <opencv2/imgproc.hpp>
 
 namespace sonarfleet::mapping {
@@ -24,6 +25,38 @@ cv::Mat Dilate(const cv::Mat& m, int cells) {
   cv::Mat out;
   cv::dilate(m, out, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * cells + 1, 2 * cells + 1)));
   return out;
+}
+
+// Whether cell (cx, cy) lies in an opening of the laser's walls (NavigationMapOptions::
+// max_opening_m): along a row or a column, a wall within `max_cells` in total on both
+// sides, each running on in line for `run_cells` beyond where it starts. A wall's laser
+// cells are its faces (its inside is unknown), so "in line" means within `band` cells
+// across the scan line: a doorway's jambs continue as the wall's two faces; the far wall
+// of a corridor, met across, ends in its thickness.
+bool InWallOpening(const cv::Mat& wall, int cx, int cy, int max_cells, int run_cells, int band) {
+  auto wall_across = [&](int x, int y, int dx, int dy) {  // any wall cell across the line at (x, y)
+    for (int o = -band; o <= band; ++o) {
+      const int u = x + o * dy, v = y + o * dx;
+      if (u >= 0 && v >= 0 && u < wall.cols && v < wall.rows && wall.at<uint8_t>(v, u)) return true;
+    }
+    return false;
+  };
+  // Cells to the first wall in direction (dx, dy), when that wall runs on for run_cells; -1
+  // when there is none within max_cells.
+  auto wall_start = [&](int dx, int dy) {
+    for (int k = 1; k <= max_cells; ++k) {
+      if (!wall_across(cx + k * dx, cy + k * dy, dx, dy)) continue;
+      for (int j = 1; j <= run_cells; ++j)
+        if (!wall_across(cx + (k + j) * dx, cy + (k + j) * dy, dx, dy)) return -1;
+      return k;
+    }
+    return -1;
+  };
+  for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{0, 1}}) {
+    const int a = wall_start(dx, dy), b = wall_start(-dx, -dy);
+    if (a > 0 && b > 0 && a + b <= max_cells) return true;
+  }
+  return false;
 }
 
 }  // namespace
@@ -200,18 +233,29 @@ Result<NavigationMap> FinishNavigationMap(const grid::OccupancyGrid& sonar, cons
   const cv::Mat tables = Dilate(inside, o.cluster_join_cells);
   cv::Mat labels;
   const int num_labels = cv::connectedComponents(Dilate(sonar_only, o.cluster_join_cells), labels, 8, CV_32S);
-  std::vector<int> cluster_size(static_cast<size_t>(num_labels), 0);
+  std::vector<int> cluster_size(static_cast<size_t>(num_labels), 0), in_opening(static_cast<size_t>(num_labels), 0);
+  const int max_opening = static_cast<int>(std::floor(o.max_opening_m / g.resolution_m));
+  const int wall_run = static_cast<int>(std::ceil(o.opening_wall_m / g.resolution_m));
   for (int cy = 0; cy < g.height; ++cy)
     for (int cx = 0; cx < g.width; ++cx)
-      if (sonar_only.at<uint8_t>(cy, cx) && !tables.at<uint8_t>(cy, cx)) ++cluster_size[static_cast<size_t>(labels.at<int>(cy, cx))];
+      if (sonar_only.at<uint8_t>(cy, cx) && !tables.at<uint8_t>(cy, cx)) {
+        const size_t label = static_cast<size_t>(labels.at<int>(cy, cx));
+        ++cluster_size[label];
+        if (max_opening > 0 && InWallOpening(laser_occ, cx, cy, max_opening, wall_run, o.laser_explains_cells)) ++in_opening[label];
+      }
+  // A small cluster mostly in a wall's opening is glass across a doorway: kept.
+  auto keep = [&](size_t label) {
+    return cluster_size[label] >= o.min_cluster_cells || 2 * in_opening[label] > cluster_size[label];
+  };
   for (int cy = 0; cy < g.height; ++cy)
     for (int cx = 0; cx < g.width; ++cx) {
       if (!sonar_only.at<uint8_t>(cy, cx)) continue;
       if (tables.at<uint8_t>(cy, cx)) {
         ++st.sonar_on_tables;
-      } else if (cluster_size[static_cast<size_t>(labels.at<int>(cy, cx))] < o.min_cluster_cells) {
+      } else if (const size_t label = static_cast<size_t>(labels.at<int>(cy, cx)); !keep(label)) {
         ++st.sonar_dropped;
       } else {
+        if (cluster_size[label] < o.min_cluster_cells) ++st.sonar_in_openings;
         ++st.sonar_only;
         outline.at<uint8_t>(cy, cx) = 255;
       }

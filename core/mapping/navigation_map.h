@@ -12,7 +12,7 @@
 //   occupied as the top's outline, so the map has no gap in a top the sonar heard only
 //   from some sides, and the phantom arcs around it go;
 // - other sonar-only obstacles (glass, furniture without legs) stay as heard, except stray
-//   clusters of a few cells.
+//   clusters of a few cells that do not close an opening in a laser wall.
 #include <Eigen/Core>
 #include <cstdint>
 #include <vector>
@@ -44,6 +44,16 @@ struct NavigationMapOptions {
   // the classroom's north wall kept a robot starting in the north-west corner "localized" at
   // the mirror place for 12 % of its updates (docs/exploring.md); at 12, none.
   int min_cluster_cells = 12;
+  // A smaller cluster is kept when most of its cells lie in an opening of a laser wall:
+  // along a row or a column, walls on both sides no more than max_opening_m apart, each
+  // running on in line for at least opening_wall_m beyond the opening (a wall's end, not a
+  // wall across the scan: a corridor's two walls are not an opening). That is glass across
+  // a doorway, which the sonar hears only from in front: the classroom's closed 1 m glass
+  // door came out as 9 cells, was dropped, and the fleet planned through it and jammed
+  // there (scripts/eval demo). The doorways the rig drove through are swept clear first.
+  // 0: off.
+  double max_opening_m = 2.5;
+  double opening_wall_m = 0.5;
 };
 
 struct NavigationMapStats {
@@ -52,6 +62,7 @@ struct NavigationMapStats {
   int64_t sonar_explained = 0;      // sonar obstacles left to the laser
   int64_t sonar_swept = 0;          // sonar obstacles where the rig's body passed
   int64_t sonar_dropped = 0;        // in clusters too small to keep
+  int64_t sonar_in_openings = 0;    // in small clusters kept: glass across a wall's opening
   int64_t sonar_on_tables = 0;      // at a table top (replaced by its outline)
   int tables = 0;                   // table tops closed over four legs
 };

@@ -122,6 +122,31 @@ TEST(NavigationMapTest, DropsShortStrayArcsAndKeepsGlass) {
   EXPECT_TRUE(kept->map.IsOccupied(24, 139));
 }
 
+// Glass across a doorway the sonar heard only in part (0.4 m of a 1 m closed glass door in
+// the west wall, fewer cells than min_cluster_cells) stays: the laser's wall runs on in line
+// on both sides. The same short arc inside a 1.9 m corridor, met across its walls, goes.
+TEST(NavigationMapTest, KeepsAShortArcClosingAWallOpening) {
+  Scene s = MakeScene(false);
+  for (int cy = 60; cy < 80; ++cy) {  // the doorway, y 3.0-4.0 m: the laser sees through
+    for (int cx = 0; cx < 2; ++cx) s.laser.SetProbability(cx, cy, 0.01);
+    s.sonar.SetProbability(2, cy, cy >= 66 && cy < 74 ? 0.99 : 0.2);
+  }
+  for (int cx = 100; cx < 200; ++cx)  // a wall at y 2.0 m, x 5-10 m: a corridor south of it
+    for (int cy = 40; cy < 42; ++cy) s.laser.SetProbability(cx, cy, 0.99);
+  for (int cx = 160; cx < 168; ++cx) s.sonar.SetProbability(cx, 20, 0.99);  // x 8.0-8.4 m, y 1.0 m
+  const auto nav = FinishNavigationMap(s.sonar, s.laser, s.path);
+  ASSERT_TRUE(nav.ok()) << nav.error();
+  for (int cy = 66; cy < 74; ++cy) EXPECT_TRUE(nav->map.IsOccupied(2, cy)) << cy;
+  for (int cx = 160; cx < 168; ++cx) EXPECT_FALSE(nav->map.IsOccupied(cx, 20)) << cx;
+  EXPECT_EQ(nav->stats.sonar_in_openings, 8);
+  NavigationMapOptions off;
+  off.max_opening_m = 0.0;
+  const auto dropped = FinishNavigationMap(s.sonar, s.laser, s.path, off);
+  ASSERT_TRUE(dropped.ok());
+  EXPECT_FALSE(dropped->map.IsOccupied(2, 70));
+  EXPECT_EQ(dropped->stats.sonar_in_openings, 0);
+}
+
 TEST(NavigationMapTest, RefusesMapsOfDifferentGeometry) {
   const Scene s = MakeScene(false);
   const auto nav = FinishNavigationMap(s.sonar, testing_support::WalledRoom(100, 160), s.path);

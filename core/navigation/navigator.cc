@@ -224,9 +224,21 @@ NavOutput Navigator::Step(int64_t utime, const localization::MclEstimate& est, c
     request.carrot_base = request.goal_base = {wish.v_mps >= 0.0 ? 1.0 : -1.0, 0.0};
     request.pose = odom_pose_;
     request.remember_echoes = true;
-    if (options_.explore_map_obstacles && est.state == localization::MclState::kConverging)
+    if (options_.explore_map_obstacles && est.state == localization::MclState::kConverging) {
+      explore_points_odom_.clear();
       for (const Eigen::Vector2d& p : control::MapObstaclesNear(map_, est.pose, options_.explore_map_radius_m))
+        if (p.norm() > model_.radius_m) {
+          request.known_points_base.push_back(p);
+          explore_points_odom_.push_back(odom_pose_ * p);
+        }
+      explore_points_utime_ = utime;
+    } else if (explore_points_utime_ >= 0 && (utime - explore_points_utime_) * 1e-6 < options_.explore_map_memory_s) {
+      const geometry::Pose2 base_from_odom = odom_pose_.Inverse();
+      for (const Eigen::Vector2d& q : explore_points_odom_) {
+        const Eigen::Vector2d p = base_from_odom * q;
         if (p.norm() > model_.radius_m) request.known_points_base.push_back(p);
+      }
+    }
     out.twist = avoidance_.Filter(utime, request, dt_s).twist;
     out.state = state_ = NavState::kLocalizing;
     path_.clear();  // plan again from the pose found

@@ -66,6 +66,12 @@ struct NavigatorOptions {
   // inside the footprint are dropped (they cannot be real: the estimate is off).
   bool explore_map_obstacles = true;
   double explore_map_radius_m = 1.0;
+  // When the estimate stops converging (an audit re-seeds the filter at a look-alike, the
+  // particles spread), the last converging estimate's obstacles are kept, carried along by
+  // the odometry, for this long: the robot is still where it was a second ago. Without it
+  // the demo's r3 lost its estimate to a look-alike one desk row off and drove into the
+  // desk-top corner beside it 1.8 s later (0: forget at once).
+  double explore_map_memory_s = 5.0;
   // At the end of an allowed route (a hold point) it stops this close to the waypoint (or
   // within the goal's tolerance when that is tighter): the fleet server lets the robot
   // behind it into the node it came from only once it stands at the new one
@@ -147,6 +153,9 @@ class Navigator {
   control::StuckDetector stuck_;
   control::Wander explore_;
   geometry::Pose2 odom_pose_;
+  // The last converging estimate's map obstacles, in the odometry frame, and when (explore_map_memory_s).
+  std::vector<Eigen::Vector2d> explore_points_odom_;
+  int64_t explore_points_utime_ = -1;
   std::optional<Goal> goal_;
   std::vector<geometry::Pose2> path_;
   std::vector<Eigen::Vector2d> via_;

@@ -88,9 +88,12 @@ TEST_F(NavigatorClosedLoop, ReachesAGoalAcrossTheRoomWithoutCollisions) {
 // Collisions while the navigator drives on a given estimate for `seconds` of sim time:
 // `offset` (applied to the true pose) stands in for a wrong localization; a `state` other
 // than kLocalized makes it explore to localize.
+// With `lost_every_s` > 0 the estimate is lost, one desk row off, for the last 40 % of every
+// such period (an audit re-seeding the filter at a look-alike); `fail_on_hit` false only counts.
 int CollisionsDriving(const World& world, localization::MclState state, const geometry::Pose2& offset,
-                      double seconds, uint64_t seed, const navigation::Goal* goal) {
-  navigation::Navigator nav(SonarGroundTruthMap(world), world.robots[0].nominal, {}, seed);
+                      double seconds, uint64_t seed, const navigation::Goal* goal, double lost_every_s = 0.0,
+                      const navigation::NavigatorOptions& options = {}, bool fail_on_hit = true) {
+  navigation::Navigator nav(SonarGroundTruthMap(world), world.robots[0].nominal, options, seed);
   FleetSimulatorOptions sim_options;
   sim_options.seed = seed;
   FleetSimulator sim(world, sim_options);
@@ -105,6 +108,10 @@ int CollisionsDriving(const World& world, localization::MclState state, const ge
       localization::MclEstimate est;
       est.pose = offset * sim.state(0).pose;
       est.state = state;
+      if (lost_every_s > 0 && std::fmod(sim.utime() * 1e-6, lost_every_s) > 0.6 * lost_every_s) {
+        est.pose = geometry::Pose2(0.0, -2.3, 0.0) * est.pose;
+        est.state = localization::MclState::kLost;
+      }
       const auto o = nav.Step(sim.utime(), est, sim.state(0).twist, 0.05);
       sim.SetCommand(0, o.twist);
     }
@@ -113,7 +120,7 @@ int CollisionsDriving(const World& world, localization::MclState state, const ge
     for (const auto& e : out.events) {
       const bool hit = e.type == SimEvent::Type::kCollisionWall || e.type == SimEvent::Type::kCollisionRobot;
       collisions += hit;
-      if (hit)
+      if (hit && fail_on_hit)
         ADD_FAILURE() << "seed " << seed << ": collision at t = " << sim.utime() * 1e-6 << " s, pose "
                       << sim.state(0).pose.x << " " << sim.state(0).pose.y << " " << sim.state(0).pose.theta;
     }
@@ -171,6 +178,39 @@ TEST_F(NavigatorClosedLoop, ExploringKeepsOffDeskCornersTheConesDoNotSee) {
     EXPECT_EQ(CollisionsDriving(world, localization::MclState::kConverging, {}, 30.0, 100 + run, nullptr), 0)
         << "run " << run << " from " << start.x << " " << start.y << " " << start.theta;
   }
+}
+
+// Random starts as above, the estimate lost to a look-alike one desk row off for 1.2 s of
+// every 3 s: the last converging estimate's obstacles, carried along by the odometry, still
+// count (NavigatorOptions::explore_map_memory_s). The demo's r3 hit a desk-top corner that
+// way. Of 600 such runs one (275) hits a corner without the memory, none with it; these are
+// that one and the first six of the test above.
+TEST_F(NavigatorClosedLoop, ExploringRemembersTheMapObstaclesWhenTheEstimateIsLost) {
+  grid::DistanceFieldOptions df_options;
+  df_options.unknown_is_occupied = true;
+  const grid::DistanceField clearance(SonarGroundTruthMap(world_), df_options);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> ux(0.3, 11.7), uy(0.3, 7.7), ut(-M_PI, M_PI);
+  const std::set<int> starts = {11, 209, 213, 264, 275, 298, 575};
+  navigation::NavigatorOptions forgetful;
+  forgetful.explore_map_memory_s = 0.0;
+  int with_memory = 0, without = 0;
+  for (int run = 0; run <= *starts.rbegin(); ++run) {
+    geometry::Pose2 start;
+    do {
+      const double x = ux(rng), y = uy(rng), theta = ut(rng);
+      start = {x, y, theta};
+    } while (clearance.At(start.translation()) < 0.3);
+    if (!starts.count(run)) continue;
+    World world = world_;
+    world.robots[0].start = start;
+    with_memory += CollisionsDriving(world, localization::MclState::kConverging, {}, 30.0, 100 + run, nullptr, 3.0);
+    without += CollisionsDriving(world, localization::MclState::kConverging, {}, 30.0, 100 + run, nullptr, 3.0,
+                                 forgetful, /*fail_on_hit=*/false);
+  }
+  EXPECT_EQ(with_memory, 0);
+  EXPECT_GT(without, 0) << "the look-alike spells no longer reach a corner: the test shows nothing";
+  std::printf("collisions over %zu runs: %d with the memory, %d without\n", starts.size(), with_memory, without);
 }
 
 }  // namespace
