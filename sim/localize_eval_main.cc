@@ -5,6 +5,9 @@
 //                 explores until localized, as fleet-agent does; default: on the true pose)
 //               [--start-robot ID]   (every run starts at that world robot's start)
 //               [--explore-heading-gain G]   (exploring: heading hold gain, 1/s; 0: random curvature)
+//               [--explore-front-deg A] [--explore-diagonal-stop M]   (exploring: which sonars stop
+//               it, and the diagonals' stop distance; WanderOptions::front_half_angle_deg,
+//               diagonal_stop_distance_m)
 //               [--explore-wall-after S]   (exploring: follow a wall after S s of wandering; 0: never)
 //               [--png-dir DIR]   (a picture of every run: trajectories and particle clouds)
 //               [--samples-dir DIR]   (every run's updates as CSV: t, travel, truth, estimate, state)
@@ -120,6 +123,10 @@ int main(int argc, char** argv) {
       flags.Double("explore-wall-after", navigation::NavigatorOptions{}.explore.wall_follow_after_s);
   const double explore_heading_gain =
       flags.Double("explore-heading-gain", navigation::NavigatorOptions{}.explore.heading_hold_gain);
+  const double explore_front_deg =
+      flags.Double("explore-front-deg", navigation::NavigatorOptions{}.explore.front_half_angle_deg);
+  const double explore_diagonal_stop =
+      flags.Double("explore-diagonal-stop", navigation::NavigatorOptions{}.explore.diagonal_stop_distance_m);
   // --bystanders N: N more robots wander in the world (unmapped obstacles in front of the sonars).
   const int bystanders = static_cast<int>(flags.Int("bystanders", 0));
   // --bystanders-known: the filter hears where they are (as a fleet robot hears its peers).
@@ -292,6 +299,8 @@ int main(int argc, char** argv) {
       o.goal_directed = !wander;
       o.drive_on_estimate = drive_on_estimate;
       o.navigator.explore.heading_hold_gain = explore_heading_gain;
+      o.navigator.explore.front_half_angle_deg = explore_front_deg;
+      o.navigator.explore.diagonal_stop_distance_m = explore_diagonal_stop;
       o.navigator.explore.wall_follow_after_s = explore_wall_after_s;
       if (!start_robot.empty()) {
         o.random_start = false;

@@ -70,7 +70,7 @@ kinematics::Twist Wander::FollowWall() {
   return cmd;
 }
 
-kinematics::Twist Wander::Command(int64_t utime) {
+kinematics::Twist Wander::Command(int64_t utime, bool map_guarded) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   kinematics::Twist cmd;
   if (last_command_utime_ >= 0) clock_s_ += std::clamp((utime - last_command_utime_) * 1e-6, 0.0, 0.5);
@@ -126,9 +126,12 @@ kinematics::Twist Wander::Command(int64_t utime) {
     wander_omega_ = std::clamp(options_.heading_hold_gain * geometry::NormalizeAngle(heading_ - odom_.theta),
                                -0.5 * options_.turn_omega_radps, 0.5 * options_.turn_omega_radps);
   const double front = Nearest(-50 * kDeg, 50 * kDeg);
+  const double ahead_rad = (map_guarded ? std::min(options_.front_half_angle_deg, 50.0) : 50.0) * kDeg;
+  const double ahead = Nearest(-ahead_rad, ahead_rad);
+  const double diagonal_stop_m = map_guarded ? options_.diagonal_stop_distance_m : options_.stop_distance_m;
   const double left = Nearest(20 * kDeg, 160 * kDeg);
   const double right = Nearest(-160 * kDeg, -20 * kDeg);
-  if (front < options_.stop_distance_m) {
+  if (ahead < options_.stop_distance_m || front < diagonal_stop_m) {
     if (turn_direction_ == 0) turn_direction_ = left >= right ? 1 : -1;
     cmd = {0.0, turn_direction_ * options_.turn_omega_radps};
     heading_ = odom_.theta;  // leaves in the direction it turned to

@@ -17,6 +17,18 @@ struct WanderOptions {
   double cruise_v_mps = 0.22;     // slow enough to stop for what the cones see late (door jambs, desk legs)
   double turn_omega_radps = 1.2;
   double stop_distance_m = 0.45;   // front echo closer than this: turn in place
+  // Guarded (Command's map_guarded: the map's obstacles near a converging estimate count in
+  // the avoidance's stop law, as the navigator does), only the sonars within
+  // front_half_angle_deg of straight ahead stop it and turn it in place at stop_distance_m;
+  // the diagonals (45 deg) do so only under diagonal_stop_distance_m, and slow and steer it
+  // like the others. Unguarded, every sonar within 50 deg stops it at stop_distance_m.
+  // With the diagonals at stop_distance_m a robot in a 1 m aisle between desks (a diagonal
+  // sees a desk 0.35-0.55 m off) kept turning on the spot and circled the aisle crossing it
+  // started in for minutes (the demo's r3, 150 s inside 1 m). Unguarded the bolder rule drove
+  // into desk-top corners no cone echoes from (NavigatorClosedLoop.
+  // ExploresToLocalizeWithoutCollisions).
+  double front_half_angle_deg = 20.0;
+  double diagonal_stop_distance_m = 0.35;
   double slow_distance_m = 1.0;    // front echo closer than this: slow down
   double side_distance_m = 0.45;   // side echo closer than this: steer away
   double stuck_time_s = 1.5;       // commanded forward but no motion for this long
@@ -57,8 +69,9 @@ class Wander {
 
   void OnSonar(const sensors::SonarScan& scan);
   void OnOdometry(const sensors::OdometryMeasurement& odometry);
-  // The command for time `utime` (us); call at the control rate.
-  kinematics::Twist Command(int64_t utime);
+  // The command for time `utime` (us); call at the control rate. map_guarded: the map's
+  // obstacles guard the command (see WanderOptions::front_half_angle_deg).
+  kinematics::Twist Command(int64_t utime, bool map_guarded = false);
   // The clock changed source (e.g. wall clock to a simulator's, far smaller): its timers
   // (a back-up, the stuck watch, the next random curvature) start afresh.
   void RestartClock();

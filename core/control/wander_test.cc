@@ -104,6 +104,37 @@ TEST(WanderTest, TurnsInPlaceTowardsTheSideWithMoreSpace) {
   }
 }
 
+// In a 1 m aisle between desks, off its middle: the diagonals hear the desks 0.4 m off, the
+// sides 0.3 m off, nothing ahead. Guarded by the map's obstacles (map_guarded) it drives on,
+// slowed and steered off the closer side; unguarded it turns on the spot as before.
+TEST(WanderTest, InAnAisleTheDiagonalsStopItOnlyWhenTheMapGuardsIt) {
+  const WanderOptions opt;
+  const sensors::SonarScan aisle = Scan({{1, 0.40}, {2, 0.30}, {3, 0.45}, {5, 0.60}, {6, 0.50}, {7, 0.62}});
+  {
+    Wander w(opt, Ring(), 1);
+    w.OnSonar(aisle);
+    const kinematics::Twist cmd = w.Command(0, /*map_guarded=*/true);
+    EXPECT_GT(cmd.v_mps, 0.0);
+    EXPECT_LT(cmd.v_mps, opt.cruise_v_mps);
+    EXPECT_LT(cmd.omega_radps, 0.0);  // away from the left desk
+  }
+  {
+    Wander w(opt, Ring(), 1);
+    w.OnSonar(aisle);
+    const kinematics::Twist cmd = w.Command(0);
+    EXPECT_EQ(cmd.v_mps, 0.0);
+    EXPECT_NE(cmd.omega_radps, 0.0);
+  }
+  // Guarded, a diagonal closer than diagonal_stop_distance_m still turns it on the spot.
+  {
+    Wander w(opt, Ring(), 1);
+    w.OnSonar(Scan({{1, 0.30}}));
+    const kinematics::Twist cmd = w.Command(0, true);
+    EXPECT_EQ(cmd.v_mps, 0.0);
+    EXPECT_DOUBLE_EQ(cmd.omega_radps, -opt.turn_omega_radps);
+  }
+}
+
 TEST(WanderTest, TurnDirectionIsLatchedUntilTheFrontClears) {
   const WanderOptions opt;
   Wander w(opt, Ring(), 1);

@@ -217,14 +217,19 @@ NavOutput Navigator::Step(int64_t utime, const localization::MclEstimate& est, c
     // Explore to localize: sonar-reactive wandering (it backs up on its own when stuck),
     // under the same swept-path stop law as path following: the wandering's own
     // thresholds alone let it graze walls its cones do not see head-on.
-    const kinematics::Twist wish = explore_.Command(utime);
     control::AvoidanceRequest request;
-    request.desired = wish;
     request.current = current;
-    request.carrot_base = request.goal_base = {wish.v_mps >= 0.0 ? 1.0 : -1.0, 0.0};
     request.pose = odom_pose_;
     request.remember_echoes = true;
-    if (options_.explore_map_obstacles && est.state == localization::MclState::kConverging) {
+    const bool converging = options_.explore_map_obstacles && est.state == localization::MclState::kConverging;
+    const bool remembered = !converging && explore_points_utime_ >= 0 &&
+                            (utime - explore_points_utime_) * 1e-6 < options_.explore_map_memory_s;
+    // With the map's obstacles in the stop law the wandering may pass closer to what its
+    // diagonal cones hear (WanderOptions::front_half_angle_deg).
+    const kinematics::Twist wish = explore_.Command(utime, converging || remembered);
+    request.desired = wish;
+    request.carrot_base = request.goal_base = {wish.v_mps >= 0.0 ? 1.0 : -1.0, 0.0};
+    if (converging) {
       explore_points_odom_.clear();
       for (const Eigen::Vector2d& p : control::MapObstaclesNear(map_, est.pose, options_.explore_map_radius_m))
         if (p.norm() > model_.radius_m) {
@@ -232,7 +237,7 @@ NavOutput Navigator::Step(int64_t utime, const localization::MclEstimate& est, c
           explore_points_odom_.push_back(odom_pose_ * p);
         }
       explore_points_utime_ = utime;
-    } else if (explore_points_utime_ >= 0 && (utime - explore_points_utime_) * 1e-6 < options_.explore_map_memory_s) {
+    } else if (remembered) {
       const geometry::Pose2 base_from_odom = odom_pose_.Inverse();
       for (const Eigen::Vector2d& q : explore_points_odom_) {
         const Eigen::Vector2d p = base_from_odom * q;

@@ -206,5 +206,48 @@ TEST_F(NavigatorRoute, WaitingAtAHoldPointIsNotBeingHeldBack) {
   EXPECT_LT(first_stuck_s_, 0) << "reported stuck at " << first_stuck_s_ << " s";
 }
 
+// Exploring, a converging estimate puts the map's obstacles near it in the stop law (a desk
+// corner no cone echoes from); when the estimate is lost (an audit re-seeded the filter at a
+// look-alike) those of the last converging one still count for explore_map_memory_s,
+// carried along by the odometry. Here the sonars hear nothing and the map has an obstacle
+// 0.25 m ahead: the robot stays stopped after the loss, and drives off without the memory.
+TEST(NavigatorExplore, TheLastConvergingEstimatesObstaclesCountForAWhileAfterTheLoss) {
+  auto model = io::LoadRobotModel(std::string(SONARFLEET_SOURCE_DIR) + "/config/robots/default.yaml");
+  ASSERT_TRUE(model.ok()) << model.error();
+  grid::OccupancyGrid map = testing_support::WalledRoom(80, 80);
+  map.SetProbability(map.geometry().WorldToCell({2.25, 2.0}).x(), map.geometry().WorldToCell({2.25, 2.0}).y(), 0.99);
+  auto speed_after_loss = [&](double memory_s) {
+    NavigatorOptions options;
+    options.explore_map_memory_s = memory_s;
+    Navigator nav(map, *model, options, 1);
+    sensors::SonarScan silent{0, {}, model->sonar.model.min_range_m, model->sonar.model.max_range_m,
+                              model->sonar.model.half_angle_rad};
+    localization::MclEstimate est;
+    est.pose = {2.0, 2.0, 0.0};
+    kinematics::Twist twist;
+    double v_converging = 0.0, v_lost = 0.0;
+    for (int i = 0; i < 40; ++i) {  // 1 s converging, then 1 s lost (the robot stands: perfect odometry)
+      const int64_t utime = 1'000'000 + i * 50'000;
+      silent.utime = utime;
+      silent.readings.clear();
+      for (const robot::SonarMount& m : model->sonar.mounts)
+        silent.readings.push_back({m.index, model->sonar.model.max_range_m, sensors::SonarStatus::kNoEcho, utime});
+      nav.OnSonar(silent);
+      sensors::OdometryMeasurement odometry;
+      odometry.utime = utime;
+      odometry.pose = est.pose;
+      nav.OnOdometry(odometry);
+      est.state = i < 20 ? localization::MclState::kConverging : localization::MclState::kLost;
+      twist = nav.Step(utime, est, twist, 0.05).twist;
+      (i < 20 ? v_converging : v_lost) = std::max(i < 20 ? v_converging : v_lost, twist.v_mps);
+      twist = {};  // it does not move: the obstacle stays 0.25 m ahead
+    }
+    EXPECT_LT(v_converging, 0.01) << "memory " << memory_s << " s: the map's obstacle did not stop it";
+    return v_lost;
+  };
+  EXPECT_LT(speed_after_loss(5.0), 0.01);
+  EXPECT_GT(speed_after_loss(0.0), 0.01);
+}
+
 }  // namespace
 }  // namespace sonarfleet::navigation

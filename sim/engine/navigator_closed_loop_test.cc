@@ -183,18 +183,18 @@ TEST_F(NavigatorClosedLoop, ExploringKeepsOffDeskCornersTheConesDoNotSee) {
 // Random starts as above, the estimate lost to a look-alike one desk row off for 1.2 s of
 // every 3 s: the last converging estimate's obstacles, carried along by the odometry, still
 // count (NavigatorOptions::explore_map_memory_s). The demo's r3 hit a desk-top corner that
-// way. Of 600 such runs one (275) hits a corner without the memory, none with it; these are
-// that one and the first six of the test above.
-TEST_F(NavigatorClosedLoop, ExploringRemembersTheMapObstaclesWhenTheEstimateIsLost) {
+// way. Of 600 such runs one (275) hit a corner without the memory, none with it; since the
+// wandering passes closer to what its diagonals hear only while the map guards it
+// (WanderOptions::front_half_angle_deg), none of 800 hits with or without the memory, so the
+// memory itself is tested in NavigatorExplore (core/navigation/navigator_test.cc). These are
+// run 275 and the first six of the test above.
+TEST_F(NavigatorClosedLoop, ExploringThroughLostSpellsKeepsOffDeskCorners) {
   grid::DistanceFieldOptions df_options;
   df_options.unknown_is_occupied = true;
   const grid::DistanceField clearance(SonarGroundTruthMap(world_), df_options);
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> ux(0.3, 11.7), uy(0.3, 7.7), ut(-M_PI, M_PI);
   const std::set<int> starts = {11, 209, 213, 264, 275, 298, 575};
-  navigation::NavigatorOptions forgetful;
-  forgetful.explore_map_memory_s = 0.0;
-  int with_memory = 0, without = 0;
   for (int run = 0; run <= *starts.rbegin(); ++run) {
     geometry::Pose2 start;
     do {
@@ -204,13 +204,9 @@ TEST_F(NavigatorClosedLoop, ExploringRemembersTheMapObstaclesWhenTheEstimateIsLo
     if (!starts.count(run)) continue;
     World world = world_;
     world.robots[0].start = start;
-    with_memory += CollisionsDriving(world, localization::MclState::kConverging, {}, 30.0, 100 + run, nullptr, 3.0);
-    without += CollisionsDriving(world, localization::MclState::kConverging, {}, 30.0, 100 + run, nullptr, 3.0,
-                                 forgetful, /*fail_on_hit=*/false);
+    EXPECT_EQ(CollisionsDriving(world, localization::MclState::kConverging, {}, 30.0, 100 + run, nullptr, 3.0), 0)
+        << "run " << run;
   }
-  EXPECT_EQ(with_memory, 0);
-  EXPECT_GT(without, 0) << "the look-alike spells no longer reach a corner: the test shows nothing";
-  std::printf("collisions over %zu runs: %d with the memory, %d without\n", starts.size(), with_memory, without);
 }
 
 }  // namespace
