@@ -49,6 +49,7 @@ double Median(std::vector<double> v) {
 // One filter's results over the runs of a world.
 struct Tally {
   std::vector<double> travel, rmse_m, rmse_deg, update_ms;
+  std::vector<double> rmse_localized_m, rmse_localized_deg;  // runs with localized updates after convergence
   int runs = 0, converged = 0, kidnapped = 0, recovered = 0, updates = 0, false_loc = 0;
   int updates_before = 0, false_before = 0, needless_lost = 0, by_reason[localization::kNumMclLostReasons] = {};
   double tracked_m = 0.0;
@@ -62,6 +63,10 @@ struct Tally {
       travel.push_back(r.travel_to_converge_m);
       rmse_m.push_back(r.rmse_m);
       rmse_deg.push_back(r.rmse_deg);
+      if (r.localized_updates_tracked > 0) {
+        rmse_localized_m.push_back(r.rmse_localized_m);
+        rmse_localized_deg.push_back(r.rmse_localized_deg);
+      }
     }
     kidnapped += r.kidnapped;
     recovered += r.kidnap_recovered;
@@ -348,15 +353,17 @@ int main(int argc, char** argv) {
                    !r.kidnapped ? "-" : r.kidnap_recovered ? "recovered" : "NOT recovered", r.travel_to_recover_m,
                    r.update_ms_mean);
     }
-    char buf[512];
+    char buf[768];
     std::snprintf(buf, sizeof(buf),
                   "%s\"%s\": {\"runs\": %d, \"converged_rate\": %.3f, \"travel_to_converge_m_median\": %.2f, "
-                  "\"rmse_m\": %.4f, \"rmse_deg\": %.3f, \"false_localized_rate\": %.4f, "
+                  "\"rmse_m\": %.4f, \"rmse_deg\": %.3f, \"rmse_localized_m\": %.4f, \"rmse_localized_deg\": %.3f, "
+                  "\"false_localized_rate\": %.4f, "
                   "\"false_localized_rate_before_kidnap\": %.4f, \"kidnap_recovered_rate\": %.3f, "
                   "\"needless_lost_per_100m\": %.2f, \"tracked_m\": %.1f, "
                   "\"update_ms_mean\": %.3f, \"table_build_s\": %.2f, \"table_mb\": %.2f",
                   json.size() > 1 ? ", " : "", name.c_str(), runs, sonar_tally.ConvergedRate(),
                   Median(sonar_tally.travel), sonar_tally.Rmse(sonar_tally.rmse_m), sonar_tally.Rmse(sonar_tally.rmse_deg),
+                  sonar_tally.Rmse(sonar_tally.rmse_localized_m), sonar_tally.Rmse(sonar_tally.rmse_localized_deg),
                   sonar_tally.FalseRate(), sonar_tally.FalseRateBeforeKidnap(), sonar_tally.RecoveredRate(),
                   sonar_tally.NeedlessLostPer100m(), sonar_tally.tracked_m, Median(sonar_tally.update_ms), table_s, table->memory_bytes() / 1e6);
     json += buf;

@@ -30,7 +30,8 @@ import json, sys
 score, rig, truth, world = json.loads(sys.argv[1]), json.loads(sys.argv[2])[sys.argv[4]], json.loads(sys.argv[3])[sys.argv[4]], sys.argv[4]
 calibrated, uncalibrated = json.loads(sys.argv[6])[world], json.loads(sys.argv[7])[world]
 report = json.load(open(sys.argv[5]))
-keys = ["converged_rate", "rmse_m", "rmse_deg", "false_localized_rate_before_kidnap", "kidnap_recovered_rate",
+keys = ["converged_rate", "rmse_m", "rmse_deg", "rmse_localized_m", "rmse_localized_deg",
+        "false_localized_rate_before_kidnap", "kidnap_recovered_rate",
         "needless_lost_per_100m"]
 out = {"world": world, "runs": rig["runs"], "passes": report["passes"], "tables": report["tables"],
        "map_f1": score["f1"], "map_precision": score["precision"], "map_recall": score["recall"],

@@ -84,6 +84,11 @@ class Scorer {
       sum_sq_xy_ += err_xy * err_xy;
       sum_sq_th_ += err_th * err_th;
       ++n_err_;
+      if (localized) {
+        loc_sq_xy_ += err_xy * err_xy;
+        loc_sq_th_ += err_th * err_th;
+        ++s_.localized_updates_tracked;
+      }
     } else if (!s_.kidnap_recovered) {
       kidnap_streak_ = within ? kidnap_streak_ + 1 : 0;
       if (kidnap_streak_ >= kConfirmUpdates) {
@@ -99,6 +104,10 @@ class Scorer {
       s_.rmse_m = std::sqrt(sum_sq_xy_ / n_err_);
       s_.rmse_deg = std::sqrt(sum_sq_th_ / n_err_) * 180.0 / M_PI;
     }
+    if (const int n = s_.localized_updates_tracked; n > 0) {
+      s_.rmse_localized_m = std::sqrt(loc_sq_xy_ / n);
+      s_.rmse_localized_deg = std::sqrt(loc_sq_th_ / n) * 180.0 / M_PI;
+    }
     s_.update_ms_mean = s_.updates > 0 ? update_ms_ / s_.updates : 0.0;
   }
 
@@ -106,6 +115,7 @@ class Scorer {
   const LocalizationRunOptions& o_;
   LocalizationScore& s_;
   double sum_sq_xy_ = 0, sum_sq_th_ = 0, update_ms_ = 0;
+  double loc_sq_xy_ = 0, loc_sq_th_ = 0;  // over the localized updates among those
   bool was_localized_ = false;
   int n_err_ = 0, streak_ = 0, kidnap_streak_ = 0;
   double candidate_travel_ = -1, kidnap_travel_ = -1;

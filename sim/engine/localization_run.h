@@ -80,6 +80,10 @@ struct LocalizationScore {
   double travel_to_converge_m = -1.0;
   // After convergence (and before any kidnapping): errors of every update.
   double rmse_m = 0.0, rmse_deg = 0.0;
+  // The same over the updates where the filter said it was localized (what a robot acting
+  // on its estimate gets); rmse_m also counts updates that honestly say "not localized".
+  double rmse_localized_m = 0.0, rmse_localized_deg = 0.0;
+  int localized_updates_tracked = 0;
   int updates = 0, false_localized_updates = 0;
   int updates_before_kidnap = 0, false_localized_before_kidnap = 0;
   // After convergence, before any kidnapping: a localized filter that stopped saying so

@@ -35,6 +35,10 @@ TEST(LocalizationRun, ClassroomGlobalLocalizationAndKidnapping) {
     EXPECT_LE(r.false_localized_before_kidnap, r.updates_before_kidnap / 50);
     sum_sq_m += r.rmse_m * r.rmse_m;
     sum_sq_deg += r.rmse_deg * r.rmse_deg;
+    // The localized updates are a subset of those rmse_m counts; here the filter says it is
+    // localized for most of them and they are about as good.
+    EXPECT_GT(r.localized_updates_tracked, 0);
+    EXPECT_LT(r.rmse_localized_m, 0.15);
   }
   EXPECT_EQ(converged, runs);
   EXPECT_GE(recovered, runs - 1);
