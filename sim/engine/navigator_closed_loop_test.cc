@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <random>
+#include <map>
 #include <set>
 
 #include "core/grid/distance_field.h"
@@ -152,6 +153,25 @@ TEST_F(NavigatorClosedLoop, AWrongEstimateDoesNotDriveItIntoWalls) {
   }
 }
 
+// The exploring tests' seeded random starts (at least 0.3 m from the map's obstacles, so
+// often next to desks): run k's start for each k in `runs`, the same whichever runs are asked.
+std::map<int, geometry::Pose2> RandomFreeStarts(const World& world, const std::set<int>& runs) {
+  grid::DistanceFieldOptions df_options;
+  df_options.unknown_is_occupied = true;
+  const grid::DistanceField clearance(SonarGroundTruthMap(world), df_options);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> ux(0.3, 11.7), uy(0.3, 7.7), ut(-M_PI, M_PI);
+  std::map<int, geometry::Pose2> starts;
+  for (int run = 0; !runs.empty() && run <= *runs.rbegin(); ++run) {
+    geometry::Pose2 start;
+    do {
+      const double x = ux(rng), y = uy(rng), theta = ut(rng);
+      start = {x, y, theta};
+    } while (clearance.At(start.translation()) < 0.3);
+    if (runs.count(run)) starts[run] = start;
+  }
+  return starts;
+}
 
 // Exploring with a converging estimate, from free starts next to desks: the ring's cones
 // leave blind wedges ahead of the body's edges, and a desk top's corner met at a slant
@@ -160,19 +180,8 @@ TEST_F(NavigatorClosedLoop, AWrongEstimateDoesNotDriveItIntoWalls) {
 // echo trail aged only while moving (SonarAvoidanceOptions::echo_trail_s); all 1500 pass
 // now (19 hit one before either change).
 TEST_F(NavigatorClosedLoop, ExploringKeepsOffDeskCornersTheConesDoNotSee) {
-  grid::DistanceFieldOptions df_options;
-  df_options.unknown_is_occupied = true;
-  const grid::DistanceField clearance(SonarGroundTruthMap(world_), df_options);
-  std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> ux(0.3, 11.7), uy(0.3, 7.7), ut(-M_PI, M_PI);
   const std::set<int> hit_before = {11, 209, 213, 264, 298, 575, 677, 905, 934, 1118, 1134, 1334, 1415};
-  for (int run = 0; run <= *hit_before.rbegin(); ++run) {
-    geometry::Pose2 start;
-    do {
-      const double x = ux(rng), y = uy(rng), theta = ut(rng);
-      start = {x, y, theta};
-    } while (clearance.At(start.translation()) < 0.3);
-    if (!hit_before.count(run)) continue;
+  for (const auto& [run, start] : RandomFreeStarts(world_, hit_before)) {
     World world = world_;
     world.robots[0].start = start;
     EXPECT_EQ(CollisionsDriving(world, localization::MclState::kConverging, {}, 30.0, 100 + run, nullptr), 0)
@@ -189,19 +198,7 @@ TEST_F(NavigatorClosedLoop, ExploringKeepsOffDeskCornersTheConesDoNotSee) {
 // memory itself is tested in NavigatorExplore (core/navigation/navigator_test.cc). These are
 // run 275 and the first six of the test above.
 TEST_F(NavigatorClosedLoop, ExploringThroughLostSpellsKeepsOffDeskCorners) {
-  grid::DistanceFieldOptions df_options;
-  df_options.unknown_is_occupied = true;
-  const grid::DistanceField clearance(SonarGroundTruthMap(world_), df_options);
-  std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> ux(0.3, 11.7), uy(0.3, 7.7), ut(-M_PI, M_PI);
-  const std::set<int> starts = {11, 209, 213, 264, 275, 298, 575};
-  for (int run = 0; run <= *starts.rbegin(); ++run) {
-    geometry::Pose2 start;
-    do {
-      const double x = ux(rng), y = uy(rng), theta = ut(rng);
-      start = {x, y, theta};
-    } while (clearance.At(start.translation()) < 0.3);
-    if (!starts.count(run)) continue;
+  for (const auto& [run, start] : RandomFreeStarts(world_, {11, 209, 213, 264, 275, 298, 575})) {
     World world = world_;
     world.robots[0].start = start;
     EXPECT_EQ(CollisionsDriving(world, localization::MclState::kConverging, {}, 30.0, 100 + run, nullptr, 3.0), 0)
