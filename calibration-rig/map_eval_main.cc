@@ -1,9 +1,10 @@
-// map-eval [--worlds office,classroom] [--poses chain|truth] [--walls rigid|full|off] [--loop-closure] [--seed S] [--spacing M] [--passes 1|2] [--out-dir DIR]
+// map-eval [--worlds office,classroom] [--poses chain|truth] [--walls rigid|full|off] [--loop-closure] [--seed S] [--spacing M] [--passes 1|2|3] [--out-dir DIR]
 //          [--trajectory-out NAME]   (DIR/<world>-NAME: utime, SLAM pose, true pose per scan)
 //          [--slam-prior-weight W] [--slam-prior-rot W]   (the survey's odometry prior, for experiments)
 //          [--align-to-truth]   (diagnosis: the SLAM trajectory rigidly aligned to the truth before mapping)
 //          [--max-sim-s S] [--occupied L] [--free L] [--free-at-echo W] [--arc-half-thickness M]
-//          [--arc-on-free W] [--no-echo-clearing M]   (the mapper's options, for experiments)
+//          [--arc-on-free W] [--no-echo-clearing M] [--arc-support F] [--arc-support-window CELLS]
+//          (the mapper's options, for experiments)
 // Sonar mapping with known poses in simulation (issue 3 item 5): the laser reference robot
 // drives a covering route through each world; its sonar scans are mapped with the cone
 // model (core/mapping/sonar_mapper.h) and its laser scans by ray casting, and both maps
@@ -58,7 +59,7 @@ int main(int argc, char** argv) {
   const auto worlds = Split(flags.String("worlds", "office,classroom"));
   const uint64_t seed = static_cast<uint64_t>(flags.Int("seed", 1));
   const double spacing = flags.Double("spacing", 1.5);
-  const int passes = static_cast<int>(flags.Int("passes", 1));
+  const int passes = static_cast<int>(flags.Int("passes", 3));  // calibration-rig map's default
   const std::string out_dir = flags.String("out-dir", "sonar-map");
   const std::string model_name = flags.String("model", "reference");
   const std::string poses = flags.String("poses", "chain");
@@ -80,6 +81,8 @@ int main(int argc, char** argv) {
   so.arc_weight_on_free = flags.Double("arc-on-free", so.arc_weight_on_free);
   so.max_occupied_range_m = flags.Double("max-occupied-range", so.max_occupied_range_m);
   so.no_echo_clearing_range_m = flags.Double("no-echo-clearing", so.no_echo_clearing_range_m);
+  so.arc_support_fraction = flags.Double("arc-support", so.arc_support_fraction);
+  so.arc_support_window_cells = static_cast<int>(flags.Int("arc-support-window", so.arc_support_window_cells));
   slam::LoopCloserOptions loop_options = rig::RigLoopCloserOptions();  // the back end's knobs, for experiments
   loop_options.min_score = flags.Double("loop-min-score", loop_options.min_score);
   loop_options.min_overlap = flags.Double("loop-min-overlap", loop_options.min_overlap);
@@ -98,8 +101,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "map-eval: --poses must be chain or truth, not '%s'\n", poses.c_str());
     return 2;
   }
-  if (passes < 1 || passes > 2 || !(spacing > 0.5)) {
-    std::fprintf(stderr, "map-eval: --passes must be 1 or 2 and --spacing above 0.5 m\n");
+  if (passes < 1 || passes > 3 || !(spacing > 0.5)) {
+    std::fprintf(stderr, "map-eval: --passes must be 1, 2 or 3 and --spacing above 0.5 m\n");
     return 2;
   }
   auto model = io::LoadRobotModel(sim::DefaultRobotsDir() + "/" + model_name + ".yaml");

@@ -36,7 +36,8 @@ namespace ch = bridge::channels;
 constexpr char kUsage[] =
     "usage: calibration-rig map --log IN.lcmlog --trajectory FILE --robot ID [--model NAME|PATH.yaml]\n"
     "           [--calibration CAL.yaml] --out MAP.yaml [--laser-out MAP.yaml] [--octomap MAP.bt] [--report FILE.json]\n"
-    "           [--sonar-out MAP.yaml] [--resolution M] [--passes 1|2|3]\n"
+    "           [--sonar-out MAP.yaml] [--resolution M] [--passes 1|2|3] [--arc-half-thickness M]\n"
+    "           [--arc-support-window CELLS]\n"
     "Builds the sonar map of robot ID from the SONAR_<ID> scans of an LCM log, placing each reading\n"
     "at the trajectory's pose at its firing time (lines `timestamp_s x y theta`, e.g. from\n"
     "`calibration-rig slam --trajectory`) with the sonar mounts of the robot model (default:\n"
@@ -46,7 +47,9 @@ constexpr char kUsage[] =
     "free space, the sonar's obstacles the laser cannot see (glass; table tops, closed over the legs the\n"
     "laser sees), nothing where the rig drove (core/mapping/navigation_map.h). Without laser scans --out\n"
     "is the sonar map; --sonar-out writes the sonar map as well. --passes N maps the sonar N times, each\n"
-    "pass placing every echo where the previous pass's arcs cross (default 3).\n"
+    "pass placing every echo where the previous pass's arcs cross (default 3). --arc-half-thickness and\n"
+    "--arc-support-window set the sonar map's mapper (core/mapping/sonar_mapper.h) for experiments; the\n"
+    "navigation map's sonar layer keeps its own (mapping::NavigationSonarMapperOptions).\n"
     "Maps are ROS map_server files with a format version.\n";
 
 // Progress on stderr as a bar that redraws itself, at most every percent.
@@ -119,6 +122,10 @@ int RunMap(int argc, char** argv) {
   const std::string report_path = flags.String("report", "");
   const double resolution = flags.Double("resolution", 0.05);
   const int passes = static_cast<int>(flags.Int("passes", 3));
+  mapping::SonarMapperOptions options;
+  options.arc_half_thickness_m = flags.Double("arc-half-thickness", options.arc_half_thickness_m);
+  options.arc_support_window_cells =
+      static_cast<int>(flags.Int("arc-support-window", options.arc_support_window_cells));
   std::string usage_error = flags.Errors();
   if (usage_error.empty()) {
     if (log_path.empty() || trajectory_path.empty() || robot_id.empty() || out_path.empty())
@@ -129,6 +136,10 @@ int RunMap(int argc, char** argv) {
       usage_error = "--resolution must be between 0.01 and 1 m";
     else if (passes < 1 || passes > 3)
       usage_error = "--passes must be 1, 2 or 3";
+    else if (!(options.arc_half_thickness_m > 0.0 && options.arc_half_thickness_m <= 0.5))
+      usage_error = "--arc-half-thickness must be above 0 and at most 0.5 m";
+    else if (options.arc_support_window_cells < 0 || options.arc_support_window_cells > 5)
+      usage_error = "--arc-support-window must be 0 to 5 cells";
   }
   if (!usage_error.empty()) {
     std::fprintf(stderr, "calibration-rig map: %s\n%s", usage_error.c_str(), kUsage);
@@ -181,21 +192,26 @@ int RunMap(int argc, char** argv) {
 
   const double reach = std::max(model->sonar.model.max_range_m, model->laser ? model->laser->model.range_max_m : 0.0) + 0.5;
   const grid::GridGeometry geometry = mapping::CoveringGeometry(trajectory, reach, resolution);
-  const mapping::SonarMapperOptions options;
-  Progress mapping_progress("sonar map");
-  std::unique_ptr<mapping::SonarMapper> mapper;
-  for (int pass = 0; pass < passes; ++pass) {
-    auto structure = mapper ? std::make_shared<const grid::OccupancyGrid>(mapper->map()) : nullptr;
-    auto support = mapper ? std::make_shared<const std::vector<float>>(mapper->arc_votes()) : nullptr;
-    mapper = std::make_unique<mapping::SonarMapper>(geometry, *model, options);
-    if (structure) mapper->SetStructureMap(structure);
-    if (support) mapper->SetArcSupport(support);
-    for (size_t i = 0; i < sonar.size(); ++i) {
-      mapper->Integrate(sonar[i], trajectory);
-      if (i % 512 == 0) mapping_progress.Update((pass + static_cast<double>(i) / sonar.size()) / passes);
+  // The sonar map: `passes` passes, each placing every echo where the previous one's arcs
+  // cross (as mapping::BuildSonarMap, with a progress bar).
+  auto build_sonar_map = [&](const mapping::SonarMapperOptions& o, const char* what) {
+    Progress progress(what);
+    std::unique_ptr<mapping::SonarMapper> m;
+    for (int pass = 0; pass < passes; ++pass) {
+      auto structure = m ? std::make_shared<const grid::OccupancyGrid>(m->map()) : nullptr;
+      auto support = m ? std::make_shared<const std::vector<float>>(m->arc_votes()) : nullptr;
+      m = std::make_unique<mapping::SonarMapper>(geometry, *model, o);
+      if (structure) m->SetStructureMap(structure);
+      if (support) m->SetArcSupport(support);
+      for (size_t i = 0; i < sonar.size(); ++i) {
+        m->Integrate(sonar[i], trajectory);
+        if (i % 512 == 0) progress.Update((pass + static_cast<double>(i) / sonar.size()) / passes);
+      }
     }
-  }
-  mapping_progress.Update(1.0);
+    progress.Update(1.0);
+    return m;
+  };
+  const std::unique_ptr<mapping::SonarMapper> mapper = build_sonar_map(options, "sonar map");
   std::unique_ptr<mapping::LaserMapper> laser_mapper;
   if (!laser.empty()) {
     laser_mapper = std::make_unique<mapping::LaserMapper>(geometry, mapping::LaserMapperOptions{});
@@ -214,7 +230,9 @@ int RunMap(int argc, char** argv) {
     for (const auto& p : trajectory.poses()) path.push_back(p.pose.translation());
     mapping::NavigationMapOptions no;
     no.swept_radius_m = model->radius_m;
-    auto finished = mapping::FinishNavigationMap(mapper->map(), laser_mapper->map(), path, no);
+    // The navigation map's sonar layer has thinner arcs (mapping::NavigationSonarMapperOptions).
+    const auto nav_sonar = build_sonar_map(mapping::NavigationSonarMapperOptions(), "sonar layer");
+    auto finished = mapping::FinishNavigationMap(nav_sonar->map(), laser_mapper->map(), path, no);
     if (finished) {
       navigation = std::move(*finished);
       const auto& n = navigation->stats;
@@ -240,8 +258,10 @@ int RunMap(int argc, char** argv) {
     if (const auto w = io::WriteBt(io::GridToOcTree(out_map, {}, resolution), octomap_path); !w) fail(w.error());
 
   const auto& st = mapper->stats();
-  const int64_t occupied = CountState(mapper->map(), grid::CellState::kOccupied);
-  const int64_t free_cells = CountState(mapper->map(), grid::CellState::kFree);
+  // "map" is the map written to --out (the navigation map when the log has laser scans).
+  const int64_t occupied = CountState(out_map, grid::CellState::kOccupied);
+  const int64_t free_cells = CountState(out_map, grid::CellState::kFree);
+  const int64_t sonar_occupied = CountState(mapper->map(), grid::CellState::kOccupied);
   if (!report_path.empty()) {
     std::ofstream out(report_path);
     out << "{\"format_version\": 1, \"command\": \"calibration-rig map\", \"log\": " << JsonString(log_path)
@@ -257,7 +277,7 @@ int RunMap(int argc, char** argv) {
         << ", \"map\": {\"path\": " << JsonString(out_path) << ", \"width\": " << geometry.width
         << ", \"height\": " << geometry.height << ", \"resolution_m\": " << geometry.resolution_m
         << ", \"origin\": [" << geometry.origin.x << ", " << geometry.origin.y << "], \"occupied_cells\": " << occupied
-        << ", \"free_cells\": " << free_cells << "}}\n";
+        << ", \"free_cells\": " << free_cells << "}, \"sonar_map_occupied_cells\": " << sonar_occupied << "}\n";
     if (!out) fail(report_path + ": cannot write the report");
   }
   std::fprintf(stderr,

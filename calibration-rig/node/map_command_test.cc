@@ -117,6 +117,18 @@ TEST(MapCommandTest, BuildsTheMapsFromALogAndATrajectory) {
   EXPECT_NE(text.str().find("\"no_pose\": 0"), std::string::npos) << text.str();
   EXPECT_NE(text.str().find("\"navigation_map\": true"), std::string::npos) << text.str();
   EXPECT_NE(text.str().find("\"passes\": 3"), std::string::npos) << text.str();
+  // "map" counts the map written to --out (the navigation map), the sonar map's apart.
+  auto count = [](const grid::OccupancyGrid& m) {
+    int n = 0;
+    for (int cy = 0; cy < m.height(); ++cy)
+      for (int cx = 0; cx < m.width(); ++cx) n += m.IsOccupied(cx, cy);
+    return n;
+  };
+  EXPECT_NE(text.str().find("\"occupied_cells\": " + std::to_string(count(nav->grid)) + ","), std::string::npos)
+      << text.str();
+  EXPECT_NE(text.str().find("\"sonar_map_occupied_cells\": " + std::to_string(count(sonar->grid)) + "}"),
+            std::string::npos)
+      << text.str();
 }
 
 TEST(MapCommandTest, RejectsBadUsageAndBadInputWithAReason) {
@@ -127,6 +139,8 @@ TEST(MapCommandTest, RejectsBadUsageAndBadInputWithAReason) {
   EXPECT_EQ(RunCommand({"--log", "x", "--trajectory", traj, "--robot", "ref", "--out", out, "--colour", "red"}), 2);
   EXPECT_EQ(RunCommand({"--log", "x", "--trajectory", traj, "--robot", "bad_id", "--out", out}), 2);
   EXPECT_EQ(RunCommand({"--log", "x", "--trajectory", traj, "--robot", "ref", "--out", out, "--resolution", "nan"}), 2);
+  EXPECT_EQ(RunCommand({"--log", "x", "--trajectory", traj, "--robot", "ref", "--out", out, "--arc-half-thickness", "0"}), 2);
+  EXPECT_EQ(RunCommand({"--log", "x", "--trajectory", traj, "--robot", "ref", "--out", out, "--arc-support-window", "-1"}), 2);
   EXPECT_EQ(RunCommand({"--log", dir.Path("missing.lcmlog"), "--trajectory", traj, "--robot", "ref", "--out", out}), 1);
   EXPECT_EQ(RunCommand({"--log", "x", "--trajectory", dir.Write("bad.txt", "1 2 three 4\n"), "--robot", "ref", "--out", out}), 1);
   EXPECT_EQ(RunCommand({"--log", "x", "--trajectory", traj, "--robot", "ref", "--model", "no-such-model", "--out", out}), 1);

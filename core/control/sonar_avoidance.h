@@ -178,7 +178,7 @@ class SonarAvoidance {
   // through the request form when there is one).
   AvoidanceResult Filter(int64_t utime, const kinematics::Twist& desired, const kinematics::Twist& current,
                          const Eigen::Vector2d& goal_base, double dt_s) {
-    return Filter(utime, AvoidanceRequest{desired, current, goal_base, goal_base, std::nullopt, {}}, dt_s);
+    return Filter(utime, AvoidanceRequest{desired, current, goal_base, goal_base, std::nullopt, {}, {}, false}, dt_s);
   }
 
   void Reset();

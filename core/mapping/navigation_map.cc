@@ -61,6 +61,13 @@ bool InWallOpening(const cv::Mat& wall, int cx, int cy, int max_cells, int run_c
 
 }  // namespace
 
+SonarMapperOptions NavigationSonarMapperOptions() {
+  SonarMapperOptions o;
+  o.arc_half_thickness_m = 0.03;
+  o.arc_support_window_cells = 0;
+  return o;
+}
+
 Result<NavigationMap> FinishNavigationMap(const grid::OccupancyGrid& sonar, const grid::OccupancyGrid& laser,
                                           const std::vector<Eigen::Vector2d>& path,
                                           const NavigationMapOptions& o) {

@@ -19,6 +19,7 @@
 
 #include "core/common/result.h"
 #include "core/grid/occupancy_grid.h"
+#include "core/mapping/sonar_mapper.h"
 
 namespace sonarfleet::mapping {
 
@@ -71,6 +72,14 @@ struct NavigationMap {
   grid::OccupancyGrid map;
   NavigationMapStats stats;
 };
+
+// The sonar mapper's options for the sonar map FinishNavigationMap takes its sonar-only
+// obstacles from: echo arcs +- 3 cm thick, each cell on its own arc support. The sonar
+// map's defaults (+- 4 cm, support +- 1 cell) find more of the walls a sonar sees, which
+// the laser gives here, and leave more phantom cells, which the laser cannot take out
+// (classroom rig map, seed 1: navigation map precision 1.000 with these, 0.971 with the
+// defaults).
+SonarMapperOptions NavigationSonarMapperOptions();
 
 // `sonar` and `laser` must have the same geometry (else an error saying so); `path` is the
 // rig's trajectory in the map frame (positions, any spacing: the footprint is swept

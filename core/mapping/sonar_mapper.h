@@ -32,7 +32,9 @@ struct SonarMapperOptions {
   // Free evidence falls with distance from 1 at the sensor to this at the echo (Elfes:
   // the nearer part of the cone is the surer one).
   double free_range_weight_at_echo = 0.8;
-  double arc_half_thickness_m = 0.03;  // the echo arc covers range +- this
+  // The echo arc covers range +- this. 4 cm on 5 cm cells: at 3 cm the arc met an oblique
+  // wall in too few cells (office, true poses: recall 0.77, 0.86 at 4 cm; precision 0.84 -> 0.79).
+  double arc_half_thickness_m = 0.04;
   // Echoes farther than this clear the cone up to the echo but paint no arc: the arc is
   // 2 r tan(half-angle) wide, so a far echo says little about where the obstacle is, and
   // walls far away are seen again from nearer as the robot moves.
@@ -62,6 +64,12 @@ struct SonarMapperOptions {
   // cross (the arc-intersection idea of Moravec & Elfes 1985 and Choset's arc carving);
   // the rest of the arc, across an aisle, gets nothing from it.
   double arc_support_fraction = 0.5;
+  // A cell's support is the best within +- this many cells of it (0: its own): an arc
+  // +- 4 cm thick on 5 cm cells covers one or two cells of a wall by turns, and the votes
+  // along a wall alternate with it, so a wall came out dashed. With 1 (office, true poses,
+  // 3 passes: F1 0.807 -> 0.830, recall 0.74 -> 0.80) the price is a post's carved arc
+  // keeping a cell more on each side (SonarMapperTest.ArcSupportPutsEachEchoWhereTheArcsCross).
+  int arc_support_window_cells = 1;
 };
 
 struct SonarMapperStats {
@@ -117,6 +125,7 @@ class SonarMapper {
   grid::GridGeometry UnitGeometry() const;
   // Adds the current echo's arc (arc_) to the votes and, where supported, to the map.
   void PaintArc();
+  float Support(int index) const;  // the arc support around cell `index` (needs support_)
 
   robot::RobotModel model_;
   SonarMapperOptions options_;
@@ -130,6 +139,7 @@ class SonarMapper {
     float weight;    // cone weight, for the votes
   };
   std::vector<ArcCell> arc_;  // the current echo's arc cells
+  std::vector<float> support_of_arc_;  // Support() of each of arc_
   SonarMapperStats stats_;
   double cos_critical_ = 0.0;
   std::vector<uint32_t> stamp_;  // reading that last updated each cell

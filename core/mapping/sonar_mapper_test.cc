@@ -247,18 +247,27 @@ TEST(SonarMapperTest, ArcSupportPutsEachEchoWhereTheArcsCross) {
     return n;
   };
   const auto one = BuildSonarMap(g, OneSonar(), {}, scans, trajectory, 1);
-  const auto two = BuildSonarMap(g, OneSonar(), {}, scans, trajectory, 2);
+  SonarMapperOptions own_cell;  // each cell's own support, no window
+  own_cell.arc_support_window_cells = 0;
+  const auto two = BuildSonarMap(g, OneSonar(), own_cell, scans, trajectory, 2);
+  const auto two_window = BuildSonarMap(g, OneSonar(), {}, scans, trajectory, 2);
   // The arc at 1.5 m is 2 * 1.5 * tan(15 deg) = 0.8 m (16 cells) wide: one pass paints a
   // band of the arcs; two passes keep the post, a few cells at the ends of the sweep
   // (where the post is at the cone's edge and few arcs cross) aside.
-  EXPECT_GT(smear(*one), 10);
-  EXPECT_LE(smear(*two), 5);
+  EXPECT_GT(smear(*one), 15);
+  EXPECT_LE(smear(*two), smear(*one) / 2);
+  // The default window (+- 1 cell) keeps the cells next to a supported one: less of the
+  // smear goes, but it still shrinks.
+  EXPECT_LT(smear(*two_window), smear(*one));
+  EXPECT_GE(smear(*two_window), smear(*two));
   const Eigen::Vector2i c = g.WorldToCell(post);
-  bool found = false;
-  for (int dy = -1; dy <= 1; ++dy)
-    for (int dx = -1; dx <= 1; ++dx) found = found || two->map().IsOccupied(c.x() + dx, c.y() + dy);
-  EXPECT_TRUE(found);
-  EXPECT_GT(two->stats().arc_cells_dropped, 0);
+  for (const SonarMapper* m : {two.get(), two_window.get()}) {
+    bool found = false;
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) found = found || m->map().IsOccupied(c.x() + dx, c.y() + dy);
+    EXPECT_TRUE(found);
+    EXPECT_GT(m->stats().arc_cells_dropped, 0);
+  }
   // One echo is worth one vote in total, spread over its arc.
   const auto& votes = one->arc_votes();
   double total = 0.0;

@@ -81,7 +81,7 @@ def main():
     m = load(os.path.join(rig, "map.json"))
     if m:
         g = m["map"]
-        print(f"sonar map: {g['width']} x {g['height']} cells of {g['resolution_m']} m, {g['occupied_cells']} occupied, "
+        print(f"map: {g['width']} x {g['height']} cells of {g['resolution_m']} m, {g['occupied_cells']} occupied, "
               f"from {m['readings']} readings along {m['trajectory_length_m']:.0f} m of SLAM trajectory")
     print("the fleet worked on: " + ("the rig's sonar map (uploaded to fleet-server)" if which == "rig" else
                                      "the world's ground truth (--map truth), not the rig's map"))
