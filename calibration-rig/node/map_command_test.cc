@@ -19,7 +19,6 @@
 #include "core/common/testing/scratch_dir.h"
 #include "core/io/map_io.h"
 #include "core/io/octomap_bridge.h"
-#include "core/io/robot_model_io.h"
 #include "sim/engine/fleet_simulator.h"
 
 namespace sonarfleet::rig {
@@ -33,14 +32,9 @@ struct Recording {
 Recording Record(const testing_support::ScratchDir& dir) {
   auto world = sim::LoadWorld(sim::ResolveWorldPath("classroom"), {sim::DefaultRobotsDir()});
   EXPECT_TRUE(world.ok()) << world.error();
-  auto model = io::LoadRobotModel(sim::DefaultRobotsDir() + "/reference.yaml");
-  EXPECT_TRUE(model.ok()) << model.error();
-  sim::WorldRobot ref;
-  ref.id = "ref";
-  ref.model_name = "reference";
-  ref.nominal = ref.truth = *model;
-  ref.start = world->robots.at(0).start;  // (0.9, 6.4), facing into the room
-  world->robots = {ref};
+  const auto ref = sim::ReferenceRobot(world->robots.at(0).start);  // (0.9, 6.4), facing into the room
+  EXPECT_TRUE(ref.ok()) << ref.error();
+  world->robots = {*ref};
   sim::FleetSimulator sim(*world, {});
   Recording r{dir.Path("run.lcmlog"), dir.Path("trajectory.txt")};
   lcm::LogFile log(r.log, "w");

@@ -143,14 +143,9 @@ TEST(OnlineRigNodeTest, DrivesTheCalibrationOnItsOwnSlamPoseAndRecordsIt) {
 
 // The reference robot (nominal = true model) at `start`.
 sim::WorldRobot ReferenceRobot(const geometry::Pose2& start) {
-  auto model = LoadRigModel("reference");
-  EXPECT_TRUE(model.ok()) << model.error();
-  sim::WorldRobot r;
-  r.id = "ref";
-  r.model_name = "reference";
-  if (model.ok()) r.nominal = r.truth = *model;
-  r.start = start;
-  return r;
+  auto r = sim::ReferenceRobot(start);
+  EXPECT_TRUE(r.ok()) << r.error();
+  return r.ok() ? *r : sim::WorldRobot{};
 }
 
 // A walled area of w x h metres with the reference robot at `start`.

@@ -7,7 +7,6 @@
 #include <cstdio>
 
 #include "core/calibration/kinematic_calibration.h"
-#include "core/io/robot_model_io.h"
 #include "core/mapping/trajectory.h"
 #include "sim/engine/calibration_run.h"
 #include "sim/engine/coverage_run.h"
@@ -77,15 +76,12 @@ SurveyError CompareWithTruth(const std::vector<geometry::StampedPose>& slam,
 TEST(SlamReference, SurveyOnCalibratedWheelsKeepsTheOfficeToScale) {
   auto world = sim::LoadWorld(sim::ResolveWorldPath("office"), {sim::DefaultRobotsDir()});
   ASSERT_TRUE(world.ok()) << world.error();
-  auto model = io::LoadRobotModel(sim::DefaultRobotsDir() + "/reference.yaml");
-  ASSERT_TRUE(model.ok()) << model.error();
-  sim::WorldRobot ref;
-  ref.id = "ref";
-  ref.nominal = ref.truth = *model;  // calibrated perfectly: the odometry's wheels are the true ones
-  ref.start = world->robots[0].start;
+  // Calibrated perfectly: the odometry's wheels are the true ones.
+  const auto ref = sim::ReferenceRobot(world->robots[0].start);
+  ASSERT_TRUE(ref.ok()) << ref.error();
   sim::CoverageRunOptions co;
   co.max_sim_time_s = 600.0;
-  const sim::CoverageRunResult run = sim::RunCoverage(*world, ref, co);
+  const sim::CoverageRunResult run = sim::RunCoverage(*world, *ref, co);
   ASSERT_GT(run.distance_m, 150.0);
   SlamReferenceStats survey_stats, calibration_stats;
   const auto survey = SlamReference(run.laser, run.odometry, SurveySlamReferenceOptions(), &survey_stats);

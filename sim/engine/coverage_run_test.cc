@@ -4,7 +4,6 @@
 
 #include <gtest/gtest.h>
 
-#include "core/io/robot_model_io.h"
 
 namespace sonarfleet::sim {
 namespace {
@@ -12,15 +11,11 @@ namespace {
 TEST(CoverageRunTest, ClassroomLatticeIsCoveredAndRecorded) {
   auto world = LoadWorld(ResolveWorldPath("classroom"), {DefaultRobotsDir()});
   ASSERT_TRUE(world.ok()) << world.error();
-  auto model = io::LoadRobotModel(DefaultRobotsDir() + "/reference.yaml");
-  ASSERT_TRUE(model.ok()) << model.error();
-  WorldRobot ref;
-  ref.id = "ref";
-  ref.nominal = ref.truth = *model;
-  ref.start = world->robots[0].start;
+  const auto ref = ReferenceRobot(world->robots[0].start);
+  ASSERT_TRUE(ref.ok()) << ref.error();
   CoverageRunOptions o;
   o.goal_spacing_m = 3.0;
-  const CoverageRunResult r = RunCoverage(*world, ref, o);
+  const CoverageRunResult r = RunCoverage(*world, *ref, o);
   ASSERT_GT(r.goals, 3);
   EXPECT_GE(r.goals_reached, r.goals - 1);
   EXPECT_EQ(r.collisions, 0);

@@ -82,6 +82,17 @@ sensors::RangeScene WorldScene(const World& world) {
 
 std::string DefaultRobotsDir() { return std::string(SONARFLEET_SOURCE_DIR) + "/config/robots"; }
 
+Result<WorldRobot> ReferenceRobot(const geometry::Pose2& start, const std::string& model_name) {
+  auto model = io::LoadRobotModel(DefaultRobotsDir() + "/" + model_name + ".yaml");
+  if (!model) return Result<WorldRobot>::Failure(model.error());
+  WorldRobot r;
+  r.id = "ref";
+  r.model_name = model_name;
+  r.nominal = r.truth = *model;
+  r.start = start;
+  return r;
+}
+
 std::string ResolveWorldPath(const std::string& name) {
   if (fs::exists(name)) return name;
   return std::string(SONARFLEET_SOURCE_DIR) + "/maps/" + name + ".world.yaml";

@@ -61,6 +61,10 @@ Status GiveTrueParametersOf(const WorldRobot& like, World* world);
 // The robot models directory of the source tree (config/robots).
 std::string DefaultRobotsDir();
 
+// The laser reference robot "ref" at `start`, with DefaultRobotsDir()'s model `model_name`
+// as both its nominal and its true model (calibrated perfectly). Fails naming the file.
+Result<WorldRobot> ReferenceRobot(const geometry::Pose2& start, const std::string& model_name = "reference");
+
 // Resolves a world given as a path or as a name in maps/ ("classroom" ->
 // maps/classroom.world.yaml).
 std::string ResolveWorldPath(const std::string& name_or_path);

@@ -60,6 +60,18 @@ TEST(World, ReferenceRobotHasALaser) {
   EXPECT_TRUE(laser);
 }
 
+TEST(World, TheReferenceRobotIsItsOwnTruth) {
+  const auto ref = ReferenceRobot(geometry::Pose2{1.0, 2.0, 0.5});
+  ASSERT_TRUE(ref.ok()) << ref.error();
+  EXPECT_EQ(ref->id, "ref");
+  EXPECT_TRUE(ref->truth.laser.has_value());
+  EXPECT_EQ(ref->nominal.kinematics.baseline_m, ref->truth.kinematics.baseline_m);
+  EXPECT_EQ(ref->start.y, 2.0);
+  const auto missing = ReferenceRobot({}, "no-such-model");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.error().find("no-such-model"), std::string::npos) << missing.error();
+}
+
 const char* kMinimalMap =
     "image: room.pgm\nresolution: 0.1\norigin: [0.0, 0.0, 0.0]\nnegate: 0\n"
     "occupied_thresh: 0.65\nfree_thresh: 0.196\n";
