@@ -7,7 +7,7 @@ foreach(b ${benches})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
   target_link_libraries(${name} PRIVATE sonarfleet_sim sonarfleet_bridge benchmark::benchmark)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_definitions(${name} PRIVATE SONARFLEET_SHARED_DATA_DIR="${SONARFLEET_SHARED_DATA_DIR}")
+  target_compile_definitions(${name} PRIVATE SONARFLEET_SHARED_DATA_DIR="${SF_SHARED_DATA}")
   sf_warnings(${name})
 endforeach()
 

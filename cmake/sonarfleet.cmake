@@ -19,33 +19,22 @@ option(SONARFLEET_UNITY_BUILD "Compile each library in batches of source files" 
 # the repository it was cloned from; -DSONARFLEET_SHARED_DATA_DIR=... (or the environment
 # variable of that name) says where it is. Tests that need it fail, naming the path, when it
 # is not there.
-function(sf_find_shared_data out)
-  if(DEFINED ENV{SONARFLEET_SHARED_DATA_DIR})
-    set(${out} "$ENV{SONARFLEET_SHARED_DATA_DIR}" PARENT_SCOPE)
-    return()
-  endif()
-  set(dir "${PROJECT_SOURCE_DIR}/../shared/data")
-  if(NOT IS_DIRECTORY "${dir}")
-    execute_process(COMMAND git -C "${PROJECT_SOURCE_DIR}" config --get remote.origin.url
-                    OUTPUT_VARIABLE origin OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-    string(REGEX REPLACE "^file://" "" origin "${origin}")
-    if(IS_DIRECTORY "${origin}/../shared/data")
-      get_filename_component(dir "${origin}/../shared/data" ABSOLUTE)
-    endif()
-  endif()
-  set(${out} "${dir}" PARENT_SCOPE)
-endfunction()
-if(NOT SONARFLEET_SHARED_DATA_DIR)
-  sf_find_shared_data(found)
-  set(SONARFLEET_SHARED_DATA_DIR "${found}" CACHE PATH "The recorded real data (../shared/data)")
+# Found again at every configure (scripts/lib/shared_data_dir.sh, as scripts/eval finds it),
+# unless the cache variable is set (-D): then that.
+set(SONARFLEET_SHARED_DATA_DIR "" CACHE PATH "The recorded real data (empty: found as scripts/eval finds it)")
+if(SONARFLEET_SHARED_DATA_DIR)
+  set(SF_SHARED_DATA "${SONARFLEET_SHARED_DATA_DIR}")
+else()
+  execute_process(COMMAND bash "${PROJECT_SOURCE_DIR}/scripts/lib/shared_data_dir.sh" "${PROJECT_SOURCE_DIR}"
+                  OUTPUT_VARIABLE SF_SHARED_DATA OUTPUT_STRIP_TRAILING_WHITESPACE)
 endif()
-message(STATUS "sonarfleet: real data from ${SONARFLEET_SHARED_DATA_DIR}")
+message(STATUS "sonarfleet: real data from ${SF_SHARED_DATA}")
 
 # GoogleTest and the standard headers, precompiled once for all the test files (each test
 # target reuses it, so they must all be compiled with the same flags as this one).
 set(SF_TEST_DEFINITIONS
   SONARFLEET_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  SONARFLEET_SHARED_DATA_DIR="${SONARFLEET_SHARED_DATA_DIR}")
+  SONARFLEET_SHARED_DATA_DIR="${SF_SHARED_DATA}")
 add_library(sf_test_pch OBJECT ${CMAKE_CURRENT_LIST_DIR}/test_pch.cc)
 target_link_libraries(sf_test_pch PRIVATE GTest::gtest)
 target_compile_definitions(sf_test_pch PRIVATE ${SF_TEST_DEFINITIONS})

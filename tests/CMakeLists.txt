@@ -35,12 +35,12 @@ set_tests_properties(multiprocess.fleet_spy_xvfb PROPERTIES LABELS multiprocess 
 add_test(NAME cli.carmen2lcm
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/carmen2lcm_cli_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli.carmen2lcm PROPERTIES TIMEOUT 180
-  ENVIRONMENT SONARFLEET_SHARED_DATA_DIR=${SONARFLEET_SHARED_DATA_DIR})
+  ENVIRONMENT SONARFLEET_SHARED_DATA_DIR=${SF_SHARED_DATA})
 # localize-real on a real log (issue 4 item 7; LCM log files only).
 add_test(NAME cli.localize_real
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/localize_real_cli_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli.localize_real PROPERTIES TIMEOUT 180
-  ENVIRONMENT SONARFLEET_SHARED_DATA_DIR=${SONARFLEET_SHARED_DATA_DIR})
+  ENVIRONMENT SONARFLEET_SHARED_DATA_DIR=${SF_SHARED_DATA})
 
 # Issue 5, item 8: the whole fleet (fleet-sim lockstep, agents, fleet-server on SQLite, fleetctl)
 # as separate processes in one private network namespace (tests/fleet_run.sh). The full-size

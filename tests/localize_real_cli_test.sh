@@ -7,7 +7,7 @@
 set -uo pipefail
 bin="$1"; root="$2"
 # The real data: where CMake found it (tests/CMakeLists.txt passes it), else beside the checkout.
-shared_data="${SONARFLEET_SHARED_DATA_DIR:-$root/../shared/data}"
+shared_data="$("$root/scripts/lib/shared_data_dir.sh" "$root")"  # ctest passes the configured one
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }

@@ -3,21 +3,10 @@
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 BUILD="${SONARFLEET_BUILD_DIR:-$ROOT/build}"
 
-# The recorded real data (../shared/data), as cmake/sonarfleet.cmake finds it: the
+# The recorded real data (../shared/data), as cmake/sonarfleet.cmake finds it (the same script): the
 # environment variable SONARFLEET_SHARED_DATA_DIR, else beside the checkout, else beside the
 # repository this one was cloned from.
-sf_shared_data_dir() {
-  if [ -n "${SONARFLEET_SHARED_DATA_DIR:-}" ]; then echo "$SONARFLEET_SHARED_DATA_DIR"; return; fi
-  local origin
-  if [ ! -d "$ROOT/../shared/data" ]; then
-    origin="$(git -C "$ROOT" config --get remote.origin.url 2>/dev/null || true)"
-    origin="${origin#file://}"
-    if [ -n "$origin" ] && [ -d "$origin/../shared/data" ]; then
-      (cd "$origin/../shared/data" && pwd); return
-    fi
-  fi
-  echo "$ROOT/../shared/data"
-}
+sf_shared_data_dir() { "$ROOT/scripts/lib/shared_data_dir.sh" "$ROOT"; }
 SHARED_DATA="$(sf_shared_data_dir)"
 
 # Debian 12 packages the project builds, tests and runs with.
