@@ -2,9 +2,10 @@
 # multiprocess.fleet_classroom: the whole fleet in lockstep on the classroom world (ROBOTS
 # agents, fleet-server with an SQLite --db, TASKS seeded random free targets from fleetctl).
 # Every task must be done, with zero collisions (robot-robot or wall, from fleet-sim's summary)
-# and no task left unfinished at the sim-time bound. Goals reported reached while the robot was
-# truly elsewhere (goals_elsewhere: scored with the simulator's truth, fleet-render) are
-# printed, not yet required to be 0.
+# and no task left unfinished at the sim-time bound, and no goal reported reached while the
+# robot was truly elsewhere (goals_elsewhere: more than 0.5 m from where it believed it was, by
+# the simulator's truth, fleet-render; -1, not scored, fails too). Required now: 0 in 15 of 15
+# runs of 8 robots x 40 tasks at 5083938 (seeds 1-15).
 # Issue 5 item 8's size is 8 robots and 40 tasks, each process on its own host namespace
 # (--hosts); `scripts/eval fleet-classroom` is the same run on one namespace.
 #   tests/fleet_classroom_test.sh BIN ROOT [ROBOTS TASKS [--hosts]]
@@ -21,9 +22,8 @@ python3 - "$json" <<'PY' || status=1
 import json, sys
 r = json.loads(sys.argv[1])
 fails = [f"{k} = {r[k]}, want {v}" for k, v in
-         [("tasks_known", r["tasks"]), ("tasks_done", r["tasks"]), ("collisions", 0), ("deadlocks", 0), ("unfinished", 0)] if r[k] != v]
-# Reported, not yet required (1 of 4 runs at b4b4ad7 had 2: README, *Fleet server*).
-if r["goals_elsewhere"] != 0: print(f"NOTE: goals_elsewhere = {r['goals_elsewhere']} (goals reported reached at a wrong place)")
+         [("tasks_known", r["tasks"]), ("tasks_done", r["tasks"]), ("collisions", 0), ("deadlocks", 0), ("unfinished", 0),
+          ("goals_elsewhere", 0)] if r[k] != v]
 for f in fails: print("FAIL:", f)
 sys.exit(1 if fails else 0)
 PY
