@@ -4,6 +4,8 @@
 #include <cassert>
 #include <cmath>
 
+#include <opencv2/imgproc.hpp>
+
 #include "core/grid/ray_trace.h"
 #include "core/grid/wall_normal.h"
 
@@ -37,6 +39,15 @@ void SonarMapper::SetStructureMap(std::shared_ptr<const grid::OccupancyGrid> str
 
 void SonarMapper::SetArcSupport(std::shared_ptr<const std::vector<float>> support) {
   assert(!support || support->size() == votes_.size());
+  const int w = options_.arc_support_window_cells;
+  if (support && w > 0 && !support->empty()) {
+    // Each cell's support: the best within +- w cells (a grey-level dilation), once per pass.
+    const cv::Mat votes(map_.height(), map_.width(), CV_32F, const_cast<float*>(support->data()));
+    auto window = std::make_shared<std::vector<float>>(support->size());
+    cv::Mat best(map_.height(), map_.width(), CV_32F, window->data());
+    cv::dilate(votes, best, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * w + 1, 2 * w + 1)));
+    support = std::move(window);
+  }
   support_ = std::move(support);
 }
 
@@ -162,35 +173,18 @@ void SonarMapper::IntegrateReading(const geometry::Pose2& sensor_in_map, double 
   PaintArc();
 }
 
-float SonarMapper::Support(int index) const {
-  const int w = options_.arc_support_window_cells;
-  if (w <= 0) return (*support_)[static_cast<size_t>(index)];
-  const int width = map_.width(), height = map_.height();
-  const int cx = index % width, cy = index / width;
-  float best = 0.f;
-  for (int y = std::max(0, cy - w); y <= std::min(height - 1, cy + w); ++y)
-    for (int x = std::max(0, cx - w); x <= std::min(width - 1, cx + w); ++x)
-      best = std::max(best, (*support_)[static_cast<size_t>(y) * width + x]);
-  return best;
-}
-
 void SonarMapper::PaintArc() {
   if (arc_.empty()) return;
   float total = 0.f, best = 0.f;
-  support_of_arc_.clear();
   for (const ArcCell& c : arc_) {
     total += c.weight;
-    if (support_) {
-      support_of_arc_.push_back(Support(c.index));
-      best = std::max(best, support_of_arc_.back());
-    }
+    if (support_) best = std::max(best, (*support_)[static_cast<size_t>(c.index)]);
   }
   const float keep_from = static_cast<float>(options_.arc_support_fraction) * best;
   const int width = map_.width();
-  for (size_t k = 0; k < arc_.size(); ++k) {
-    const ArcCell& c = arc_[k];
+  for (const ArcCell& c : arc_) {
     if (total > 0.f) votes_[static_cast<size_t>(c.index)] += c.weight / total;
-    if (support_ && best > 0.f && support_of_arc_[k] < keep_from) {
+    if (support_ && best > 0.f && (*support_)[static_cast<size_t>(c.index)] < keep_from) {
       ++stats_.arc_cells_dropped;
       continue;
     }

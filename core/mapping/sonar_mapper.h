@@ -98,7 +98,7 @@ class SonarMapper {
 
   // Per-cell support for placing echoes on their arcs (see arc_support_fraction), one
   // float per cell in row-major order: arc_votes() of an earlier pass over the same data.
-  // Size must match the geometry (asserted).
+  // Size must match the geometry (asserted). Taken over arc_support_window_cells here.
   void SetArcSupport(std::shared_ptr<const std::vector<float>> support);
 
   // One reading of a sonar at `sensor_in_map` (x along the cone's axis).
@@ -125,7 +125,6 @@ class SonarMapper {
   grid::GridGeometry UnitGeometry() const;
   // Adds the current echo's arc (arc_) to the votes and, where supported, to the map.
   void PaintArc();
-  float Support(int index) const;  // the arc support around cell `index` (needs support_)
 
   robot::RobotModel model_;
   SonarMapperOptions options_;
@@ -139,7 +138,6 @@ class SonarMapper {
     float weight;    // cone weight, for the votes
   };
   std::vector<ArcCell> arc_;  // the current echo's arc cells
-  std::vector<float> support_of_arc_;  // Support() of each of arc_
   SonarMapperStats stats_;
   double cos_critical_ = 0.0;
   std::vector<uint32_t> stamp_;  // reading that last updated each cell
