@@ -192,24 +192,11 @@ int RunMap(int argc, char** argv) {
 
   const double reach = std::max(model->sonar.model.max_range_m, model->laser ? model->laser->model.range_max_m : 0.0) + 0.5;
   const grid::GridGeometry geometry = mapping::CoveringGeometry(trajectory, reach, resolution);
-  // The sonar map: `passes` passes, each placing every echo where the previous one's arcs
-  // cross (as mapping::BuildSonarMap, with a progress bar).
+  // The sonar map: `passes` passes, each placing every echo where the previous one's arcs cross.
   auto build_sonar_map = [&](const mapping::SonarMapperOptions& o, const char* what) {
     Progress progress(what);
-    std::unique_ptr<mapping::SonarMapper> m;
-    for (int pass = 0; pass < passes; ++pass) {
-      auto structure = m ? std::make_shared<const grid::OccupancyGrid>(m->map()) : nullptr;
-      auto support = m ? std::make_shared<const std::vector<float>>(m->arc_votes()) : nullptr;
-      m = std::make_unique<mapping::SonarMapper>(geometry, *model, o);
-      if (structure) m->SetStructureMap(structure);
-      if (support) m->SetArcSupport(support);
-      for (size_t i = 0; i < sonar.size(); ++i) {
-        m->Integrate(sonar[i], trajectory);
-        if (i % 512 == 0) progress.Update((pass + static_cast<double>(i) / sonar.size()) / passes);
-      }
-    }
-    progress.Update(1.0);
-    return m;
+    return mapping::BuildSonarMap(geometry, *model, o, sonar, trajectory, passes,
+                                  [&](double fraction) { progress.Update(fraction); });
   };
   const std::unique_ptr<mapping::SonarMapper> mapper = build_sonar_map(options, "sonar map");
   std::unique_ptr<mapping::LaserMapper> laser_mapper;

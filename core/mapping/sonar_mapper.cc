@@ -223,17 +223,22 @@ void SonarMapper::Integrate(const sensors::SonarScan& scan, const Trajectory& tr
 std::unique_ptr<SonarMapper> BuildSonarMap(const grid::GridGeometry& geometry, const robot::RobotModel& model,
                                            const SonarMapperOptions& options,
                                            const std::vector<sensors::SonarScan>& scans,
-                                           const Trajectory& trajectory, int passes) {
-  auto mapper = std::make_unique<SonarMapper>(geometry, model, options);
-  for (const auto& scan : scans) mapper->Integrate(scan, trajectory);
-  for (int pass = 1; pass < passes; ++pass) {
-    auto structure = std::make_shared<const grid::OccupancyGrid>(mapper->map());
-    auto support = std::make_shared<const std::vector<float>>(mapper->arc_votes());
-    mapper = std::make_unique<SonarMapper>(geometry, model, options);
-    mapper->SetStructureMap(std::move(structure));
-    mapper->SetArcSupport(std::move(support));
-    for (const auto& scan : scans) mapper->Integrate(scan, trajectory);
+                                           const Trajectory& trajectory, int passes,
+                                           const std::function<void(double)>& progress) {
+  std::unique_ptr<SonarMapper> mapper;
+  for (int pass = 0; pass < std::max(1, passes); ++pass) {
+    auto next = std::make_unique<SonarMapper>(geometry, model, options);
+    if (mapper) {
+      next->SetStructureMap(std::make_shared<const grid::OccupancyGrid>(mapper->map()));
+      next->SetArcSupport(std::make_shared<const std::vector<float>>(mapper->arc_votes()));
+    }
+    mapper = std::move(next);
+    for (size_t i = 0; i < scans.size(); ++i) {
+      mapper->Integrate(scans[i], trajectory);
+      if (progress && i % 512 == 0) progress((pass + static_cast<double>(i) / scans.size()) / passes);
+    }
   }
+  if (progress) progress(1.0);
   return mapper;
 }
 

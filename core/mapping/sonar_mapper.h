@@ -14,6 +14,7 @@
 //   This is the "conflict" reasoning of Konolige's MURIEL (1997) reduced to what the cone
 //   model needs.
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -144,12 +145,14 @@ class SonarMapper {
   uint32_t reading_id_ = 0;
 };
 
-// Offline: integrates `scans` along `trajectory` `passes` times (1 or 2); the second pass
-// starts from an empty map and uses the first pass's map as its structure map and the first
-// pass's arc votes as its arc support.
+// Offline: integrates `scans` along `trajectory` `passes` times; each later pass starts from
+// an empty map and uses the previous pass's map as its structure map and the previous pass's
+// arc votes as its arc support. `progress`, when given, gets the fraction done (0-1) now and
+// then, and 1 at the end.
 std::unique_ptr<SonarMapper> BuildSonarMap(const grid::GridGeometry& geometry, const robot::RobotModel& model,
                                            const SonarMapperOptions& options,
                                            const std::vector<sensors::SonarScan>& scans,
-                                           const Trajectory& trajectory, int passes = 1);
+                                           const Trajectory& trajectory, int passes = 1,
+                                           const std::function<void(double)>& progress = {});
 
 }  // namespace sonarfleet::mapping
