@@ -22,7 +22,7 @@
 #include "core/io/octomap_bridge.h"
 #include "core/io/robot_model_io.h"
 #include "core/io/trajectory_io.h"
-#include "core/mapping/laser_mapper.h"
+#include "core/mapping/drive_navigation_map.h"
 #include "core/mapping/navigation_map.h"
 #include "core/mapping/sonar_mapper.h"
 #include "sim/engine/world.h"
@@ -199,29 +199,22 @@ int RunMap(int argc, char** argv) {
                                   [&](double fraction) { progress.Update(fraction); });
   };
   const std::unique_ptr<mapping::SonarMapper> mapper = build_sonar_map(options, "sonar map");
-  std::unique_ptr<mapping::LaserMapper> laser_mapper;
-  if (!laser.empty()) {
-    laser_mapper = std::make_unique<mapping::LaserMapper>(geometry, mapping::LaserMapperOptions{});
-    for (const auto& scan : laser) laser_mapper->Integrate(scan, trajectory);
-  }
-
   int failures = 0;
   auto fail = [&](const std::string& what) {
     std::fprintf(stderr, "calibration-rig map: %s\n", what.c_str());
     ++failures;
   };
-  // With the laser: the navigation map (laser walls and free space, sonar-only obstacles).
-  std::optional<mapping::NavigationMap> navigation;
-  if (laser_mapper) {
-    std::vector<Eigen::Vector2d> path;
-    for (const auto& p : trajectory.poses()) path.push_back(p.pose.translation());
-    mapping::NavigationMapOptions no;
-    no.swept_radius_m = model->radius_m;
-    // The navigation map's sonar layer has thinner arcs (mapping::NavigationSonarMapperOptions).
-    const auto nav_sonar = build_sonar_map(mapping::NavigationSonarMapperOptions(), "sonar layer");
-    auto finished = mapping::FinishNavigationMap(nav_sonar->map(), laser_mapper->map(), path, no);
+  // With the laser: the navigation map (laser walls and free space, sonar-only obstacles;
+  // its sonar layer has thinner arcs: mapping::NavigationSonarMapperOptions).
+  std::optional<mapping::DriveNavigationMap> drive;
+  const mapping::NavigationMap* navigation = nullptr;
+  if (!laser.empty()) {
+    Progress progress("sonar layer");
+    auto finished = mapping::MapDriveForNavigation(geometry, *model, sonar, laser, trajectory, passes,
+                                                   [&](double fraction) { progress.Update(fraction); });
     if (finished) {
-      navigation = std::move(*finished);
+      drive = std::move(*finished);
+      navigation = &drive->navigation;
       const auto& n = navigation->stats;
       std::fprintf(stderr,
                    "calibration-rig map: navigation map: %lld laser obstacle cells; sonar obstacle cells: %lld left to "
@@ -238,9 +231,9 @@ int RunMap(int argc, char** argv) {
   if (const auto saved = io::SaveRosMap(out_map, out_path); !saved) fail(saved.error());
   if (!sonar_out.empty())
     if (const auto saved = io::SaveRosMap(mapper->map(), sonar_out); !saved) fail(saved.error());
-  if (laser_mapper && !laser_out.empty())
-    if (const auto saved = io::SaveRosMap(laser_mapper->map(), laser_out); !saved) fail(saved.error());
-  if (!laser_out.empty() && !laser_mapper) fail("--laser-out: the log has no " + laser_channel + " scans");
+  if (drive && !laser_out.empty())
+    if (const auto saved = io::SaveRosMap(drive->laser, laser_out); !saved) fail(saved.error());
+  if (!laser_out.empty() && laser.empty()) fail("--laser-out: the log has no " + laser_channel + " scans");
   if (!octomap_path.empty())
     if (const auto w = io::WriteBt(io::GridToOcTree(out_map, {}, resolution), octomap_path); !w) fail(w.error());
 

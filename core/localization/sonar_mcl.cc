@@ -186,14 +186,19 @@ void SonarMcl::Predict(const geometry::Pose2& d) {
   const double r1 = backward ? geometry::NormalizeAngle(rot1 - M_PI) : rot1;
   const double r2 = backward ? geometry::NormalizeAngle(rot2 - M_PI) : rot2;
   const double signed_trans = backward ? -trans : trans;
-  const float sd_r1 = static_cast<float>(std::sqrt(options_.alpha_rot_from_rot * r1 * r1 +
-                                                   options_.alpha_rot_from_trans * trans * trans) +
+  // Squares of the motions, or motion x reference beyond the reference (noise_step_*).
+  const auto sq = [](double v, double ref) {
+    const double a = std::abs(v);
+    return ref > 0.0 && a > ref ? a * ref : a * a;
+  };
+  const double tt = sq(trans, options_.noise_step_m);
+  const double rr1 = sq(r1, options_.noise_step_rad), rr2 = sq(r2, options_.noise_step_rad);
+  const float sd_r1 = static_cast<float>(std::sqrt(options_.alpha_rot_from_rot * rr1 + options_.alpha_rot_from_trans * tt) +
                                          options_.min_rot_noise_rad);
-  const float sd_t = static_cast<float>(std::sqrt(options_.alpha_trans_from_trans * trans * trans +
-                                                  options_.alpha_trans_from_rot * (r1 * r1 + r2 * r2)) +
+  const float sd_t = static_cast<float>(std::sqrt(options_.alpha_trans_from_trans * tt +
+                                                  options_.alpha_trans_from_rot * (rr1 + rr2)) +
                                         options_.min_trans_noise_m);
-  const float sd_r2 = static_cast<float>(std::sqrt(options_.alpha_rot_from_rot * r2 * r2 +
-                                                   options_.alpha_rot_from_trans * trans * trans) +
+  const float sd_r2 = static_cast<float>(std::sqrt(options_.alpha_rot_from_rot * rr2 + options_.alpha_rot_from_trans * tt) +
                                          options_.min_rot_noise_rad);
   for (auto& p : particles_) {
     const float h1 = static_cast<float>(r1) + sd_r1 * rng_.Normal();

@@ -39,6 +39,16 @@ struct MclOptions {
   double alpha_trans_from_rot = 0.05;  // m per rad
   double min_trans_noise_m = 0.005;    // per update, keeps the cloud from collapsing
   double min_rot_noise_rad = 0.005;
+  // The model's standard deviations grow in proportion to the step, so one long step gets
+  // far more noise than the same motion in short steps (n steps of s: variance alpha D s).
+  // A step longer than these is noised as that many steps of this length (variance
+  // alpha x ref x step): the same spread per metre and per radian however often the filter
+  // updates. The simulated robots update every ~5 cm and rarely turn more than 0.2 rad
+  // between updates, so their filter is unchanged; the keyframed CARMEN logs step 0.5-1 m
+  // and 15-20 deg (localize-real: 0.22 m and 13 deg of noise for a 0.7 m step, where
+  // their odometry is off by 2-7 cm and 1-2 deg). <= 0: the plain model.
+  double noise_step_m = 0.1;
+  double noise_step_rad = 0.2;
   // Augmented MCL (Probabilistic Robotics table 8.3).
   bool random_injection = true;
   double alpha_slow = 0.002;

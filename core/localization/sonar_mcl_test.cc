@@ -132,6 +132,53 @@ TEST_F(SonarMclTest, GlobalLocalizationWithTheTravelGate) {
   EXPECT_LT(out.err_xy, 0.15);
 }
 
+// The spread of the cloud (x along the motion, y across, theta) after `steps` odometry
+// steps of `step` each, from a point.
+Eigen::Vector3d SpreadAfter(const std::shared_ptr<SonarRangeTable>& table, const robot::RobotModel& model,
+                            const MclOptions& options, int steps, const geometry::Pose2& step) {
+  SonarMcl mcl(table, model, options, 5);
+  mcl.InitializeGaussian({2.0, 2.0, 0.0}, {0.0, 0.0, 0.0}, 5000);
+  for (int k = 0; k < steps; ++k) mcl.Predict(step);
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero(), sq = Eigen::Vector3d::Zero();
+  for (const Particle& p : mcl.particles()) {
+    const Eigen::Vector3d v(p.x, p.y, geometry::NormalizeAngle(p.theta));
+    mean += v;
+    sq += v.cwiseProduct(v);
+  }
+  const double n = static_cast<double>(mcl.particles().size());
+  mean /= n;
+  return (sq / n - mean.cwiseProduct(mean)).cwiseSqrt();
+}
+
+TEST_F(SonarMclTest, OneLongOdometryStepSpreadsTheCloudAsMuchAsTheSameMotionInReferenceSteps) {
+  // 1 m straight, or 0.8 rad of turning on the spot: in steps of noise_step_m / _rad (and
+  // shorter) or in one, as the keyframed CARMEN logs give it.
+  for (const bool turn : {false, true}) {
+    MclOptions o;
+    o.min_trans_noise_m = o.min_rot_noise_rad = 0.0;  // per update: not per metre
+    const double ref = turn ? o.noise_step_rad : o.noise_step_m, total = turn ? 0.8 : 1.0;
+    const auto step = [&](double v) { return turn ? geometry::Pose2(0.0, 0.0, v) : geometry::Pose2(v, 0.0, 0.0); };
+    const int n = static_cast<int>(std::lround(total / ref));
+    const Eigen::Vector3d in_refs = SpreadAfter(table_, model_, o, n, step(ref));
+    const Eigen::Vector3d in_halves = SpreadAfter(table_, model_, o, 2 * n, step(0.5 * ref));
+    const Eigen::Vector3d one = SpreadAfter(table_, model_, o, 1, step(total));
+    const int k = turn ? 2 : 0;  // what the motion spreads: the heading when turning, else along it
+    const char* what = turn ? "turning" : "straight";
+    EXPECT_NEAR(one[k], in_refs[k], 0.1 * in_refs[k]) << what;
+    // Steps shorter than the reference keep the plain model's lower noise.
+    EXPECT_LT(in_halves[k], in_refs[k]) << what;
+    // Across the motion (heading noise x distance): one step's heading error acts over all
+    // of it, the steps' errors over what is left (sqrt(3) for a random walk).
+    if (!turn) {
+      EXPECT_LT(one[1], 2.0 * in_refs[1]) << what;
+    }
+    // The plain model: the long step's noise grows with its square.
+    o.noise_step_m = o.noise_step_rad = 0.0;
+    const Eigen::Vector3d plain = SpreadAfter(table_, model_, o, 1, step(total));
+    EXPECT_GT(plain[k], 1.8 * in_refs[k]) << what;
+  }
+}
+
 TEST_F(SonarMclTest, TrackingFromAKnownPoseStaysAccurate) {
   SonarMcl mcl(table_, model_, MclOptions{}, 7);
   mcl.InitializeGaussian({1.2, 1.2, 0.0}, {0.1, 0.1, 0.05}, 2000);
