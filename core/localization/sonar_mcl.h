@@ -45,7 +45,7 @@ struct MclOptions {
   // alpha x ref x step): the same spread per metre and per radian however often the filter
   // updates. The simulated robots update every ~5 cm and rarely turn more than 0.2 rad
   // between updates, so their filter is unchanged; the keyframed CARMEN logs step 0.5-1 m
-  // and 15-20 deg (localize-real: 0.22 m and 13 deg of noise for a 0.7 m step, where
+  // and 15-20 deg (localize-real: 0.23 m and 13 deg of noise for a 0.7 m step, where
   // their odometry is off by 2-7 cm and 1-2 deg). <= 0: the plain model.
   double noise_step_m = 0.1;
   double noise_step_rad = 0.2;
