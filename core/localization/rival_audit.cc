@@ -15,6 +15,7 @@ RivalAudit::RivalAudit(const RivalAuditOptions& options, std::vector<AuditMount>
 
 void RivalAudit::Clear() {
   scans_.clear();
+  kept_readings_ = 0;
   travel_m_ = 0.0;
   has_last_ = false;
 }
@@ -28,16 +29,31 @@ void RivalAudit::AddScan(const geometry::Pose2& odom_pose, const std::vector<std
   if (readings_m.empty()) return;
   if (!scans_.empty() && travel_m_ - scans_.back().travel_m < options_.scan_spacing_m) return;
   scans_.push_back({odom_pose, travel_m_, readings_m});
-  while (!scans_.empty() && travel_m_ - scans_.front().travel_m > options_.history_m) scans_.pop_front();
+  kept_readings_ += readings_m.size();
+  const auto min_kept = static_cast<size_t>(std::max(0, options_.min_history_readings));
+  while (!scans_.empty() && travel_m_ - scans_.front().travel_m > options_.history_m &&
+         kept_readings_ - scans_.front().readings.size() >= min_kept) {
+    kept_readings_ -= scans_.front().readings.size();
+    scans_.pop_front();
+  }
 }
 
 RivalAudit RivalAudit::Since(double span_m) const {
   RivalAudit copy = *this;
-  while (!copy.scans_.empty() && travel_m_ - copy.scans_.front().travel_m > span_m) copy.scans_.pop_front();
+  while (!copy.scans_.empty() && travel_m_ - copy.scans_.front().travel_m > span_m) {
+    copy.kept_readings_ -= copy.scans_.front().readings.size();
+    copy.scans_.pop_front();
+  }
   return copy;
 }
 
-std::vector<RivalAudit::Ray> RivalAudit::Rays(double span_m, const SonarLikelihood& likelihood) const {
+std::vector<RivalAudit::Ray> RivalAudit::Rays(double span_m, int min_readings, const SonarLikelihood& likelihood) const {
+  // The span that holds min_readings readings, newest scans first.
+  size_t count = 0;
+  for (auto it = scans_.rbegin(); it != scans_.rend() && count < static_cast<size_t>(std::max(0, min_readings)); ++it) {
+    count += it->readings.size();
+    span_m = std::max(span_m, travel_m_ - it->travel_m);
+  }
   std::vector<Ray> rays;
   for (const Scan& s : scans_) {
     if (travel_m_ - s.travel_m > span_m) continue;
@@ -130,8 +146,8 @@ geometry::Pose2 RivalAudit::Polish(const std::vector<Ray>& rays, const geometry:
 RivalAuditResult RivalAudit::Audit(const geometry::Pose2& estimate, const SonarRangeTable& table,
                                    const SonarLikelihood& likelihood) const {
   RivalAuditResult result;
-  const std::vector<Ray> all = Rays(options_.history_m, likelihood);
-  const std::vector<Ray> coarse = Rays(options_.coarse_history_m, likelihood);
+  const std::vector<Ray> all = Rays(options_.history_m, options_.min_history_readings, likelihood);
+  const std::vector<Ray> coarse = Rays(options_.coarse_history_m, options_.min_coarse_readings, likelihood);
   result.readings = static_cast<int>(all.size());
   result.history_m = history_m();
   if (all.empty() || coarse.empty()) return result;
@@ -143,7 +159,7 @@ RivalAuditResult RivalAudit::Audit(const geometry::Pose2& estimate, const SonarR
   // Global pass, first on the readings of the last quick_history_m at every cell and
   // heading (the quick_keep best are kept), then on the last coarse_history_m; the best
   // of each bucket is refined.
-  const std::vector<Ray> quick = Rays(options_.quick_history_m, likelihood);
+  const std::vector<Ray> quick = Rays(options_.quick_history_m, options_.min_quick_readings, likelihood);
   const grid::GridGeometry& g = table.geometry();
   const int stride = std::max(1, static_cast<int>(std::lround(options_.coarse_cell_m / g.resolution_m)));
   const int headings = std::max(1, options_.coarse_heading_bins);

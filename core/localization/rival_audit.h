@@ -50,6 +50,14 @@ struct RivalAuditOptions {
   int polish_candidates = 8;
   double rival_min_distance_m = 1.0;  // a rival is a different place: this far...
   double rival_min_angle_rad = 45.0 * M_PI / 180.0;  // ...or turned this much
+  // Each window above also reaches back far enough for this many readings (the kept
+  // history too). The simulated robots read 4-8 sonars per 5 cm, so their windows hold
+  // more and these never bind; the keyframed CARMEN logs give 8 readings per 0.5-0.9 m,
+  // and 3 m of them (24 readings) let a look-alike place anywhere in the building tie with
+  // the right one: ACES's filters waited minutes for a confirming margin (localize-real).
+  int min_history_readings = 96;
+  int min_quick_readings = 8;
+  int min_coarse_readings = 32;
 };
 
 struct RivalAuditResult {
@@ -102,8 +110,9 @@ class RivalAudit {
     double travel_m;  // cumulative travel when it was taken
     std::vector<std::pair<int, double>> readings;
   };
-  // Rays of the scans taken within `span_m` of travel of the last one.
-  std::vector<Ray> Rays(double span_m, const SonarLikelihood& likelihood) const;
+  // Rays of the scans taken within `span_m` of travel of the last one, or of as many of the
+  // newest scans as hold `min_readings` readings, whichever reaches further back.
+  std::vector<Ray> Rays(double span_m, int min_readings, const SonarLikelihood& likelihood) const;
   static double ScoreRays(const std::vector<Ray>& rays, const geometry::Pose2& pose, const SonarRangeTable& table,
                           const SonarLikelihood& likelihood);
   static double ScoreRaysAt(const std::vector<Ray>& rays, const geometry::Pose2& pose, double cos_theta,
@@ -117,6 +126,7 @@ class RivalAudit {
   RivalAuditOptions options_;
   std::vector<AuditMount> mounts_;
   std::deque<Scan> scans_;
+  size_t kept_readings_ = 0;  // readings in scans_
   double travel_m_ = 0.0;
   bool has_last_ = false;
   geometry::Pose2 last_odom_;

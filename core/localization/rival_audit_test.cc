@@ -102,6 +102,7 @@ TEST(RivalAudit, KeepsOnlyTheLastHistoryAndNothingAfterClear) {
   const SonarLikelihood likelihood(table);
   RivalAuditOptions o;
   o.history_m = 1.0;
+  o.min_history_readings = 0;  // by travel only (the readings' floor: below)
   RivalAudit audit(o, Ring());
   for (double x = 1.0; x <= 4.0 + 1e-9; x += 0.05) audit.AddScan({x, 1.0, 0.0}, Readings(table, {x, 1.0, 0.0}));
   EXPECT_LE(audit.history_m(), 1.0 + 1e-9);
@@ -110,6 +111,30 @@ TEST(RivalAudit, KeepsOnlyTheLastHistoryAndNothingAfterClear) {
   audit.Clear();
   EXPECT_EQ(audit.scans(), 0);
   EXPECT_FALSE(audit.Audit({2.0, 1.0, 0.0}, table, likelihood).valid);
+}
+
+TEST(RivalAudit, SparseScansKeepEnoughReadingsToJudge) {
+  // One scan of 8 readings per ~0.45 m of travel (a keyframed log): 3 m holds only 7 scans.
+  const SonarRangeTable table(Room(true), Sonar());
+  const SonarLikelihood likelihood(table);
+  RivalAuditOptions o;
+  o.min_history_readings = 96;
+  RivalAudit audit(o, Ring());
+  RivalAuditOptions by_travel = o;
+  by_travel.min_history_readings = 0;
+  RivalAudit short_audit(by_travel, Ring());
+  geometry::Pose2 pose;
+  for (int k = 0; k < 20; ++k) {
+    pose = {1.0 + 0.15 * (k % 20), 1.0 + 0.5 * ((k / 5) % 2), 1.5 * k};  // 0.45 m of travel a scan (turning)
+    audit.AddScan(pose, Readings(table, pose));
+    short_audit.AddScan(pose, Readings(table, pose));
+  }
+  EXPECT_EQ(audit.scans(), 12);  // 96 readings, however far back they go
+  EXPECT_GT(audit.history_m(), o.history_m);
+  EXPECT_LT(short_audit.scans(), 12);
+  EXPECT_EQ(audit.Audit(pose, table, likelihood).readings, 96);
+  // A suspicion's copy keeps only the readings since the misfit: no floor there.
+  EXPECT_LT(audit.Since(0.5).scans(), 12);
 }
 
 }  // namespace
