@@ -18,7 +18,8 @@
 //     tracking_* keys), which tells the filter's tracking apart from its global search.
 // Converged: localized and within 0.3 m / 10 deg of the reference for 5 updates in a row,
 // within 15 m of travel (the simulation floor's rule); RMSE over the run's updates after
-// convergence (rmse_localized_m: those the agent said localized); false localized: localized while more than 1 m off, over all its updates.
+// convergence (rmse_localized_m: those the agent said localized); false localized:
+// localized while more than 1 m off, over all its updates.
 // Each run's estimates go to OUT/<log>-start<K>-<global|tracking>.txt (fleet-agent
 // --replay's format), each map to OUT/<log>-<map>-map.yaml.
 // The corrected poses are a SLAM result, not ground truth (a few cm). Prints a table to

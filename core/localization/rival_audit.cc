@@ -15,7 +15,6 @@ RivalAudit::RivalAudit(const RivalAuditOptions& options, std::vector<AuditMount>
 
 void RivalAudit::Clear() {
   scans_.clear();
-  kept_readings_ = 0;
   travel_m_ = 0.0;
   has_last_ = false;
 }
@@ -29,21 +28,19 @@ void RivalAudit::AddScan(const geometry::Pose2& odom_pose, const std::vector<std
   if (readings_m.empty()) return;
   if (!scans_.empty() && travel_m_ - scans_.back().travel_m < options_.scan_spacing_m) return;
   scans_.push_back({odom_pose, travel_m_, readings_m});
-  kept_readings_ += readings_m.size();
+  if (travel_m_ - scans_.front().travel_m <= options_.history_m) return;
+  size_t kept = 0;
+  for (const Scan& s : scans_) kept += s.readings.size();
   const auto min_kept = static_cast<size_t>(std::max(0, options_.min_history_readings));
-  while (!scans_.empty() && travel_m_ - scans_.front().travel_m > options_.history_m &&
-         kept_readings_ - scans_.front().readings.size() >= min_kept) {
-    kept_readings_ -= scans_.front().readings.size();
+  while (travel_m_ - scans_.front().travel_m > options_.history_m && kept - scans_.front().readings.size() >= min_kept) {
+    kept -= scans_.front().readings.size();
     scans_.pop_front();
   }
 }
 
 RivalAudit RivalAudit::Since(double span_m) const {
   RivalAudit copy = *this;
-  while (!copy.scans_.empty() && travel_m_ - copy.scans_.front().travel_m > span_m) {
-    copy.kept_readings_ -= copy.scans_.front().readings.size();
-    copy.scans_.pop_front();
-  }
+  while (!copy.scans_.empty() && travel_m_ - copy.scans_.front().travel_m > span_m) copy.scans_.pop_front();
   return copy;
 }
 

@@ -54,7 +54,7 @@ struct RivalAuditOptions {
   // history too). The simulated robots read 4-8 sonars per 5 cm, so their windows hold
   // more and these never bind; the keyframed CARMEN logs give 8 readings per 0.5-0.9 m,
   // and 3 m of them (24 readings) let a look-alike place anywhere in the building tie with
-  // the right one: ACES's filters waited minutes for a confirming margin (localize-real).
+  // the right one: a right filter on ACES waited another minute to be confirmed (localize-real).
   int min_history_readings = 96;
   int min_quick_readings = 8;
   int min_coarse_readings = 32;
@@ -126,7 +126,6 @@ class RivalAudit {
   RivalAuditOptions options_;
   std::vector<AuditMount> mounts_;
   std::deque<Scan> scans_;
-  size_t kept_readings_ = 0;  // readings in scans_
   double travel_m_ = 0.0;
   bool has_last_ = false;
   geometry::Pose2 last_odom_;
