@@ -9,6 +9,7 @@
 //               it, and the diagonals' stop distance; WanderOptions::front_half_angle_deg,
 //               diagonal_stop_distance_m)
 //               [--explore-wall-after S]   (exploring: follow a wall after S s of wandering; 0: never)
+//               [--explore-plan-after S]   (exploring: plan to a far place after S s not localized; 0: never)
 //               [--png-dir DIR]   (a picture of every run: trajectories and particle clouds)
 //               [--samples-dir DIR]   (every run's updates as CSV: t, travel, truth, estimate, state)
 //               [--compare-laser [--laser-sigma M] [--laser-exponent E] [--laser-beams N]]
@@ -83,6 +84,10 @@ struct Tally {
     return std::sqrt(ms / std::max<size_t>(1, per_run.size()));
   }
   double ConvergedRate() const { return static_cast<double>(converged) / runs; }
+  // Converged within the 15 m of travel (ConvergedRate counts the whole run).
+  double ConvergedWithinRate(double travel_m) const {
+    return static_cast<double>(std::count_if(travel.begin(), travel.end(), [&](double t) { return t <= travel_m; })) / runs;
+  }
   double FalseRate() const { return updates ? static_cast<double>(false_loc) / updates : 0.0; }
   double FalseRateBeforeKidnap() const {
     return updates_before ? static_cast<double>(false_before) / updates_before : 0.0;
@@ -126,6 +131,8 @@ int main(int argc, char** argv) {
   // --explore-wall-after S: the exploring navigator's WanderOptions::wall_follow_after_s (0: never).
   const double explore_wall_after_s =
       flags.Double("explore-wall-after", navigation::NavigatorOptions{}.explore.wall_follow_after_s);
+  // --explore-plan-after S: NavigatorOptions::explore_plan_after_s (0: wander only).
+  const double explore_plan_after_s = flags.Double("explore-plan-after", navigation::NavigatorOptions{}.explore_plan_after_s);
   const double explore_heading_gain =
       flags.Double("explore-heading-gain", navigation::NavigatorOptions{}.explore.heading_hold_gain);
   const double explore_front_deg =
@@ -307,6 +314,7 @@ int main(int argc, char** argv) {
       o.navigator.explore.front_half_angle_deg = explore_front_deg;
       o.navigator.explore.diagonal_stop_distance_m = explore_diagonal_stop;
       o.navigator.explore.wall_follow_after_s = explore_wall_after_s;
+      o.navigator.explore_plan_after_s = explore_plan_after_s;
       if (!start_robot.empty()) {
         o.random_start = false;
         o.robot = start_index;
@@ -355,13 +363,14 @@ int main(int argc, char** argv) {
     }
     char buf[768];
     std::snprintf(buf, sizeof(buf),
-                  "%s\"%s\": {\"runs\": %d, \"converged_rate\": %.3f, \"travel_to_converge_m_median\": %.2f, "
+                  "%s\"%s\": {\"runs\": %d, \"converged_rate\": %.3f, \"converged_within_15m_rate\": %.3f, "
+                  "\"travel_to_converge_m_median\": %.2f, "
                   "\"rmse_m\": %.4f, \"rmse_deg\": %.3f, \"rmse_localized_m\": %.4f, \"rmse_localized_deg\": %.3f, "
                   "\"false_localized_rate\": %.4f, "
                   "\"false_localized_rate_before_kidnap\": %.4f, \"kidnap_recovered_rate\": %.3f, "
                   "\"needless_lost_per_100m\": %.2f, \"tracked_m\": %.1f, "
                   "\"update_ms_mean\": %.3f, \"table_build_s\": %.2f, \"table_mb\": %.2f",
-                  json.size() > 1 ? ", " : "", name.c_str(), runs, sonar_tally.ConvergedRate(),
+                  json.size() > 1 ? ", " : "", name.c_str(), runs, sonar_tally.ConvergedRate(), sonar_tally.ConvergedWithinRate(15.0),
                   Median(sonar_tally.travel), sonar_tally.Rmse(sonar_tally.rmse_m), sonar_tally.Rmse(sonar_tally.rmse_deg),
                   sonar_tally.Rmse(sonar_tally.rmse_localized_m), sonar_tally.Rmse(sonar_tally.rmse_localized_deg),
                   sonar_tally.FalseRate(), sonar_tally.FalseRateBeforeKidnap(), sonar_tally.RecoveredRate(),

@@ -7,6 +7,15 @@ namespace sonarfleet::navigation {
 
 namespace {
 constexpr double kMapObstacleRadiusM = 1.5;  // map obstacles the avoidance keeps clear of
+constexpr size_t kMaxVisited = 400;         // exploring: visited points kept (every explore_visited_spacing_m)
+// Exploring by plan: the path follower at the wandering's cruise speed.
+control::PathFollowerOptions ExploreFollowerOptions(const NavigatorOptions& o) {
+  control::PathFollowerOptions f = o.follower;
+  f.desired_v_mps = std::min(f.desired_v_mps, o.explore.cruise_v_mps);
+  f.yaw_goal_tolerance_rad.reset();
+  f.xy_goal_tolerance_m = std::max(f.xy_goal_tolerance_m, 0.3);
+  return f;
+}
 }  // namespace
 
 const char* NavStateName(NavState s) {
@@ -43,13 +52,16 @@ Navigator::Navigator(const grid::OccupancyGrid& map, const robot::RobotModel& mo
       follower_(options.follower, model.limits),
       avoidance_(options.avoidance, model),
       stuck_(options.stuck),
-      explore_(options.explore, model.sonar.mounts, seed) {
+      explore_(options.explore, model.sonar.mounts, seed),
+      explore_follower_(ExploreFollowerOptions(options), model.limits) {
   options_.costmap.robot_radius_m = model.radius_m;
   SetMap(map);
 }
 
 void Navigator::RestartClock() {
   explore_.RestartClock();
+  explore_follower_.Clear();
+  last_explore_plan_utime_ = -1;
   avoidance_.Reset();
   stuck_.Reset();
   recovery_start_utime_ = -1;
@@ -62,6 +74,13 @@ void Navigator::SetMap(const grid::OccupancyGrid& map) {
   costmap_ = std::make_unique<planning::Costmap>(map_, options_.costmap);
   landmarks_ = std::make_unique<planning::LandmarkHeuristic>(*costmap_);
   planner_ = std::make_unique<planning::AStarPlanner>(*costmap_, landmarks_.get(), options_.astar);
+  planning::CostmapOptions wide = options_.costmap;
+  wide.inflation_radius_m = std::max(wide.inflation_radius_m, options_.explore_inflation_radius_m);
+  wide.cost_scale = std::max(wide.cost_scale, options_.explore_cost_scale);
+  wide.cost_decay_per_m = std::min(wide.cost_decay_per_m, options_.explore_cost_decay_per_m);
+  explore_costmap_ = std::make_unique<planning::Costmap>(map_, wide);
+  // Costs nowhere lower than the map's costmap: its landmark table stays admissible.
+  explore_planner_ = std::make_unique<planning::AStarPlanner>(*explore_costmap_, landmarks_.get(), options_.astar);
   path_.clear();  // replanned on the next step
   follower_.Clear();
 }
@@ -201,6 +220,117 @@ planning::PlanResult Navigator::PlanLegs(planning::AStarPlanner& planner, const 
   return all;
 }
 
+bool Navigator::PlanExplore(const localization::MclEstimate& est, int64_t utime) {
+  last_explore_plan_utime_ = utime;
+  const geometry::Pose2 map_from_odom = est.pose * odom_pose_.Inverse();
+  std::vector<Eigen::Vector2d> visited;
+  visited.reserve(explore_visited_odom_.size());
+  for (const Eigen::Vector2d& v : explore_visited_odom_) visited.push_back(map_from_odom * v);
+  const std::optional<Eigen::Vector2d> target =
+      FarExploreTarget(*explore_costmap_, est.pose.translation(), visited, options_.explore_target);
+  if (!target) return false;
+  const planning::PlanResult plan = explore_planner_->Plan(est.pose.translation(), *target);
+  if (!plan.ok()) return false;
+  const planning::SmoothedPath smoothed =
+      planning::SmoothPath(*explore_costmap_, plan.path.points_m, options_.smoother);
+  // Followed on the odometry: the estimate may jump (an audit, a look-alike), the path
+  // stays where it was planned relative to the robot.
+  const geometry::Pose2 odom_from_map = map_from_odom.Inverse();
+  std::vector<geometry::Pose2> path_odom;
+  path_odom.reserve(smoothed.poses.size());
+  for (const geometry::Pose2& p : smoothed.poses) path_odom.push_back(odom_from_map * p);
+  if (!explore_follower_.SetPath(path_odom)) return false;
+  const double cruise = std::max(0.05, options_.explore.cruise_v_mps);
+  explore_plan_deadline_utime_ =
+      utime + static_cast<int64_t>(1e6 * (options_.explore_plan_slack_s + 2.0 * explore_follower_.path_length_m() / cruise));
+  explore_held_back_since_utime_ = -1;
+  return true;
+}
+
+NavOutput Navigator::Explore(int64_t utime, const localization::MclEstimate& est, const kinematics::Twist& current,
+                             double dt_s) {
+  NavOutput out;
+  explore_time_s_ += dt_s;
+  if (explore_visited_odom_.empty() ||
+      (explore_visited_odom_.back() - odom_pose_.translation()).norm() >= options_.explore_visited_spacing_m) {
+    explore_visited_odom_.push_back(odom_pose_.translation());
+    if (explore_visited_odom_.size() > kMaxVisited) explore_visited_odom_.erase(explore_visited_odom_.begin());
+  }
+  // Explore to localize: sonar-reactive wandering (it backs up on its own when stuck), or
+  // after explore_plan_after_s a path to a far place, under the same swept-path stop law
+  // as path following: the wandering's own thresholds alone let it graze walls its cones
+  // do not see head-on.
+  control::AvoidanceRequest request;
+  request.current = current;
+  request.pose = odom_pose_;
+  request.remember_echoes = true;
+  const bool converging = options_.explore_map_obstacles && est.state == localization::MclState::kConverging;
+  const bool remembered = !converging && explore_points_utime_ >= 0 &&
+                          (utime - explore_points_utime_) * 1e-6 < options_.explore_map_memory_s;
+  if (!explore_follower_.has_path() && options_.explore_plan_after_s > 0.0 &&
+      explore_time_s_ >= options_.explore_plan_after_s && est.state == localization::MclState::kConverging &&
+      (last_explore_plan_utime_ < 0 || (utime - last_explore_plan_utime_) * 1e-6 >= options_.explore_plan_spacing_s))
+    PlanExplore(est, utime);
+  bool planned = false;
+  if (explore_follower_.has_path()) {
+    const control::FollowResult fr = explore_follower_.Compute(odom_pose_, current, dt_s);
+    if (fr.status == control::FollowStatus::kFollowing && utime < explore_plan_deadline_utime_) {
+      planned = true;
+      request.desired = fr.twist;
+      const geometry::Pose2 to_base = odom_pose_.Inverse();
+      request.carrot_base = to_base * fr.lookahead_map;
+      request.goal_base = to_base * fr.progress_point_map;
+    } else {
+      explore_follower_.Clear();
+      explore_.RestartClock();  // its timers ran on while the plan drove
+    }
+  }
+  if (!planned) {
+    // With the map's obstacles in the stop law the wandering may pass closer to what its
+    // diagonal cones hear (WanderOptions::front_half_angle_deg).
+    const kinematics::Twist wish = explore_.Command(utime, converging || remembered);
+    request.desired = wish;
+    request.carrot_base = request.goal_base = {wish.v_mps >= 0.0 ? 1.0 : -1.0, 0.0};
+  }
+  if (converging) {
+    explore_points_odom_.clear();
+    for (const Eigen::Vector2d& p : control::MapObstaclesNear(map_, est.pose, options_.explore_map_radius_m))
+      if (p.norm() > model_.radius_m) {
+        request.known_points_base.push_back(p);
+        explore_points_odom_.push_back(odom_pose_ * p);
+      }
+    explore_points_utime_ = utime;
+  } else if (remembered) {
+    const geometry::Pose2 base_from_odom = odom_pose_.Inverse();
+    for (const Eigen::Vector2d& q : explore_points_odom_) {
+      const Eigen::Vector2d p = base_from_odom * q;
+      if (p.norm() > model_.radius_m) request.known_points_base.push_back(p);
+    }
+  }
+  const control::AvoidanceResult ar = avoidance_.Filter(utime, request, dt_s);
+  out.twist = ar.twist;
+  if (planned) {
+    // Blocked, or held back too long by what the map (at a maybe wrong estimate) did not
+    // show: the wandering takes over, and a new plan may come after explore_plan_spacing_s.
+    if (ar.state == control::AvoidanceState::kClear) {
+      explore_held_back_since_utime_ = -1;
+    } else if (explore_held_back_since_utime_ < 0) {
+      explore_held_back_since_utime_ = utime;
+    }
+    const bool held_back = explore_held_back_since_utime_ >= 0 &&
+                           (utime - explore_held_back_since_utime_) * 1e-6 >= options_.explore_plan_held_back_s;
+    if (ar.blocked || held_back) {
+      explore_follower_.Clear();
+      explore_.RestartClock();
+      last_explore_plan_utime_ = utime;
+    }
+  }
+  out.state = state_ = NavState::kLocalizing;
+  path_.clear();  // plan again from the pose found
+  follower_.Clear();
+  return out;
+}
+
 NavOutput Navigator::Step(int64_t utime, const localization::MclEstimate& est, const kinematics::Twist& current,
                           double dt_s) {
   NavOutput out;
@@ -213,43 +343,10 @@ NavOutput Navigator::Step(int64_t utime, const localization::MclEstimate& est, c
     return out;
   }
   const bool localized = est.state == localization::MclState::kLocalized;
-  if (!localized) {
-    // Explore to localize: sonar-reactive wandering (it backs up on its own when stuck),
-    // under the same swept-path stop law as path following: the wandering's own
-    // thresholds alone let it graze walls its cones do not see head-on.
-    control::AvoidanceRequest request;
-    request.current = current;
-    request.pose = odom_pose_;
-    request.remember_echoes = true;
-    const bool converging = options_.explore_map_obstacles && est.state == localization::MclState::kConverging;
-    const bool remembered = !converging && explore_points_utime_ >= 0 &&
-                            (utime - explore_points_utime_) * 1e-6 < options_.explore_map_memory_s;
-    // With the map's obstacles in the stop law the wandering may pass closer to what its
-    // diagonal cones hear (WanderOptions::front_half_angle_deg).
-    const kinematics::Twist wish = explore_.Command(utime, converging || remembered);
-    request.desired = wish;
-    request.carrot_base = request.goal_base = {wish.v_mps >= 0.0 ? 1.0 : -1.0, 0.0};
-    if (converging) {
-      explore_points_odom_.clear();
-      for (const Eigen::Vector2d& p : control::MapObstaclesNear(map_, est.pose, options_.explore_map_radius_m))
-        if (p.norm() > model_.radius_m) {
-          request.known_points_base.push_back(p);
-          explore_points_odom_.push_back(odom_pose_ * p);
-        }
-      explore_points_utime_ = utime;
-    } else if (remembered) {
-      const geometry::Pose2 base_from_odom = odom_pose_.Inverse();
-      for (const Eigen::Vector2d& q : explore_points_odom_) {
-        const Eigen::Vector2d p = base_from_odom * q;
-        if (p.norm() > model_.radius_m) request.known_points_base.push_back(p);
-      }
-    }
-    out.twist = avoidance_.Filter(utime, request, dt_s).twist;
-    out.state = state_ = NavState::kLocalizing;
-    path_.clear();  // plan again from the pose found
-    follower_.Clear();
-    return out;
-  }
+  if (!localized) return Explore(utime, est, current, dt_s);
+  explore_time_s_ = 0.0;
+  explore_visited_odom_.clear();
+  explore_follower_.Clear();
   if (!goal_) {
     out.twist = kinematics::LimitTwist(model_.limits, current, {}, dt_s);
     out.state = state_ = (state_ == NavState::kArrived || state_ == NavState::kFailed) ? state_ : NavState::kIdle;

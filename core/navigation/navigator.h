@@ -15,6 +15,7 @@
 #include "core/control/wander.h"
 #include "core/localization/known_robots.h"
 #include "core/localization/sonar_mcl.h"
+#include "core/navigation/explore_target.h"
 #include "core/planning/astar_planner.h"
 #include "core/planning/costmap.h"
 #include "core/planning/heuristic.h"
@@ -72,6 +73,27 @@ struct NavigatorOptions {
   // the demo's r3 lost its estimate to a look-alike one desk row off and drove into the
   // desk-top corner beside it 1.8 s later (0: forget at once).
   double explore_map_memory_s = 5.0;
+  // Exploring by plan (> 0): after exploring this long (s) without being localized, while
+  // the estimate is converging, it plans a path on the map from the estimate to a far place
+  // away from where it has been (FarExploreTarget), and follows it on its odometry at the
+  // wandering's cruise speed, under the same avoidance. It drops the plan when it arrives,
+  // is off the path, blocked, held back for explore_plan_held_back_s, or after twice the
+  // path's driving time plus explore_plan_slack_s; then it wanders, and plans again after
+  // explore_plan_spacing_s. A robot wandering in one of the office's look-alike rooms did
+  // so for 40 m: what tells them apart is outside (docs/exploring.md). 0: wander only.
+  double explore_plan_after_s = 10.0;
+  ExploreTargetOptions explore_target;
+  // Its paths are planned on a costmap whose clearance cost reaches farther and weighs more
+  // (these replace costmap.inflation_radius_m / cost_scale / cost_decay_per_m): they keep to
+  // the middle of the free space, because a wrong estimate shifts the whole path, and a
+  // desk top's corner met at a slant echoes in none of the cones.
+  double explore_inflation_radius_m = 1.0;
+  double explore_cost_scale = 10.0;
+  double explore_cost_decay_per_m = 5.0;
+  double explore_plan_spacing_s = 3.0;
+  double explore_plan_held_back_s = 5.0;
+  double explore_plan_slack_s = 10.0;
+  double explore_visited_spacing_m = 0.5;
   // At the end of an allowed route (a hold point) it stops this close to the waypoint (or
   // within the goal's tolerance when that is tighter): the fleet server lets the robot
   // behind it into the node it came from only once it stands at the new one
@@ -141,6 +163,9 @@ class Navigator {
   // A* through the route's points (or straight to the goal) on `costmap`.
   planning::PlanResult PlanLegs(planning::AStarPlanner& planner, const Eigen::Vector2d& from) const;
   void Fail(NavFailure failure, const std::string& detail, NavOutput* out);
+  // Not localized: wander, or follow a plan to a far place (explore_plan_after_s).
+  NavOutput Explore(int64_t utime, const localization::MclEstimate& est, const kinematics::Twist& current, double dt_s);
+  bool PlanExplore(const localization::MclEstimate& est, int64_t utime);
 
   robot::RobotModel model_;
   NavigatorOptions options_;
@@ -148,6 +173,8 @@ class Navigator {
   std::unique_ptr<planning::Costmap> costmap_;
   std::unique_ptr<planning::LandmarkHeuristic> landmarks_;
   std::unique_ptr<planning::AStarPlanner> planner_;
+  std::unique_ptr<planning::Costmap> explore_costmap_;  // explore_inflation_radius_m
+  std::unique_ptr<planning::AStarPlanner> explore_planner_;
   control::PathFollower follower_;
   control::SonarAvoidance avoidance_;
   control::StuckDetector stuck_;
@@ -156,6 +183,14 @@ class Navigator {
   // The last converging estimate's map obstacles, in the odometry frame, and when (explore_map_memory_s).
   std::vector<Eigen::Vector2d> explore_points_odom_;
   int64_t explore_points_utime_ = -1;
+  // Exploring by plan: its follower (odometry frame), the time spent exploring since the
+  // last localized step, where it has been (odometry frame), timers.
+  control::PathFollower explore_follower_;
+  double explore_time_s_ = 0.0;
+  std::vector<Eigen::Vector2d> explore_visited_odom_;
+  int64_t last_explore_plan_utime_ = -1;
+  int64_t explore_plan_deadline_utime_ = -1;
+  int64_t explore_held_back_since_utime_ = -1;
   std::optional<Goal> goal_;
   std::vector<geometry::Pose2> path_;
   std::vector<Eigen::Vector2d> via_;

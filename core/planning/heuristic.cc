@@ -51,7 +51,7 @@ class RadixHeap {
 }  // namespace
 
 void ComputeCostFrom(const Costmap& costmap, int source_node, std::vector<CostUnits>* cost,
-                     std::vector<uint8_t>* parent_move) {
+                     std::vector<uint8_t>* parent_move, CostUnits max_cost) {
   const int n = costmap.num_nodes();
   cost->assign(static_cast<size_t>(n), kUnreachable);
   if (parent_move != nullptr) parent_move->assign(static_cast<size_t>(n), 0xFF);
@@ -63,6 +63,7 @@ void ComputeCostFrom(const Costmap& costmap, int source_node, std::vector<CostUn
   while (!open.empty()) {
     const auto [g, node] = open.Pop();
     if (g != d[node]) continue;  // stale entry
+    if (g > max_cost) break;
     for (int m = 0; m < Costmap::kNumMoves; ++m) {
       const CostUnits step = costmap.MoveCost(node, m);
       if (step == kUnreachable) continue;

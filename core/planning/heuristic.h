@@ -34,8 +34,10 @@ struct LandmarkOptions {
 // Exact cost from `source` to every node of the costmap graph (kUnreachable where not
 // connected), by Dijkstra. `parent_move`, when given, receives for every reached node the
 // move (Costmap::kMoveDx/Dy index) that entered it, 0xFF at the source and unreached nodes.
+// With `max_cost`, the search stops there: nodes costlier than it may be left unreached
+// (kUnreachable) or hold an upper bound; those within it are exact.
 void ComputeCostFrom(const Costmap& costmap, int source_node, std::vector<CostUnits>* cost,
-                     std::vector<uint8_t>* parent_move = nullptr);
+                     std::vector<uint8_t>* parent_move = nullptr, CostUnits max_cost = kUnreachable);
 
 class LandmarkHeuristic {
  public:

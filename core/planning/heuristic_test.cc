@@ -83,15 +83,43 @@ TEST(ComputeCostFromTest, OpenGridCostsAreOctile) {
   EXPECT_TRUE(std::all_of(cost.begin(), cost.end(), [](CostUnits c) { return c == kUnreachable; }));
 }
 
+int FirstTraversable(const Costmap& costmap) {
+  for (int n = 0; n < costmap.num_nodes(); ++n)
+    if (costmap.NodeUnits(n) != 0) return n;
+  return -1;
+}
+
 TEST(ComputeCostFromTest, MatchesBellmanFordOnRandomMaps) {
   for (uint32_t seed = 1; seed <= 3; ++seed) {
     const Costmap costmap = RandomCostmap(seed, 40, 30);
-    int source = -1;
-    for (int n = 0; n < costmap.num_nodes() && source < 0; ++n)
-      if (costmap.NodeUnits(n) != 0) source = n;
+    const int source = FirstTraversable(costmap);
     std::vector<CostUnits> cost;
     ComputeCostFrom(costmap, source, &cost);
     EXPECT_EQ(cost, BellmanFord(costmap, source)) << "seed " << seed;
+  }
+}
+
+// Stopped at max_cost: every node within it is exact, the search left some farther ones.
+TEST(ComputeCostFromTest, StopsAtMaxCostWithExactCostsWithin) {
+  for (uint32_t seed = 1; seed <= 3; ++seed) {
+    const Costmap costmap = RandomCostmap(seed, 40, 30);
+    const int source = FirstTraversable(costmap);
+    std::vector<CostUnits> full, bounded;
+    ComputeCostFrom(costmap, source, &full);
+    const CostUnits max_cost = 15 * Costmap::kUnitsPerCell;
+    ComputeCostFrom(costmap, source, &bounded, nullptr, max_cost);
+    int within = 0, left = 0;
+    for (size_t n = 0; n < full.size(); ++n) {
+      if (full[n] <= max_cost) {
+        EXPECT_EQ(bounded[n], full[n]) << "seed " << seed << " node " << n;
+        ++within;
+      } else {
+        EXPECT_GT(bounded[n], max_cost) << "seed " << seed << " node " << n;
+        left += full[n] != kUnreachable && bounded[n] == kUnreachable;
+      }
+    }
+    EXPECT_GT(within, 20) << "seed " << seed;
+    EXPECT_GT(left, 100) << "seed " << seed;
   }
 }
 

@@ -208,3 +208,55 @@ TEST_F(NavigatorClosedLoop, ExploringThroughLostSpellsKeepsOffDeskCorners) {
 
 }  // namespace
 }  // namespace sonarfleet::sim
+
+namespace sonarfleet::sim {
+namespace {
+
+// Exploring with a converging estimate in one of the office's look-alike small rooms
+// (x 0.5-4.6, y 10.6-14.0: where localize-explore's run 0 wandered for 40 m and never
+// localized): after explore_plan_after_s it plans to a far place, and leaves the room
+// through its door without touching anything (14-26 s on these seeds; wandering only, with
+// explore_plan_after_s 0: never in 90 s, 14 s, 74 s). Returns the first time (s) it was outside
+// the room, -1 if never within `seconds`.
+double SecondsToLeaveTheRoom(const navigation::NavigatorOptions& options, uint64_t seed, double seconds,
+                             int* collisions) {
+  auto world = LoadWorld(ResolveWorldPath("office"), {DefaultRobotsDir()});
+  EXPECT_TRUE(world.ok()) << world.error();
+  world->robots.resize(1);
+  world->robots[0].start = {2.5, 12.3, 0.5};
+  navigation::Navigator nav(SonarGroundTruthMap(*world), world->robots[0].nominal, options, seed);
+  FleetSimulatorOptions sim_options;
+  sim_options.seed = seed;
+  FleetSimulator sim(*world, sim_options);
+  StepOutput out;
+  *collisions = 0;
+  for (int step = 0; step < static_cast<int>(seconds / 0.01); ++step) {
+    if (step % 5 == 0) {
+      localization::MclEstimate est;
+      est.pose = sim.state(0).pose;
+      est.state = localization::MclState::kConverging;
+      sim.SetCommand(0, nav.Step(sim.utime(), est, sim.state(0).twist, 0.05).twist);
+    }
+    out.Clear();
+    sim.Step(&out);
+    for (const auto& e : out.events)
+      *collisions += e.type == SimEvent::Type::kCollisionWall || e.type == SimEvent::Type::kCollisionRobot;
+    for (const auto& [i, s] : out.sonar) nav.OnSonar(s);
+    for (const auto& [i, m] : out.odometry) nav.OnOdometry(m);
+    const Eigen::Vector2d p = sim.state(0).pose.translation();
+    if (p.x() < 0.5 || p.x() > 4.6 || p.y() < 10.6 || p.y() > 14.0) return sim.utime() * 1e-6;
+  }
+  return -1.0;
+}
+
+TEST(NavigatorExploreByPlan, LeavesALookAlikeRoomThroughItsDoor) {
+  for (uint64_t seed = 1; seed <= 3; ++seed) {
+    int collisions = 0;
+    const double left_s = SecondsToLeaveTheRoom({}, seed, 40.0, &collisions);
+    EXPECT_GT(left_s, 0.0) << "seed " << seed << ": still in the room after 40 s";
+    EXPECT_EQ(collisions, 0) << "seed " << seed;
+  }
+}
+
+}  // namespace
+}  // namespace sonarfleet::sim

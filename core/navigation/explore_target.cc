@@ -1,0 +1,42 @@
+#include "core/navigation/explore_target.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/planning/heuristic.h"
+
+namespace sonarfleet::navigation {
+
+std::optional<Eigen::Vector2d> FarExploreTarget(const planning::Costmap& costmap, const Eigen::Vector2d& from,
+                                                const std::vector<Eigen::Vector2d>& visited,
+                                                const ExploreTargetOptions& options) {
+  const grid::GridGeometry& g = costmap.geometry();
+  const Eigen::Vector2i start = g.WorldToCell(from);
+  if (!g.Contains(start) || !costmap.IsTraversable(start.x(), start.y())) return std::nullopt;
+  const double metres_per_unit = g.resolution_m / planning::Costmap::kUnitsPerCell;
+  std::vector<planning::CostUnits> cost;
+  planning::ComputeCostFrom(costmap, costmap.Node(start.x(), start.y()), &cost, nullptr,
+                            static_cast<planning::CostUnits>(std::min(4e9, options.max_path_m / metres_per_unit)));
+  const int stride = std::max(1, options.stride_cells);
+  std::optional<Eigen::Vector2d> best;
+  double best_score = -std::numeric_limits<double>::infinity();
+  for (int cy = 0; cy < g.height; cy += stride)
+    for (int cx = 0; cx < g.width; cx += stride) {
+      const planning::CostUnits c = cost[costmap.Node(cx, cy)];
+      if (c == planning::kUnreachable) continue;
+      const double path_m = c * metres_per_unit;
+      if (path_m < options.min_path_m || path_m > options.max_path_m) continue;
+      const Eigen::Vector2d p = g.CellCenter(cx, cy);
+      double nearest_sq = options.visited_cap_m * options.visited_cap_m;
+      for (const Eigen::Vector2d& v : visited) nearest_sq = std::min(nearest_sq, (p - v).squaredNorm());
+      const double score = path_m + options.visited_weight * std::sqrt(nearest_sq);
+      if (score > best_score) {
+        best_score = score;
+        best = p;
+      }
+    }
+  return best;
+}
+
+}  // namespace sonarfleet::navigation
