@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "bench_json.h"
+#include "core/navigation/explore_target.h"
 #include "core/planning/astar_planner.h"
 #include "core/planning/costmap.h"
 #include "core/planning/heuristic.h"
@@ -241,6 +242,31 @@ void BM_Smooth(benchmark::State& state, Scenario scenario) {
   }
 }
 
+// Exploring by plan (navigation::FarExploreTarget, the navigator's default options): from
+// each query's start, with the 400 visited points it keeps at most (a 2 m circle round the
+// start), on the map's costmap (the navigator's wider one has the same cells).
+void BM_ExploreTarget(benchmark::State& state, Scenario scenario) {
+  Setup& s = GetSetup(scenario);
+  std::vector<Eigen::Vector2d> visited;
+  size_t q = 0;
+  auto& samples = Samples()[Key(scenario, "explore_target")];
+  for (auto _ : state) {
+    const Query& query = s.queries[q++ % s.queries.size()];
+    visited.clear();
+    for (int k = 0; k < 400; ++k)
+      visited.push_back(query.start_m + 2.0 * Eigen::Vector2d(std::cos(k * 0.0157), std::sin(k * 0.0157)));
+    const double t0 = ThreadCpuMs();
+    const auto target = navigation::FarExploreTarget(s.costmap, query.start_m, visited);
+    const double t1 = ThreadCpuMs();
+    benchmark::DoNotOptimize(target);
+    if (!target) {
+      state.SkipWithError("no exploring target");
+      return;
+    }
+    samples.push_back(t1 - t0);
+  }
+}
+
 // Fixed iteration counts, multiples of the query count: every query runs equally often.
 BENCHMARK_CAPTURE(BM_Plan, willow75_alt, kWillow75, HeuristicKind::kLandmarks)
     ->Iterations(kPerQueryRunsAlt * kMaxQueries)->Unit(benchmark::kMillisecond);
@@ -256,6 +282,7 @@ BENCHMARK_CAPTURE(BM_Plan, office_octile, kOffice, HeuristicKind::kOctile)
 BENCHMARK_CAPTURE(BM_Plan, office_dijkstra, kOffice, HeuristicKind::kNone)
     ->Iterations(kPerQueryRunsDijkstra * kMaxQueries)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Smooth, office, kOffice)->Iterations(5 * kMaxQueries)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ExploreTarget, office, kOffice)->Iterations(2 * kMaxQueries)->Unit(benchmark::kMillisecond);
 
 // The figures of one scenario; `prefix` is prepended to every key.
 void AddScenario(Scenario scenario, const std::string& prefix, const std::string& suffix, std::string* j) {
@@ -299,6 +326,7 @@ void AddScenario(Scenario scenario, const std::string& prefix, const std::string
   add("cost_ratio", Mean(cost_ratio));
   add("smoothed_length_m", Mean(smoothed));
   add("smooth_ms_median", median("smooth"));
+  if (scenario == kOffice) add("explore_target_ms_median", median("explore_target"));
   add("expanded_alt_mean", Mean(expanded_alt));
   add("expanded_octile_mean", Mean(expanded_octile));
   add("longest_path_m", s.longest_path_m);
