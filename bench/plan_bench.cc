@@ -20,6 +20,7 @@
 
 #include "bench_json.h"
 #include "core/navigation/explore_target.h"
+#include "core/navigation/navigator.h"
 #include "core/planning/astar_planner.h"
 #include "core/planning/costmap.h"
 #include "core/planning/heuristic.h"
@@ -77,6 +78,7 @@ struct Query {
 };
 
 struct Setup {
+  grid::OccupancyGrid map;
   planning::Costmap costmap;
   planning::LandmarkHeuristic landmarks;
   double costmap_ms = 0, heuristic_ms = 0;
@@ -171,6 +173,7 @@ Setup& GetSetup(Scenario scenario) {
     std::exit(1);
   }
   auto* s = new Setup;
+  s->map = world->map;
   const double t0 = ThreadCpuMs();
   s->costmap = planning::Costmap(world->map);
   const double t1 = ThreadCpuMs();
@@ -244,9 +247,12 @@ void BM_Smooth(benchmark::State& state, Scenario scenario) {
 
 // Exploring by plan (navigation::FarExploreTarget, the navigator's default options): from
 // each query's start, with the 400 visited points it keeps at most (a 2 m circle round the
-// start), on the map's costmap (the navigator's wider one has the same cells).
+// start), on the navigator's exploring costmap of the same map.
 void BM_ExploreTarget(benchmark::State& state, Scenario scenario) {
   Setup& s = GetSetup(scenario);
+  navigation::NavigatorOptions nav_options;
+  nav_options.costmap = s.costmap.options();
+  const planning::Costmap wide(s.map, navigation::ExploreCostmapOptions(nav_options));
   std::vector<Eigen::Vector2d> visited;
   size_t q = 0;
   auto& samples = Samples()[Key(scenario, "explore_target")];
@@ -256,7 +262,7 @@ void BM_ExploreTarget(benchmark::State& state, Scenario scenario) {
     for (int k = 0; k < 400; ++k)
       visited.push_back(query.start_m + 2.0 * Eigen::Vector2d(std::cos(k * 0.0157), std::sin(k * 0.0157)));
     const double t0 = ThreadCpuMs();
-    const auto target = navigation::FarExploreTarget(s.costmap, query.start_m, visited);
+    const auto target = navigation::FarExploreTarget(wide, query.start_m, visited);
     const double t1 = ThreadCpuMs();
     benchmark::DoNotOptimize(target);
     if (!target) {

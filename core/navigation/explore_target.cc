@@ -14,10 +14,11 @@ std::optional<Eigen::Vector2d> FarExploreTarget(const planning::Costmap& costmap
   const grid::GridGeometry& g = costmap.geometry();
   const Eigen::Vector2i start = g.WorldToCell(from);
   if (!g.Contains(start) || !costmap.IsTraversable(start.x(), start.y())) return std::nullopt;
+  if (!(options.max_path_m >= options.min_path_m) || !(options.max_path_m >= 0.0)) return std::nullopt;
   const double metres_per_unit = g.resolution_m / planning::Costmap::kUnitsPerCell;
   std::vector<planning::CostUnits> cost;
   planning::ComputeCostFrom(costmap, costmap.Node(start.x(), start.y()), &cost, nullptr,
-                            static_cast<planning::CostUnits>(std::min(4e9, options.max_path_m / metres_per_unit)));
+                            static_cast<planning::CostUnits>(std::clamp(options.max_path_m / metres_per_unit, 0.0, 4e9)));
   const int stride = std::max(1, options.stride_cells);
   std::optional<Eigen::Vector2d> best;
   double best_score = -std::numeric_limits<double>::infinity();

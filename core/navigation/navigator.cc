@@ -13,10 +13,18 @@ control::PathFollowerOptions ExploreFollowerOptions(const NavigatorOptions& o) {
   control::PathFollowerOptions f = o.follower;
   f.desired_v_mps = std::min(f.desired_v_mps, o.explore.cruise_v_mps);
   f.yaw_goal_tolerance_rad.reset();
-  f.xy_goal_tolerance_m = std::max(f.xy_goal_tolerance_m, 0.3);
+  f.xy_goal_tolerance_m = o.explore_goal_tolerance_m;
   return f;
 }
 }  // namespace
+
+planning::CostmapOptions ExploreCostmapOptions(const NavigatorOptions& o) {
+  planning::CostmapOptions wide = o.costmap;
+  wide.inflation_radius_m = std::max(wide.inflation_radius_m, o.explore_inflation_radius_m);
+  wide.cost_scale = std::max(wide.cost_scale, o.explore_cost_scale);
+  wide.cost_decay_per_m = std::min(wide.cost_decay_per_m, o.explore_cost_decay_per_m);
+  return wide;
+}
 
 const char* NavStateName(NavState s) {
   switch (s) {
@@ -62,6 +70,7 @@ void Navigator::RestartClock() {
   explore_.RestartClock();
   explore_follower_.Clear();
   last_explore_plan_utime_ = -1;
+  explore_points_utime_ = -1;  // its age would count across the change of clock
   avoidance_.Reset();
   stuck_.Reset();
   recovery_start_utime_ = -1;
@@ -74,15 +83,12 @@ void Navigator::SetMap(const grid::OccupancyGrid& map) {
   costmap_ = std::make_unique<planning::Costmap>(map_, options_.costmap);
   landmarks_ = std::make_unique<planning::LandmarkHeuristic>(*costmap_);
   planner_ = std::make_unique<planning::AStarPlanner>(*costmap_, landmarks_.get(), options_.astar);
-  planning::CostmapOptions wide = options_.costmap;
-  wide.inflation_radius_m = std::max(wide.inflation_radius_m, options_.explore_inflation_radius_m);
-  wide.cost_scale = std::max(wide.cost_scale, options_.explore_cost_scale);
-  wide.cost_decay_per_m = std::min(wide.cost_decay_per_m, options_.explore_cost_decay_per_m);
-  explore_costmap_ = std::make_unique<planning::Costmap>(map_, wide);
+  explore_costmap_ = std::make_unique<planning::Costmap>(map_, ExploreCostmapOptions(options_));
   // Costs nowhere lower than the map's costmap: its landmark table stays admissible.
   explore_planner_ = std::make_unique<planning::AStarPlanner>(*explore_costmap_, landmarks_.get(), options_.astar);
   path_.clear();  // replanned on the next step
   follower_.Clear();
+  explore_follower_.Clear();  // planned on the old map
 }
 
 NavFailure Navigator::SetGoal(const Goal& goal, std::string* detail) {
@@ -240,11 +246,16 @@ bool Navigator::PlanExplore(const localization::MclEstimate& est, int64_t utime)
   path_odom.reserve(smoothed.poses.size());
   for (const geometry::Pose2& p : smoothed.poses) path_odom.push_back(odom_from_map * p);
   if (!explore_follower_.SetPath(path_odom)) return false;
-  const double cruise = std::max(0.05, options_.explore.cruise_v_mps);
-  explore_plan_deadline_utime_ =
-      utime + static_cast<int64_t>(1e6 * (options_.explore_plan_slack_s + 2.0 * explore_follower_.path_length_m() / cruise));
+  const double speed = std::max(0.05, ExploreFollowerOptions(options_).desired_v_mps);
+  const double allowed_s = std::clamp(options_.explore_plan_slack_s + 2.0 * explore_follower_.path_length_m() / speed, 0.0, 1e6);
+  explore_plan_deadline_utime_ = utime + static_cast<int64_t>(1e6 * allowed_s);
   explore_held_back_since_utime_ = -1;
   return true;
+}
+
+void Navigator::DropExplorePlan() {
+  explore_follower_.Clear();
+  explore_.RestartClock();  // its timers ran on while the plan drove
 }
 
 NavOutput Navigator::Explore(int64_t utime, const localization::MclEstimate& est, const kinematics::Twist& current,
@@ -281,8 +292,7 @@ NavOutput Navigator::Explore(int64_t utime, const localization::MclEstimate& est
       request.carrot_base = to_base * fr.lookahead_map;
       request.goal_base = to_base * fr.progress_point_map;
     } else {
-      explore_follower_.Clear();
-      explore_.RestartClock();  // its timers ran on while the plan drove
+      DropExplorePlan();
     }
   }
   if (!planned) {
@@ -312,16 +322,20 @@ NavOutput Navigator::Explore(int64_t utime, const localization::MclEstimate& est
   if (planned) {
     // Blocked, or held back too long by what the map (at a maybe wrong estimate) did not
     // show: the wandering takes over, and a new plan may come after explore_plan_spacing_s.
-    if (ar.state == control::AvoidanceState::kClear) {
+    // Held back counts from where the avoidance began to change the command, as for goals.
+    const bool moved_on = explore_held_back_since_utime_ >= 0 &&
+                          (odom_pose_.translation() - explore_held_back_from_).norm() >= options_.held_back_progress_m;
+    if (ar.state == control::AvoidanceState::kClear || moved_on) {
       explore_held_back_since_utime_ = -1;
-    } else if (explore_held_back_since_utime_ < 0) {
+    }
+    if (ar.state != control::AvoidanceState::kClear && explore_held_back_since_utime_ < 0) {
       explore_held_back_since_utime_ = utime;
+      explore_held_back_from_ = odom_pose_.translation();
     }
     const bool held_back = explore_held_back_since_utime_ >= 0 &&
                            (utime - explore_held_back_since_utime_) * 1e-6 >= options_.explore_plan_held_back_s;
     if (ar.blocked || held_back) {
-      explore_follower_.Clear();
-      explore_.RestartClock();
+      DropExplorePlan();
       last_explore_plan_utime_ = utime;
     }
   }

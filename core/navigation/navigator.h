@@ -76,15 +76,19 @@ struct NavigatorOptions {
   // Exploring by plan (> 0): after exploring this long (s) without being localized, while
   // the estimate is converging, it plans a path on the map from the estimate to a far place
   // away from where it has been (FarExploreTarget), and follows it on its odometry at the
-  // wandering's cruise speed, under the same avoidance. It drops the plan when it arrives,
-  // is off the path, blocked, held back for explore_plan_held_back_s, or after twice the
-  // path's driving time plus explore_plan_slack_s; then it wanders, and plans again after
-  // explore_plan_spacing_s. A robot wandering in one of the office's look-alike rooms did
+  // wandering's cruise speed, under the same avoidance, while the estimate converges, is
+  // lost or jumps (the path is where it was planned relative to the robot). It drops the
+  // plan when it arrives (within explore_goal_tolerance_m), is off the path, or after twice
+  // the path's driving time plus explore_plan_slack_s, and may plan again at once; when
+  // blocked, or held back explore_plan_held_back_s without getting held_back_progress_m
+  // on, it wanders and plans again explore_plan_spacing_s later at the earliest. A new map
+  // drops the plan. A robot wandering in one of the office's look-alike rooms did
   // so for 40 m: what tells them apart is outside (docs/exploring.md). 0: wander only.
   double explore_plan_after_s = 10.0;
   ExploreTargetOptions explore_target;
   // Its paths are planned on a costmap whose clearance cost reaches farther and weighs more
-  // (these replace costmap.inflation_radius_m / cost_scale / cost_decay_per_m): they keep to
+  // (these widen costmap.inflation_radius_m / cost_scale / cost_decay_per_m, never
+  // narrow them, so the map's landmark table stays admissible there): they keep to
   // the middle of the free space, because a wrong estimate shifts the whole path, and a
   // desk top's corner met at a slant echoes in none of the cones.
   double explore_inflation_radius_m = 1.0;
@@ -93,6 +97,7 @@ struct NavigatorOptions {
   double explore_plan_spacing_s = 3.0;
   double explore_plan_held_back_s = 5.0;
   double explore_plan_slack_s = 10.0;
+  double explore_goal_tolerance_m = 0.3;
   double explore_visited_spacing_m = 0.5;
   // At the end of an allowed route (a hold point) it stops this close to the waypoint (or
   // within the goal's tolerance when that is tighter): the fleet server lets the robot
@@ -101,6 +106,9 @@ struct NavigatorOptions {
   // in the way, and the fleet jammed (docs/traffic.md).
   double route_hold_tolerance_m = 0.1;
 };
+
+// The costmap exploring plans on: the map's, with the explore_* clearance widening it.
+planning::CostmapOptions ExploreCostmapOptions(const NavigatorOptions& options);
 
 struct NavOutput {
   kinematics::Twist twist;
@@ -166,6 +174,7 @@ class Navigator {
   // Not localized: wander, or follow a plan to a far place (explore_plan_after_s).
   NavOutput Explore(int64_t utime, const localization::MclEstimate& est, const kinematics::Twist& current, double dt_s);
   bool PlanExplore(const localization::MclEstimate& est, int64_t utime);
+  void DropExplorePlan();
 
   robot::RobotModel model_;
   NavigatorOptions options_;
@@ -191,6 +200,7 @@ class Navigator {
   int64_t last_explore_plan_utime_ = -1;
   int64_t explore_plan_deadline_utime_ = -1;
   int64_t explore_held_back_since_utime_ = -1;
+  Eigen::Vector2d explore_held_back_from_ = Eigen::Vector2d::Zero();  // odometry frame
   std::optional<Goal> goal_;
   std::vector<geometry::Pose2> path_;
   std::vector<Eigen::Vector2d> via_;

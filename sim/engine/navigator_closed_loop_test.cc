@@ -206,12 +206,6 @@ TEST_F(NavigatorClosedLoop, ExploringThroughLostSpellsKeepsOffDeskCorners) {
   }
 }
 
-}  // namespace
-}  // namespace sonarfleet::sim
-
-namespace sonarfleet::sim {
-namespace {
-
 // Exploring with a converging estimate in one of the office's look-alike small rooms
 // (x 0.5-4.6, y 10.6-14.0: where localize-explore's run 0 wandered for 40 m and never
 // localized): after explore_plan_after_s it plans to a far place, and leaves the room
@@ -219,7 +213,7 @@ namespace {
 // explore_plan_after_s 0: never in 90 s, 14 s, 74 s). Returns the first time (s) it was outside
 // the room, -1 if never within `seconds`.
 double SecondsToLeaveTheRoom(const navigation::NavigatorOptions& options, uint64_t seed, double seconds,
-                             int* collisions) {
+                             int* collisions, const Eigen::Vector2d& estimate_offset = Eigen::Vector2d::Zero()) {
   auto world = LoadWorld(ResolveWorldPath("office"), {DefaultRobotsDir()});
   EXPECT_TRUE(world.ok()) << world.error();
   world->robots.resize(1);
@@ -234,6 +228,8 @@ double SecondsToLeaveTheRoom(const navigation::NavigatorOptions& options, uint64
     if (step % 5 == 0) {
       localization::MclEstimate est;
       est.pose = sim.state(0).pose;
+      est.pose.x += estimate_offset.x();
+      est.pose.y += estimate_offset.y();
       est.state = localization::MclState::kConverging;
       sim.SetCommand(0, nav.Step(sim.utime(), est, sim.state(0).twist, 0.05).twist);
     }
@@ -257,6 +253,19 @@ TEST(NavigatorExploreByPlan, LeavesALookAlikeRoomThroughItsDoor) {
     EXPECT_EQ(collisions, 0) << "seed " << seed;
   }
 }
+
+// The same with the estimate in the look-alike room next door (+4.95 m in y), as in that run:
+// the path planned there leads out of the true room too (14-28 s on these seeds).
+TEST(NavigatorExploreByPlan, LeavesTheRoomOnAnEstimateInTheRoomNextDoor) {
+  const Eigen::Vector2d next_door(0.0, 4.95);  // the west offices are 4.95 m apart
+  for (uint64_t seed = 1; seed <= 3; ++seed) {
+    int collisions = 0;
+    const double left_s = SecondsToLeaveTheRoom({}, seed, 40.0, &collisions, next_door);
+    EXPECT_GT(left_s, 0.0) << "seed " << seed << ": still in the room after 40 s";
+    EXPECT_EQ(collisions, 0) << "seed " << seed;
+  }
+}
+
 
 }  // namespace
 }  // namespace sonarfleet::sim
