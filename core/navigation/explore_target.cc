@@ -22,8 +22,13 @@ std::optional<Eigen::Vector2d> FarExploreTarget(const planning::Costmap& costmap
   const int stride = std::max(1, options.stride_cells);
   std::optional<Eigen::Vector2d> best;
   double best_score = -std::numeric_limits<double>::infinity();
-  for (int cy = 0; cy < g.height; cy += stride)
-    for (int cx = 0; cx < g.width; cx += stride) {
+  // A path is no shorter than the straight line: only cells within max_path_m of the start
+  // can qualify (the same stride lattice as over the whole grid).
+  const int reach = static_cast<int>(std::min<double>(g.width + g.height, std::ceil(options.max_path_m / g.resolution_m))) + 1;
+  auto first = [&](int lo) { return std::max(0, lo) + (stride - std::max(0, lo) % stride) % stride; };
+  const int x_end = std::min(g.width, start.x() + reach + 1), y_end = std::min(g.height, start.y() + reach + 1);
+  for (int cy = first(start.y() - reach); cy < y_end; cy += stride)
+    for (int cx = first(start.x() - reach); cx < x_end; cx += stride) {
       const planning::CostUnits c = cost[costmap.Node(cx, cy)];
       if (c == planning::kUnreachable) continue;
       const double path_m = c * metres_per_unit;

@@ -75,7 +75,7 @@ void Navigator::RestartClock() {
   stuck_.Reset();
   recovery_start_utime_ = -1;
   last_replan_utime_ = -1;
-  held_back_since_utime_ = -1;
+  held_back_.Reset();
 }
 
 void Navigator::SetMap(const grid::OccupancyGrid& map) {
@@ -105,7 +105,8 @@ NavFailure Navigator::SetGoal(const Goal& goal, std::string* detail) {
   goal_ = goal;
   path_.clear();
   blocked_replans_ = stuck_recoveries_ = 0;
-  recovery_start_utime_ = held_back_since_utime_ = -1;
+  recovery_start_utime_ = -1;
+  held_back_.Reset();
   ClearRoute();
   ResetFollower();
   return NavFailure::kNone;
@@ -249,7 +250,7 @@ bool Navigator::PlanExplore(const localization::MclEstimate& est, int64_t utime)
   const double speed = std::max(0.05, ExploreFollowerOptions(options_).desired_v_mps);
   const double allowed_s = std::clamp(options_.explore_plan_slack_s + 2.0 * explore_follower_.path_length_m() / speed, 0.0, 1e6);
   explore_plan_deadline_utime_ = utime + static_cast<int64_t>(1e6 * allowed_s);
-  explore_held_back_since_utime_ = -1;
+  explore_held_back_.Reset();
   return true;
 }
 
@@ -323,18 +324,9 @@ NavOutput Navigator::Explore(int64_t utime, const localization::MclEstimate& est
     // Blocked, or held back too long by what the map (at a maybe wrong estimate) did not
     // show: the wandering takes over, and a new plan may come after explore_plan_spacing_s.
     // Held back counts from where the avoidance began to change the command, as for goals.
-    const bool moved_on = explore_held_back_since_utime_ >= 0 &&
-                          (odom_pose_.translation() - explore_held_back_from_).norm() >= options_.held_back_progress_m;
-    if (ar.state == control::AvoidanceState::kClear || moved_on) {
-      explore_held_back_since_utime_ = -1;
-    }
-    if (ar.state != control::AvoidanceState::kClear && explore_held_back_since_utime_ < 0) {
-      explore_held_back_since_utime_ = utime;
-      explore_held_back_from_ = odom_pose_.translation();
-    }
-    const bool held_back = explore_held_back_since_utime_ >= 0 &&
-                           (utime - explore_held_back_since_utime_) * 1e-6 >= options_.explore_plan_held_back_s;
-    if (ar.blocked || held_back) {
+    explore_held_back_.Update(utime, ar.state != control::AvoidanceState::kClear, odom_pose_.translation(),
+                              options_.held_back_progress_m);
+    if (ar.blocked || explore_held_back_.HeldFor(utime, options_.explore_plan_held_back_s)) {
       DropExplorePlan();
       last_explore_plan_utime_ = utime;
     }
@@ -349,8 +341,8 @@ NavOutput Navigator::Step(int64_t utime, const localization::MclEstimate& est, c
                           double dt_s) {
   NavOutput out;
   // Only the path-following branch below times being held back; every other one restarts it.
-  const int64_t held_back_since = held_back_since_utime_;
-  held_back_since_utime_ = -1;
+  HeldBackWatch held_back = held_back_;
+  held_back_.Reset();
   if (paused_) {
     out.twist = kinematics::LimitTwist(model_.limits, current, {}, dt_s);
     out.state = state_ = NavState::kPaused;
@@ -449,18 +441,14 @@ NavOutput Navigator::Step(int64_t utime, const localization::MclEstimate& est, c
   }
   // Held back: the avoidance has changed the path's command (stopped it, or turns it on the
   // spot) and the robot has not got held_back_progress_m away from where that began.
-  if (ar.state != control::AvoidanceState::kClear) {
-    const bool moved_on = held_back_since >= 0 &&
-                          (odom_pose_.translation() - held_back_from_).norm() >= options_.held_back_progress_m;
-    held_back_since_utime_ = held_back_since >= 0 && !moved_on ? held_back_since : utime;
-    if (held_back_since_utime_ == utime) held_back_from_ = odom_pose_.translation();
-  }
-  const bool held_back_too_long =
-      held_back_since_utime_ >= 0 && (utime - held_back_since_utime_) * 1e-6 >= options_.max_held_back_s;
+  held_back.Update(utime, ar.state != control::AvoidanceState::kClear, odom_pose_.translation(),
+                   options_.held_back_progress_m);
+  held_back_ = held_back;
+  const bool held_back_too_long = held_back_.HeldFor(utime, options_.max_held_back_s);
   const bool stuck = stuck_.Update(utime, out.twist, odom_pose_);
   if (stuck || held_back_too_long) {
     last_recovery_held_back_ = !stuck;
-    held_back_since_utime_ = -1;
+    held_back_.Reset();
     if (++stuck_recoveries_ > options_.max_stuck_recoveries) {
       Fail(NavFailure::kStuck,
            last_recovery_held_back_ ? "no progress despite recoveries: held back by the sonar avoidance"

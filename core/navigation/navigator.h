@@ -119,6 +119,29 @@ struct NavOutput {
   double distance_remaining_m = 0.0;
 };
 
+// How long the sonar avoidance has held the robot back (changed the command it was given)
+// without it getting `progress_m` on from where that began (odometry frame).
+class HeldBackWatch {
+ public:
+  // One control step: `held` when the avoidance changed the command.
+  void Update(int64_t utime, bool held, const Eigen::Vector2d& position, double progress_m) {
+    if (!held) {
+      since_utime_ = -1;
+    } else if (since_utime_ < 0 || (position - from_).norm() >= progress_m) {
+      since_utime_ = utime;
+      from_ = position;
+    }
+  }
+  bool HeldFor(int64_t utime, double seconds) const {
+    return since_utime_ >= 0 && (utime - since_utime_) * 1e-6 >= seconds;
+  }
+  void Reset() { since_utime_ = -1; }
+
+ private:
+  int64_t since_utime_ = -1;  // -1: not held back
+  Eigen::Vector2d from_ = Eigen::Vector2d::Zero();
+};
+
 class Navigator {
  public:
   Navigator(const grid::OccupancyGrid& map, const robot::RobotModel& model, const NavigatorOptions& options,
@@ -199,8 +222,7 @@ class Navigator {
   std::vector<Eigen::Vector2d> explore_visited_odom_;
   int64_t last_explore_plan_utime_ = -1;
   int64_t explore_plan_deadline_utime_ = -1;
-  int64_t explore_held_back_since_utime_ = -1;
-  Eigen::Vector2d explore_held_back_from_ = Eigen::Vector2d::Zero();  // odometry frame
+  HeldBackWatch explore_held_back_;
   std::optional<Goal> goal_;
   std::vector<geometry::Pose2> path_;
   std::vector<Eigen::Vector2d> via_;
@@ -212,8 +234,7 @@ class Navigator {
   int blocked_replans_ = 0;
   int stuck_recoveries_ = 0;
   int64_t recovery_start_utime_ = -1;
-  int64_t held_back_since_utime_ = -1;  // -1: not held back by the avoidance
-  Eigen::Vector2d held_back_from_ = Eigen::Vector2d::Zero();  // odometry frame
+  HeldBackWatch held_back_;  // following a path (max_held_back_s)
   bool last_recovery_held_back_ = false;
   control::RecoveryHint recovery_;
 };
