@@ -69,16 +69,21 @@ bool SonarLocalizer::Update(int64_t utime) {
   // Suspected of being the wrong place (kidnapped?): random particles from the whole map
   // again, as the audit searches it.
   mcl_.AllowInjectionNearEstimate(!(suspicious_ || (pending_ && pending_->kind == AuditKind::kSuspicion)));
-  mcl_.Predict(delta);
-  mcl_.Correct(obs);
-  odom_at_update_ = odom_pose_;
+  // Standing still, localized and not in doubt: the same readings again are no new
+  // evidence (the step, too small to count, is kept for the next update). In doubt (a
+  // kidnapping?), the readings are weighed as ever.
+  const bool hold = before == MclState::kLocalized && !in_doubt() && FilterTravel(delta) < options_.hold_below_travel_m;
+  if (!hold) mcl_.Predict(delta);
+  mcl_.Correct(obs, hold);
+  if (!hold) odom_at_update_ = odom_pose_;
   last_update_utime_ = utime;
   if (options_.audit) {
+    // Echoes off known robots are no evidence for or against a place (SonarMcl::Correct).
     std::vector<std::pair<int, double>> readings;
     readings.reserve(obs.size());
-    for (const auto& o : obs) readings.emplace_back(o.index, o.echo ? o.range_m : -1.0);
+    for (const auto& o : mcl_.WeighedReadings(obs)) readings.emplace_back(o.index, o.echo ? o.range_m : -1.0);
     audit_.AddScan(odom_pose_, readings);
-    travel_since_audit_m_ += FilterTravel(delta);
+    if (!hold) travel_since_audit_m_ += FilterTravel(delta);
     const MclState now = mcl_.estimate().state;
     if (before == MclState::kLocalized && now != MclState::kLocalized) {
       audit_.Clear();  // lost (kidnapped?): the readings before may be of another place
@@ -88,7 +93,7 @@ bool SonarLocalizer::Update(int64_t utime) {
       need_confirm_ = true;
     }
     now_utime_ = utime;
-    TrackSuspicion(delta);
+    TrackSuspicion(hold ? geometry::Pose2() : delta);
     ExpireDoubt();
     if (pending_ && utime >= pending_->due_utime) FinishAudit();
     if (!pending_ && mcl_.estimate().state == MclState::kLocalized) {

@@ -20,6 +20,12 @@ struct SonarLocalizerOptions {
   double update_min_travel_m = 0.05;  // update after this much motion...
   double update_min_rotation_rad = 0.05;
   double update_max_interval_s = 0.5;  // ...or this much time
+  // A localized filter, not in doubt, whose robot moved less than this since the last update
+  // (travel plus 0.2 m per rad) only measures the readings (SonarMcl::Correct hold_belief): no motion
+  // noise, no reweighing, no resampling, and the odometry step is kept for the next update.
+  // Updating on them, an idle fleet robot's right estimate crept 1.4 m along the classroom's
+  // corridor in 80 s while robots drove past it. <= 0: every update weighs.
+  double hold_below_travel_m = 0.01;
   MclOptions mcl;
   // While the filter is localized, its random particles are drawn near the estimate with
   // these standard deviations (they become mcl.localized_injection_std_*; without the audit

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "core/common/testing/test_grids.h"
 #include "core/common/testing/test_robots.h"
@@ -25,6 +27,7 @@ struct Drive {
   double travel_to_doubt_m = -1.0;  // after the kidnapping, until first not localized
   int wrong_after_kidnap = 0;       // updates localized more than 1 m from the truth after it
   int doubted_updates = 0;          // updates not localized once it had been
+  double standing_drift_m = 0.0;    // how far the estimate moved while the robot stood still (from 1 s on)
 };
 
 struct DriveOptions {
@@ -42,6 +45,10 @@ struct DriveOptions {
   int silent_steps = 0;
   int stand_step = -1;  // from this step on, for stand_steps, the robot stands still
   int stand_steps = 0;
+  double hold_below_travel_m = SonarLocalizerOptions{}.hold_below_travel_m;
+  // While it stands, the readings are those of a place this far ahead (what a robot passing
+  // in front of the sonars does to some of them).
+  double stand_readings_ahead_m = 0.0;
 };
 
 DriveOptions With(bool with_box, bool audit, double audit_delay_s) {
@@ -66,8 +73,10 @@ Drive DriveBackAndForth(const DriveOptions& options) {
   o.audit_switch_margin = options.switch_margin;
   o.audit_second_opinion_below = options.second_opinion_below;
   o.audit_doubt_timeout_s = options.doubt_timeout_s;
+  o.hold_below_travel_m = options.hold_below_travel_m;
   o.mcl.initial_particles = 30000;
   SonarLocalizer localizer(table, model, o, 7);
+  std::optional<geometry::Pose2> stood_at;  // the estimate when the robot stopped
   Drive d;
   int64_t utime = 0;
   int step = 0;
@@ -92,8 +101,10 @@ Drive DriveBackAndForth(const DriveOptions& options) {
       scan.utime = utime;
       const bool deaf = options.silent_step >= 0 && step >= options.silent_step &&
                         step < options.silent_step + options.silent_steps;
+      const geometry::Pose2 heard =
+          standing && repeat ? d.truth * geometry::Pose2(options.stand_readings_ahead_m, 0.0, 0.0) : d.truth;
       for (const auto& m : model.sonar.mounts) {
-        const geometry::Pose2 s = d.truth * m.pose;
+        const geometry::Pose2 s = heard * m.pose;
         const uint8_t code = table->Lookup(static_cast<float>(s.x), static_cast<float>(s.y), table->HeadingBin(s.theta));
         sensors::SonarMeasurement r;
         r.index = m.index;
@@ -117,6 +128,12 @@ Drive DriveBackAndForth(const DriveOptions& options) {
         d.first_filter_localized_utime = utime;
       if (options.stand_step >= 0 && step == options.stand_step + options.stand_steps - 1)
         d.localized_when_standing_ends = localized;
+      // From 1 s after it stopped (the last moving update's audit verdict may come then).
+      if (standing && step >= options.stand_step + 5) {
+        if (!stood_at) stood_at = localizer.estimate().pose;
+        d.standing_drift_m =
+            std::max(d.standing_drift_m, (localizer.estimate().pose.translation() - stood_at->translation()).norm());
+      }
       repeat = standing;
       if (standing) --k;
     }
@@ -262,6 +279,25 @@ TEST(SonarLocalizerAudit, ADoubtOfARobotThatStandsStillIsDroppedAfterAWhile) {
   ExpectLocalizedAtTheTruth(d);
   o.doubt_timeout_s = 0.0;  // never dropped: still in doubt when it moves on
   EXPECT_FALSE(DriveBackAndForth(o).localized_when_standing_ends);
+}
+
+// A localized robot standing still (an idle fleet robot, one waiting for traffic) hears the
+// same readings again, or readings that something passing in front changes: the belief is
+// held (SonarLocalizerOptions::hold_below_travel_m), so the estimate stays put, and once it
+// drives on it tracks as before. Reweighed and resampled every update, the cloud follows.
+TEST(SonarLocalizerStill, ALocalizedRobotStandingStillKeepsItsEstimate) {
+  DriveOptions o;
+  o.legs = 3;
+  o.stand_step = 90;  // localized by then (ExpectLocalizedAtTheTruth)
+  o.stand_steps = 100;  // 20 s
+  o.stand_readings_ahead_m = 0.1;
+  const Drive held = DriveBackAndForth(o);
+  EXPECT_TRUE(held.localized_when_standing_ends);
+  EXPECT_LT(held.standing_drift_m, 0.002);
+  ExpectLocalizedAtTheTruth(held);
+  o.hold_below_travel_m = 0.0;
+  const double drift = DriveBackAndForth(o).standing_drift_m;
+  EXPECT_GT(drift, 0.04) << "every update weighs: the cloud follows the readings (6 cm)";
 }
 
 }  // namespace

@@ -174,6 +174,7 @@ void SonarMcl::ResetConfirmation() {
 }
 
 void SonarMcl::Predict(const geometry::Pose2& d) {
+  predicted_pose_ = predicted_pose_ * d;
   // Odometry model (Probabilistic Robotics table 5.6) on the delta: rot1, trans, rot2.
   const double trans = std::hypot(d.x, d.y);
   const double motion = FilterTravel(d);
@@ -212,8 +213,28 @@ void SonarMcl::Predict(const geometry::Pose2& d) {
   }
 }
 
-void SonarMcl::Correct(const std::vector<SonarObservation>& observations) {
+std::vector<SonarObservation> SonarMcl::WeighedReadings(const std::vector<SonarObservation>& observations) const {
+  if (options_.weigh_known_robot_echoes || known_robots_.empty() || !tight_) return observations;
+  const geometry::Pose2& pose = predicted_pose_;
+  const double c = std::cos(pose.theta), s = std::sin(pose.theta);
+  std::vector<SonarObservation> out;
+  out.reserve(observations.size());
+  for (const auto& o : observations) {
+    const bool mounted = o.index >= 0 && o.index < static_cast<int>(mounts_.size()) && mounts_[o.index].heading_bin >= 0;
+    if (mounted && o.echo) {
+      const Mount& m = mounts_[o.index];
+      const geometry::Pose2 sensor(pose.x + c * m.x - s * m.y, pose.y + s * m.x + c * m.y, pose.theta + m.theta);
+      if (EchoFromKnownRobot(sensor, sonar_half_angle_rad_, o.range_m, known_robots_, options_.known_robot_tolerance_m))
+        continue;
+    }
+    out.push_back(o);
+  }
+  return out;
+}
+
+void SonarMcl::Correct(const std::vector<SonarObservation>& all_observations, bool hold_belief) {
   if (particles_.empty()) return;
+  const std::vector<SonarObservation> observations = WeighedReadings(all_observations);
   // One column of the likelihood table per reading: log p(z_k | code) for all codes.
   struct Column {
     float x, y;
@@ -265,11 +286,12 @@ void SonarMcl::Correct(const std::vector<SonarObservation>& observations) {
     // Scaled to a fixed number of readings, so updates with fewer readings compare.
     *fit_likelihood = std::exp(fit * fit_scale);
     return ll;
-  }, [&](const geometry::Pose2& pose) { return ConsistencyAt(pose, observations); });
+  }, [&](const geometry::Pose2& pose) { return ConsistencyAt(pose, all_observations); }, hold_belief);
 }
 
 void SonarMcl::FinishCorrection(float max_lw, double w_avg,
-                                const std::function<ReadingAgreement(const geometry::Pose2&)>& consistency) {
+                                const std::function<ReadingAgreement(const geometry::Pose2&)>& consistency,
+                                bool hold_belief) {
   ++updates_;
 
   // Augmented MCL: long- and short-term averages of the measurement likelihood.
@@ -283,6 +305,11 @@ void SonarMcl::FinishCorrection(float max_lw, double w_avg,
                                ? std::clamp(1.0 - w_fast_ / w_slow_, 0.0, options_.max_injection_fraction)
                                : 0.0;
 
+  if (hold_belief) {
+    // Only measured: the weights before the readings come back.
+    max_lw = -std::numeric_limits<float>::infinity();
+    for (size_t i = 0; i < particles_.size(); ++i) max_lw = std::max(max_lw, particles_[i].log_weight = held_log_weights_[i]);
+  }
   // Normalize in the log domain; effective sample size decides on resampling.
   for (auto& p : particles_) p.log_weight -= max_lw;
   ComputeWeights();
@@ -334,8 +361,9 @@ void SonarMcl::FinishCorrection(float max_lw, double w_avg,
     disagree_streak_ = estimate_.state != MclState::kLocalized && disagree ? disagree_streak_ + 1 : 0;
   }
   const bool too_many = static_cast<int>(particles_.size()) > options_.max_particles;
-  fresh_begin_ = SIZE_MAX;  // weighed once, the injected particles are part of the belief
-  const bool resample = too_many || ess < options_.resample_ess_fraction * particles_.size() || injection > 0.0;
+  if (!hold_belief) fresh_begin_ = SIZE_MAX;  // weighed once, the injected particles are part of the belief
+  const bool resample =
+      !hold_belief && (too_many || ess < options_.resample_ess_fraction * particles_.size() || injection > 0.0);
   if (resample) Resample(injection);
   // The readings stopped fitting the cloud (w_fast << w_slow): whatever its spread,
   // the filter no longer knows where it is.
@@ -578,6 +606,7 @@ void SonarMcl::UpdateEstimate() {
   Eigen::Matrix3d cov;
   cov << sxx, sxy, sxt, sxy, syy, syt, sxt, syt, stt;
   estimate_.pose = {mx, my, mt};
+  predicted_pose_ = estimate_.pose;
   estimate_.covariance = cov;
   estimate_.num_particles = static_cast<int>(particles_.size());
 

@@ -144,6 +144,12 @@ struct MclOptions {
   double evidence_shorter = 0.6;
   // An echo within this of a known robot's near side (or of its centre) may be off it.
   double known_robot_tolerance_m = 0.3;
+  // While the cloud is tight, a reading that may be an echo off a known robot at the
+  // predicted estimate is left out of the weights (it still counts in ConsistencyAt). Weighed,
+  // a robot parked 2 m ahead in a corridor pulled a right cloud 1 m forward, where the map's
+  // end wall is as near as that robot (the fleet's classroom corridor, seed 2: a goal
+  // reported reached 0.7 m from the robot). true: weighed like any reading.
+  bool weigh_known_robot_echoes = false;
   double evidence_min_motion_m = 0.04;  // travel (+ 0.2 m per rad of turning)
   // A silent or longer reading where the table's expected echo is fragile
   // (SonarRangeTable::Fragile: a desk top's corner, a post, a wall near the critical angle,
@@ -222,7 +228,11 @@ class SonarMcl {
   // Odometry motion since the previous call, in the robot's frame at that time.
   void Predict(const geometry::Pose2& odometry_delta);
   // Weighs the particles by the readings, resamples when needed, updates the estimate.
-  void Correct(const std::vector<SonarObservation>& observations);
+  // hold_belief: the readings are only measured against the belief (augmented MCL's fit
+  // averages, the agreement at the estimate, the lost checks); the particles and their
+  // weights stay as they were, nothing is resampled (a robot standing still repeats its
+  // readings: weighed again and again, they are taken as new evidence).
+  void Correct(const std::vector<SonarObservation>& observations, bool hold_belief = false);
   // The same update with another measurement model (e.g. LaserLikelihoodField): for each
   // particle, weigh(particle, &fit) returns log p(z | particle), added to its log weight,
   // and sets `fit` to the likelihood that augmented MCL averages into w_slow / w_fast
@@ -231,8 +241,13 @@ class SonarMcl {
   // readings agree with the map at the estimate (see ConsistencyAt); without one they are
   // taken as agreeing.
   template <typename Weigh>
-  void CorrectWith(Weigh&& weigh, const std::function<ReadingAgreement(const geometry::Pose2&)>& consistency = {}) {
+  void CorrectWith(Weigh&& weigh, const std::function<ReadingAgreement(const geometry::Pose2&)>& consistency = {},
+                   bool hold_belief = false) {
     if (particles_.empty()) return;
+    if (hold_belief) {
+      held_log_weights_.resize(particles_.size());
+      for (size_t i = 0; i < particles_.size(); ++i) held_log_weights_[i] = particles_[i].log_weight;
+    }
     float max_lw = -std::numeric_limits<float>::infinity();
     double sum_fit = 0.0;
     // The fit augmented MCL averages is the belief's: the particles injected at random
@@ -247,7 +262,7 @@ class SonarMcl {
       max_lw = std::max(max_lw, p.log_weight);
       if (i < belief) sum_fit += fit;
     }
-    FinishCorrection(max_lw, sum_fit / std::max<size_t>(1, belief), consistency);
+    FinishCorrection(max_lw, sum_fit / std::max<size_t>(1, belief), consistency, hold_belief);
   }
   // A new map (e.g. a new version from the fleet server): the particles are kept, so a
   // converged filter stays converged where the maps agree.
@@ -260,6 +275,10 @@ class SonarMcl {
   // until the next call.
   void SetKnownRobots(std::vector<KnownRobot> robots) { known_robots_ = std::move(robots); }
   const std::vector<KnownRobot>& known_robots() const { return known_robots_; }
+  // The readings Correct weighs: while the cloud is tight, all but those that may be echoes
+  // off a known robot at the estimate (moved by the Predict calls since the last update);
+  // all of them otherwise, or with weigh_known_robot_echoes.
+  std::vector<SonarObservation> WeighedReadings(const std::vector<SonarObservation>& observations) const;
   // false: random particles are drawn uniformly even while localized (the caller doubts
   // the place, e.g. SonarLocalizer's suspicion); see localized_injection_std_xy_m.
   void AllowInjectionNearEstimate(bool allowed) { injection_near_allowed_ = allowed; }
@@ -292,7 +311,8 @@ class SonarMcl {
   Particle RandomParticle();
   // Augmented MCL, normalization, estimate and resampling after the weights changed.
   void FinishCorrection(float max_lw, double w_avg,
-                        const std::function<ReadingAgreement(const geometry::Pose2&)>& consistency);
+                        const std::function<ReadingAgreement(const geometry::Pose2&)>& consistency, bool hold_belief);
+
   void Resample(double injection_fraction);
   // Localized -> lost: the confirmation (streak, travel) starts over.
   void BecomeLost(MclLostReason reason);
@@ -316,6 +336,8 @@ class SonarMcl {
   FastRandom rng_;
   std::vector<Particle> particles_;
   std::vector<Particle> scratch_;
+  std::vector<float> held_log_weights_;  // CorrectWith(hold_belief): the weights to restore
+  geometry::Pose2 predicted_pose_;       // the estimate moved by the Predict calls since
   mutable std::vector<uint64_t> bin_keys_;
   mutable std::vector<uint32_t> bin_stamp_;
   mutable uint32_t stamp_ = 0;

@@ -320,6 +320,71 @@ TEST_F(SonarMclTest, AFarShorterEchoOffAKnownRobotIsNoEvidence) {
   EXPECT_NEAR(mcl.ConsistencyAt(truth, obs).evidence, blocked, 1e-9);
 }
 
+// Correct(..., hold_belief): the readings are measured against the belief, which stays as
+// it was (a robot standing still hears the same readings again: no new evidence).
+TEST_F(SonarMclTest, AHeldCorrectionMeasuresTheReadingsAndKeepsTheParticles) {
+  SonarMcl mcl(table_, model_, MclOptions{}, 7);
+  mcl.InitializeGaussian({1.2, 1.2, 0.0}, {0.1, 0.1, 0.05}, 2000);
+  DriveLoop(mcl, 7, 80);
+  ASSERT_EQ(mcl.estimate().state, MclState::kLocalized);
+  const std::vector<Particle> before = mcl.particles();
+  std::mt19937_64 rng(3);
+  const auto elsewhere = Observe(scene_, model_, {6.0, 2.0, 1.5}, rng);  // readings of another place
+  mcl.Correct(elsewhere, /*hold_belief=*/true);
+  const geometry::Pose2 estimate = mcl.estimate().pose;
+  for (int k = 0; k < 4; ++k) mcl.Correct(elsewhere, /*hold_belief=*/true);
+  ASSERT_EQ(mcl.particles().size(), before.size());
+  for (size_t i = 0; i < before.size(); ++i) {
+    EXPECT_EQ(mcl.particles()[i].x, before[i].x);
+    EXPECT_EQ(mcl.particles()[i].theta, before[i].theta);
+  }
+  EXPECT_EQ(mcl.estimate().pose.x, estimate.x);
+  EXPECT_LT(mcl.estimate().consistency, 0.6) << "measured: most readings disagree with the estimate";
+  EXPECT_GT(mcl.estimate().injection_fraction, 0.0) << "measured: augmented MCL's fit dropped";
+  mcl.Correct(elsewhere);  // weighed, the same readings change the belief
+  double moved = 0.0;
+  for (size_t i = 0; i < before.size() && i < mcl.particles().size(); ++i)
+    moved = std::max<double>(moved, std::hypot(mcl.particles()[i].x - before[i].x, mcl.particles()[i].y - before[i].y));
+  EXPECT_GT(moved, 0.0);
+}
+
+// A robot parked ahead, between the front sonar and the east wall: weighed, its echo pulls a
+// right cloud toward the wall (there the wall is as near as the robot); known to the filter
+// (SetKnownRobots), it is left out of the weights while the cloud is tight.
+TEST_F(SonarMclTest, AnEchoOffAKnownRobotDoesNotPullATightCloud) {
+  const auto shift = [&](bool weigh, bool robot) {
+    MclOptions o;
+    o.weigh_known_robot_echoes = weigh;
+    SonarMcl mcl(table_, model_, o, 5);
+    const geometry::Pose2 truth(6.0, 1.5, 0.0);  // the front sonar faces the east wall 1.8 m away
+    // Spread along x as a cloud gets along a corridor, and still tight.
+    mcl.InitializeGaussian(truth, {0.15, 0.03, 0.02}, 2000);
+    const auto front = std::min_element(model_.sonar.mounts.begin(), model_.sonar.mounts.end(), [](const auto& a, const auto& b) {
+      return std::abs(a.pose.theta) < std::abs(b.pose.theta);
+    });
+    const geometry::Pose2 sensor = truth * front->pose;
+    std::mt19937_64 rng(5);
+    double wall_m = 0.0;
+    for (const auto& r : Observe(scene_, model_, truth, rng))
+      if (r.index == front->index) wall_m = r.range_m;
+    const double robot_m = wall_m - 0.25;  // its near side 25 cm before the wall
+    mcl.SetKnownRobots({{(sensor * geometry::Pose2(robot_m + 0.15, 0.0, 0.0)).translation(), 0.15}});
+    mcl.Predict({0.0, 0.0, 0.0});
+    mcl.Correct(Observe(scene_, model_, truth, rng));  // tight from here on
+    for (int k = 0; k < 10; ++k) {
+      auto obs = Observe(scene_, model_, truth, rng);
+      for (auto& r : obs)
+        if (robot && r.index == front->index) r = {r.index, robot_m, true};
+      mcl.Predict({0.0, 0.0, 0.0});
+      mcl.Correct(obs);
+    }
+    return mcl.estimate().pose.x - truth.x;
+  };
+  const double clear = shift(false, false), weighed = shift(true, true), left_out = shift(false, true);
+  EXPECT_GT(weighed - clear, 0.15) << "pulled toward the wall";
+  EXPECT_NEAR(left_out, clear, 0.03) << "as if the way ahead were clear";
+}
+
 // A tight cloud in the wrong place (what a symmetric building or a kidnapping leaves)
 // must not be reported as localized just because it is tight.
 TEST_F(SonarMclTest, ATightCloudThatTheReadingsContradictIsNotLocalized) {
