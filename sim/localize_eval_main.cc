@@ -172,6 +172,9 @@ int main(int argc, char** argv) {
   mcl.lost_evidence = flags.Double("lost-evidence", mcl.lost_evidence);
   mcl.lost_taboo_m = flags.Double("lost-taboo", mcl.lost_taboo_m);
   mcl.evidence_scatter_only = flags.Bool("evidence-scatter-only");
+  // --hold-below-travel M: a localized robot that moved less than M only measures its
+  // readings (SonarLocalizerOptions::hold_below_travel_m; 0: every update weighs).
+  localizer.hold_below_travel_m = flags.Double("hold-below-travel", localizer.hold_below_travel_m);
   localizer.audit = !flags.Bool("no-rival-audit");
   localizer.audit_confirm_margin = flags.Double("audit-confirm-margin", localizer.audit_confirm_margin);
   localizer.audit_switch_margin = flags.Double("audit-switch-margin", localizer.audit_switch_margin);

@@ -69,10 +69,12 @@ bool SonarLocalizer::Update(int64_t utime) {
   // Suspected of being the wrong place (kidnapped?): random particles from the whole map
   // again, as the audit searches it.
   mcl_.AllowInjectionNearEstimate(!(suspicious_ || (pending_ && pending_->kind == AuditKind::kSuspicion)));
-  // Standing still, localized and not in doubt: the same readings again are no new
-  // evidence (the step, too small to count, is kept for the next update). In doubt (a
-  // kidnapping?), the readings are weighed as ever.
-  const bool hold = before == MclState::kLocalized && !in_doubt() && FilterTravel(delta) < options_.hold_below_travel_m;
+  // Standing still, localized and not in doubt, with readings that do not say the estimate
+  // is the wrong place: the same readings again are no new evidence (the step, too small to
+  // count, is kept for the next update). In doubt, or when the readings stop fitting (a
+  // robot picked up while it stood), they are weighed as ever.
+  const bool hold = before == MclState::kLocalized && !in_doubt() && FilterTravel(delta) < options_.hold_below_travel_m &&
+                    (!options_.hold_only_while_fitting || mcl_.ConsistencyAt(mcl_.estimate().pose, obs).evidence <= 0.0);
   if (!hold) mcl_.Predict(delta);
   mcl_.Correct(obs, hold);
   if (!hold) odom_at_update_ = odom_pose_;

@@ -26,6 +26,9 @@ struct SonarLocalizerOptions {
   // Updating on them, an idle fleet robot's right estimate crept 1.4 m along the classroom's
   // corridor in 80 s while robots drove past it. <= 0: every update weighs.
   double hold_below_travel_m = 0.01;
+  // ...and only while the update's readings do not say the estimate is the wrong place
+  // (ReadingAgreement::evidence <= 0): a robot picked up while it stands is weighed at once.
+  bool hold_only_while_fitting = true;
   MclOptions mcl;
   // While the filter is localized, its random particles are drawn near the estimate with
   // these standard deviations (they become mcl.localized_injection_std_*; without the audit

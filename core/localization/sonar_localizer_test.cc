@@ -46,6 +46,7 @@ struct DriveOptions {
   int stand_step = -1;  // from this step on, for stand_steps, the robot stands still
   int stand_steps = 0;
   double hold_below_travel_m = SonarLocalizerOptions{}.hold_below_travel_m;
+  bool hold_only_while_fitting = SonarLocalizerOptions{}.hold_only_while_fitting;
   // While it stands, the readings are those of a place this far ahead (what a robot passing
   // in front of the sonars does to some of them).
   double stand_readings_ahead_m = 0.0;
@@ -74,6 +75,7 @@ Drive DriveBackAndForth(const DriveOptions& options) {
   o.audit_second_opinion_below = options.second_opinion_below;
   o.audit_doubt_timeout_s = options.doubt_timeout_s;
   o.hold_below_travel_m = options.hold_below_travel_m;
+  o.hold_only_while_fitting = options.hold_only_while_fitting;
   o.mcl.initial_particles = 30000;
   SonarLocalizer localizer(table, model, o, 7);
   std::optional<geometry::Pose2> stood_at;  // the estimate when the robot stopped
@@ -298,6 +300,22 @@ TEST(SonarLocalizerStill, ALocalizedRobotStandingStillKeepsItsEstimate) {
   o.hold_below_travel_m = 0.0;
   const double drift = DriveBackAndForth(o).standing_drift_m;
   EXPECT_GT(drift, 0.04) << "every update weighs: the cloud follows the readings (6 cm)";
+}
+
+// Picked up while it stands (kidnapped 1.8 m across the room): the readings stop fitting, so
+// the standing updates are weighed again (hold_only_while_fitting) and the old place is not
+// kept as long as when every standing update only measured.
+TEST(SonarLocalizerStill, ARobotPickedUpWhileStandingIsWeighedAtOnce) {
+  DriveOptions o;
+  o.legs = 3;
+  o.stand_step = 90;
+  o.stand_steps = 100;
+  o.kidnap_step = 100;  // 2 s after it stopped
+  const Drive fitting = DriveBackAndForth(o);
+  o.hold_only_while_fitting = false;
+  const Drive always = DriveBackAndForth(o);
+  // Steps localized more than 1 m off after the kidnapping: 76 against 152.
+  EXPECT_LT(fitting.wrong_after_kidnap, 0.7 * always.wrong_after_kidnap);
 }
 
 }  // namespace
