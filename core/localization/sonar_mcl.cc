@@ -305,11 +305,6 @@ void SonarMcl::FinishCorrection(float max_lw, double w_avg,
                                ? std::clamp(1.0 - w_fast_ / w_slow_, 0.0, options_.max_injection_fraction)
                                : 0.0;
 
-  if (hold_belief) {
-    // Only measured: the weights before the readings come back.
-    max_lw = -std::numeric_limits<float>::infinity();
-    for (size_t i = 0; i < particles_.size(); ++i) max_lw = std::max(max_lw, particles_[i].log_weight = held_log_weights_[i]);
-  }
   // Normalize in the log domain; effective sample size decides on resampling.
   for (auto& p : particles_) p.log_weight -= max_lw;
   ComputeWeights();

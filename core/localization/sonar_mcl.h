@@ -244,10 +244,6 @@ class SonarMcl {
   void CorrectWith(Weigh&& weigh, const std::function<ReadingAgreement(const geometry::Pose2&)>& consistency = {},
                    bool hold_belief = false) {
     if (particles_.empty()) return;
-    if (hold_belief) {
-      held_log_weights_.resize(particles_.size());
-      for (size_t i = 0; i < particles_.size(); ++i) held_log_weights_[i] = particles_[i].log_weight;
-    }
     float max_lw = -std::numeric_limits<float>::infinity();
     double sum_fit = 0.0;
     // The fit augmented MCL averages is the belief's: the particles injected at random
@@ -258,7 +254,8 @@ class SonarMcl {
     for (size_t i = 0; i < particles_.size(); ++i) {
       Particle& p = particles_[i];
       double fit = 0.0;
-      p.log_weight += weigh(static_cast<const Particle&>(p), &fit);
+      const double log_p = weigh(static_cast<const Particle&>(p), &fit);
+      if (!hold_belief) p.log_weight += log_p;  // held: only measured
       max_lw = std::max(max_lw, p.log_weight);
       if (i < belief) sum_fit += fit;
     }
@@ -336,7 +333,6 @@ class SonarMcl {
   FastRandom rng_;
   std::vector<Particle> particles_;
   std::vector<Particle> scratch_;
-  std::vector<float> held_log_weights_;  // CorrectWith(hold_belief): the weights to restore
   geometry::Pose2 predicted_pose_;       // the estimate moved by the Predict calls since
   mutable std::vector<uint64_t> bin_keys_;
   mutable std::vector<uint32_t> bin_stamp_;
